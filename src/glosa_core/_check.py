@@ -1,0 +1,79 @@
+"""Argument checks shared by the public functions (private).
+
+Each check returns the value with a narrowed type, or raises
+:class:`~glosa_core.errors.InvalidInputError` naming the parameter, the allowed range and
+the value. ``bool`` is never accepted where an integer is asked for: ``True`` is not a
+J2735 value.
+"""
+
+from __future__ import annotations
+
+import math
+
+from glosa_core.errors import InvalidInputError
+
+__all__ = [
+    "check_finite",
+    "check_int",
+    "check_nonnegative",
+    "check_optional_int",
+    "check_positive",
+    "check_range",
+]
+
+
+def check_int(name: str, value: object, lo: int, hi: int) -> int:
+    """Return ``value`` if it is an ``int`` (not a ``bool``) in ``[lo, hi]``."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise InvalidInputError(name, f"an integer in {lo}..{hi}", value)
+    if value < lo or value > hi:
+        raise InvalidInputError(name, f"in {lo}..{hi}", value)
+    return value
+
+
+def check_optional_int(name: str, value: object, lo: int, hi: int) -> int | None:
+    """Like :func:`check_int`, but ``None`` passes through."""
+    if value is None:
+        return None
+    return check_int(name, value, lo, hi)
+
+
+def _as_float(name: str, value: object, allowed: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InvalidInputError(name, allowed, value)
+    return float(value)
+
+
+def check_finite(name: str, value: object) -> float:
+    """Return ``value`` as a float if it is a finite real number."""
+    x = _as_float(name, value, "a finite number")
+    if not math.isfinite(x):
+        raise InvalidInputError(name, "a finite number", value)
+    return x
+
+
+def check_nonnegative(name: str, value: object) -> float:
+    """Return ``value`` as a float if it is finite and ``>= 0``."""
+    x = _as_float(name, value, "a finite number >= 0")
+    if not (math.isfinite(x) and x >= 0.0):
+        raise InvalidInputError(name, "a finite number >= 0", value)
+    return x
+
+
+def check_positive(name: str, value: object) -> float:
+    """Return ``value`` as a float if it is finite and ``> 0``."""
+    x = _as_float(name, value, "a finite number > 0")
+    if not (math.isfinite(x) and x > 0.0):
+        raise InvalidInputError(name, "a finite number > 0", value)
+    return x
+
+
+def check_range(name: str, value: object, lo: float, hi: float, *, hi_open: bool = False) -> float:
+    """Return ``value`` as a float if it lies in ``[lo, hi]`` (or ``[lo, hi)``)."""
+    bracket = ")" if hi_open else "]"
+    allowed = f"a finite number in [{lo}, {hi}{bracket}"
+    x = _as_float(name, value, allowed)
+    inside = lo <= x < hi if hi_open else lo <= x <= hi
+    if not (math.isfinite(x) and inside):
+        raise InvalidInputError(name, allowed, value)
+    return x
