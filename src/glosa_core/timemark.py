@@ -87,6 +87,7 @@ _MARK_2016_UNKNOWN: Final = 36001
 _MARK_2023_LEAP_LAST: Final = 36009
 _MARK_2023_UNKNOWN: Final = 36111
 
+_RECEIVE_MAX_UNIX_S: Final = 32503680000.0  # 3000-01-01T00:00:00Z: receive times 1970..2999
 MOY_MAX: Final = 527040  # DE_MinuteOfTheYear upper bound (366 days x 1440 min)
 MOY_INVALID: Final = 527040  # "the value 527040 shall be used for invalid"
 DSECOND_LEAP_FIRST: Final = 60000  # 60000..60999: a leap second
@@ -384,7 +385,8 @@ def message_time_unix(
         65535 (unavailable) and ``None`` (absent) mean it is not sent. 61000..65534 are
         reserved and invalid.
     receive_unix_s : float
-        When the message was received, UNIX seconds (UTC), from the caller's clock.
+        When the message was received, UNIX seconds (UTC), from the caller's clock;
+        ``[0, 32503680000)`` (the years 1970 to 2999).
     clock_skew_s : float, optional
         Without ``moy``, a timeStamp up to this far after the receive time is taken as
         this minute's, not the previous one's; ``[0, 30]``, default 1 s.
@@ -417,7 +419,7 @@ def message_time_unix(
         if (timestamp_ms is not None)
         else None
     )
-    receive = check_finite("receive_unix_s", receive_unix_s)
+    receive = check_range("receive_unix_s", receive_unix_s, 0.0, _RECEIVE_MAX_UNIX_S, hi_open=True)
     skew = check_range("clock_skew_s", clock_skew_s, 0.0, 30.0)
     if ms is None or ms == DSECOND_UNAVAILABLE:
         return None
