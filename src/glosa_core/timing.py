@@ -1,0 +1,370 @@
+"""Signal timing of one movement, decoded from a SPaT against time, with its trust checks.
+
+This module turns one MovementState of a SPaT IntersectionState into absolute UNIX times
+(end of the current phase, start and end of the next green) and says whether the timing can
+be trusted, as a reason code, never as an exception. It is pure: "now" is an argument.
+
+Time base. TimeMarks name a tenth of an hour, so the hour is fixed against the message's
+own time (``moy``/``timeStamp``, :func:`~glosa_core.timemark.message_time_unix`) where the
+message has it, else against its receive time. Every mark then becomes a UNIX time, and the
+remaining time is measured from the vehicle fix's time, so message age is accounted for.
+
+Next green. Where the SPaT predicts later MovementEvents, the first later green event
+starts at its own startTime if sent, else at the end of the event before it. Without such a
+prediction, a red's end is the next green's start (a red is followed by green or red+amber,
+which the library treats as red); for a yellow, the current event's ``nextTime`` is read as
+the next green's start (J2735: "when this phase may next occur again"); otherwise the next
+green is unknown and the caller may supply a cycle.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import Final, final
+
+from glosa_core._check import check_finite, check_range
+from glosa_core.edition import J2735Edition
+from glosa_core.signal import MovementPhaseState, SignalColor, signal_color
+from glosa_core.spat import IntersectionState, IntersectionStatus, MovementEvent
+from glosa_core.timemark import (
+    DEFAULT_PAST_TOLERANCE_S,
+    message_time_unix,
+    seconds_of_hour,
+    seconds_until,
+)
+
+__all__ = [
+    "DEFAULT_MONOTONIC_SLACK_S",
+    "MovementTiming",
+    "TimingIssue",
+    "TimingMemory",
+    "check_timing_consistency",
+    "intersection_status_issue",
+    "movement_timing",
+]
+
+DEFAULT_MONOTONIC_SLACK_S: Final = 0.1  # end times may jitter by one tenth between messages
+
+_NOT_NORMAL: Final = (
+    IntersectionStatus.FAILURE_FLASH
+    | IntersectionStatus.FAILURE_MODE
+    | IntersectionStatus.OFF
+    | IntersectionStatus.STANDBY_OPERATION
+)
+_OVERRIDDEN: Final = (
+    IntersectionStatus.MANUAL_CONTROL_IS_ENABLED
+    | IntersectionStatus.PREEMPT_IS_ACTIVE
+    | IntersectionStatus.STOP_TIME_IS_ACTIVATED
+)
+
+
+@enum.unique
+class TimingIssue(enum.Enum):
+    """Why a movement's timing is not trusted (``NONE`` when it is)."""
+
+    NONE = "none"
+    SIGNAL_GROUP_ABSENT = "signal-group-absent"  # the SPaT carries no such MovementState
+    NO_TIMING = "no-timing"  # the current event has no TimeChangeDetails
+    END_TIME_UNKNOWN = "end-time-unknown"  # minEndTime is the "unknown" mark
+    END_TIME_INDEFINITE = "end-time-indefinite"  # minEndTime more than an hour ahead
+    END_TIME_PASSED = "end-time-passed"  # the phase should already have ended: stale
+    MIN_END_MOVED_EARLIER = "min-end-moved-earlier"  # against the previous message
+    MAX_END_MOVED_LATER = "max-end-moved-later"  # against the previous message
+    MAX_BEFORE_MIN = "max-end-before-min-end"
+    YELLOW_MIN_MAX_DIFFER = "yellow-min-max-differ"  # a yellow's length is fixed
+    SIGNAL_NOT_NORMAL = "signal-not-normal"  # failure flash, failure mode, off, standby
+    TIMING_OVERRIDDEN = "timing-overridden"  # manual control, preemption, stop time
+    MAP_INVALID = "map-invalid"  # status: no valid MAP is available at this time
+    SPAT_INVALID = "spat-invalid"  # status: no valid SPaT is available at this time
+    NOT_TIMED = "not-timed"  # dark, flashing or unavailable: no phase end to speak of
+    INVALID_TIME_MARK = "invalid-time-mark"  # a mark not valid in the chosen edition
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class MovementTiming:
+    """One movement's state and timing at a given time.
+
+    Times ``*_unix_s`` are absolute (UNIX seconds, UTC); ``None`` where unknown or not
+    sent, ``math.inf`` where the 2016 mark says "more than an hour ahead". ``remaining_s``
+    properties measure from ``at_unix_s`` (the fix time).
+    """
+
+    signal_group: int
+    state: MovementPhaseState
+    color: SignalColor
+    at_unix_s: float
+    message_unix_s: float
+    message_time_from: str  # "message" (moy/timeStamp) or "receive"
+    min_end_unix_s: float | None
+    max_end_unix_s: float | None
+    likely_end_unix_s: float | None
+    confidence: int | None
+    next_green_start_unix_s: float | None
+    next_green_end_unix_s: float | None
+    issue: TimingIssue
+
+    @property
+    def trusted(self) -> bool:
+        """True when nothing argues against using the timing."""
+        return self.issue is TimingIssue.NONE
+
+    @property
+    def remaining_min_s(self) -> float | None:
+        """Seconds from the fix to the earliest end of the current phase."""
+        return None if self.min_end_unix_s is None else self.min_end_unix_s - self.at_unix_s
+
+    @property
+    def remaining_max_s(self) -> float | None:
+        """Seconds from the fix to the latest end of the current phase."""
+        return None if self.max_end_unix_s is None else self.max_end_unix_s - self.at_unix_s
+
+    @property
+    def remaining_likely_s(self) -> float | None:
+        """Seconds from the fix to the likely end of the current phase."""
+        if self.likely_end_unix_s is None:
+            return None
+        return self.likely_end_unix_s - self.at_unix_s
+
+    @property
+    def time_to_green_s(self) -> float | None:
+        """Seconds from the fix to the next green's start (0 when green now)."""
+        if self.color is SignalColor.GREEN:
+            return 0.0
+        if self.next_green_start_unix_s is None:
+            return None
+        return self.next_green_start_unix_s - self.at_unix_s
+
+
+def intersection_status_issue(status: IntersectionStatus) -> TimingIssue:
+    """The issue an IntersectionStatusObject raises for every movement, or ``NONE``.
+
+    >>> intersection_status_issue(IntersectionStatus.FAILURE_FLASH)
+    <TimingIssue.SIGNAL_NOT_NORMAL: 'signal-not-normal'>
+    >>> intersection_status_issue(IntersectionStatus.FIXED_TIME_OPERATION)
+    <TimingIssue.NONE: 'none'>
+    """
+    if status & IntersectionStatus.NO_VALID_SPAT_IS_AVAILABLE_AT_THIS_TIME:
+        return TimingIssue.SPAT_INVALID
+    if status & IntersectionStatus.NO_VALID_MAP_IS_AVAILABLE_AT_THIS_TIME:
+        return TimingIssue.MAP_INVALID
+    if status & _NOT_NORMAL:
+        return TimingIssue.SIGNAL_NOT_NORMAL
+    if status & _OVERRIDDEN:
+        return TimingIssue.TIMING_OVERRIDDEN
+    return TimingIssue.NONE
+
+
+def _abs_time(
+    mark: int | None, msg_unix: float, msg_hour_s: float, edition: J2735Edition, tol: float
+) -> float | None:
+    if mark is None:
+        return None
+    rem = seconds_until(mark, msg_hour_s, edition=edition, past_tolerance_s=tol)
+    if rem is None:
+        return None
+    return msg_unix + rem
+
+
+def _event_end(
+    event: MovementEvent, msg_unix: float, msg_hour_s: float, edition: J2735Edition, tol: float
+) -> tuple[float | None, float | None, float | None]:
+    """(min, max, likely) end of an event, absolute."""
+    if event.timing is None:
+        return (None, None, None)
+    t = event.timing
+    return (
+        _abs_time(t.min_end_ds, msg_unix, msg_hour_s, edition, tol),
+        _abs_time(t.max_end_ds, msg_unix, msg_hour_s, edition, tol),
+        _abs_time(t.likely_ds, msg_unix, msg_hour_s, edition, tol),
+    )
+
+
+def movement_timing(
+    intersection: IntersectionState,
+    signal_group: int,
+    *,
+    at_unix_s: float,
+    receive_unix_s: float,
+    edition: J2735Edition,
+    past_tolerance_s: float = DEFAULT_PAST_TOLERANCE_S,
+) -> MovementTiming | None:
+    """Decode the timing of one signal group of a SPaT IntersectionState.
+
+    Parameters
+    ----------
+    intersection : IntersectionState
+        The SPaT's state of the intersection.
+    signal_group : int
+        DE_SignalGroupID of the movement (from the matched lane's connection).
+    at_unix_s : float
+        The time the result is for (the vehicle fix), UNIX seconds.
+    receive_unix_s : float
+        When the SPaT was received, UNIX seconds; anchors the message time.
+    edition : J2735Edition
+        TimeMark semantics.
+    past_tolerance_s : float, optional
+        Passed to :func:`~glosa_core.timemark.seconds_until`.
+
+    Returns
+    -------
+    MovementTiming or None
+        ``None`` if the SPaT carries no MovementState for ``signal_group``. Otherwise the
+        timing, with ``issue`` saying whether it can be trusted; checks against earlier
+        messages are :func:`check_timing_consistency`'s job.
+
+    Examples
+    --------
+    >>> from glosa_core.mapdata import IntersectionReferenceId
+    >>> from glosa_core.spat import MovementState, TimeChangeDetails
+    >>> ev = MovementEvent(state=MovementPhaseState.PROTECTED_MOVEMENT_ALLOWED,
+    ...                    timing=TimeChangeDetails(min_end_ds=22120, max_end_ds=22121))
+    >>> st = IntersectionState(id=IntersectionReferenceId(id=12111), revision=0,
+    ...     status=IntersectionStatus(0), timestamp_ms=35176,
+    ...     states=(MovementState(signal_group=2, events=(ev,)),))
+    >>> m = movement_timing(st, 2, at_unix_s=1733852080.359, receive_unix_s=1733852080.359,
+    ...                     edition=J2735Edition.J2735_2016)
+    >>> round(m.remaining_min_s, 3), m.issue.value
+    (131.641, 'none')
+    """
+    at = check_finite("at_unix_s", at_unix_s)
+    receive = check_finite("receive_unix_s", receive_unix_s)
+    tol = check_range("past_tolerance_s", past_tolerance_s, 0.0, 1800.0)
+    movement = intersection.movement(signal_group)
+    if movement is None:
+        return None
+    msg = message_time_unix(
+        moy=intersection.moy, timestamp_ms=intersection.timestamp_ms, receive_unix_s=receive
+    )
+    source = "message" if msg is not None else "receive"
+    msg_unix = receive if msg is None else msg
+    msg_hour_s = seconds_of_hour(msg_unix)
+    current = movement.current
+    color = signal_color(current.state)
+    issue = intersection_status_issue(intersection.status)
+    try:
+        mn, mx, likely = _event_end(current, msg_unix, msg_hour_s, edition, tol)
+        green_start, green_end = _next_green(
+            movement.events, current, color, msg_unix, msg_hour_s, edition, tol
+        )
+    except ValueError:  # InvalidInputError: a mark not valid in this edition
+        mn = mx = likely = green_start = green_end = None
+        issue = TimingIssue.INVALID_TIME_MARK if issue is TimingIssue.NONE else issue
+    if issue is TimingIssue.NONE:
+        issue = _own_issue(current, color, mn, mx, at)
+    return MovementTiming(
+        signal_group=signal_group,
+        state=current.state,
+        color=color,
+        at_unix_s=at,
+        message_unix_s=msg_unix,
+        message_time_from=source,
+        min_end_unix_s=mn,
+        max_end_unix_s=mx,
+        likely_end_unix_s=likely,
+        confidence=None if current.timing is None else current.timing.confidence,
+        next_green_start_unix_s=green_start,
+        next_green_end_unix_s=green_end,
+        issue=issue,
+    )
+
+
+def _own_issue(
+    current: MovementEvent,
+    color: SignalColor,
+    mn: float | None,
+    mx: float | None,
+    at: float,
+) -> TimingIssue:
+    if not color.is_timed:
+        return TimingIssue.NOT_TIMED
+    if current.timing is None:
+        return TimingIssue.NO_TIMING
+    if mn is None:
+        return TimingIssue.END_TIME_UNKNOWN
+    if mn == math.inf:
+        return TimingIssue.END_TIME_INDEFINITE
+    if mn < at:
+        return TimingIssue.END_TIME_PASSED
+    if mx is not None and mx < mn:
+        return TimingIssue.MAX_BEFORE_MIN
+    if color is SignalColor.YELLOW and mx is not None and mx != mn:
+        return TimingIssue.YELLOW_MIN_MAX_DIFFER
+    return TimingIssue.NONE
+
+
+def _next_green(
+    events: tuple[MovementEvent, ...],
+    current: MovementEvent,
+    color: SignalColor,
+    msg_unix: float,
+    msg_hour_s: float,
+    edition: J2735Edition,
+    tol: float,
+) -> tuple[float | None, float | None]:
+    """(start, end) of the next green after the current event, absolute; None if unknown."""
+    if color is SignalColor.GREEN:
+        return (None, None)
+    previous_end: float | None = _event_end(current, msg_unix, msg_hour_s, edition, tol)[0]
+    for event in events[1:]:
+        mn, _mx, _likely = _event_end(event, msg_unix, msg_hour_s, edition, tol)
+        if signal_color(event.state) is SignalColor.GREEN:
+            start = previous_end
+            if event.timing is not None and event.timing.start_ds is not None:
+                start = _abs_time(event.timing.start_ds, msg_unix, msg_hour_s, edition, tol)
+            return (start, mn)
+        previous_end = mn
+    if color is SignalColor.RED:
+        return (previous_end if len(events) == 1 else None, None)
+    if current.timing is not None and current.timing.next_ds is not None:
+        return (_abs_time(current.timing.next_ds, msg_unix, msg_hour_s, edition, tol), None)
+    return (None, None)
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class TimingMemory:
+    """What the consistency check remembers of a movement's previous message."""
+
+    state: MovementPhaseState
+    message_unix_s: float
+    min_end_unix_s: float | None
+    max_end_unix_s: float | None
+
+
+def check_timing_consistency(
+    previous: TimingMemory | None,
+    timing: MovementTiming,
+    *,
+    slack_s: float = DEFAULT_MONOTONIC_SLACK_S,
+) -> TimingIssue:
+    """Compare a movement's timing with the previous message's for the same phase.
+
+    Within one phase (same MovementPhaseState, and the previous phase not yet due to have
+    ended), minEndTime must never move earlier and maxEndTime never later, each by more
+    than ``slack_s`` (default 0.1 s: one tenth of jitter in the RSU's rounding).
+
+    Returns
+    -------
+    TimingIssue
+        ``MIN_END_MOVED_EARLIER``, ``MAX_END_MOVED_LATER``, or ``NONE``.
+    """
+    slack = check_range("slack_s", slack_s, 0.0, 60.0)
+    if previous is None or previous.state is not timing.state:
+        return TimingIssue.NONE
+    if (
+        previous.min_end_unix_s is not None
+        and timing.min_end_unix_s is not None
+        and timing.min_end_unix_s < previous.min_end_unix_s - slack
+    ):
+        return TimingIssue.MIN_END_MOVED_EARLIER
+    if (
+        previous.max_end_unix_s is not None
+        and timing.max_end_unix_s is not None
+        and math.isfinite(previous.max_end_unix_s)
+        and timing.max_end_unix_s > previous.max_end_unix_s + slack
+    ):
+        return TimingIssue.MAX_END_MOVED_LATER
+    return TimingIssue.NONE
