@@ -1,0 +1,761 @@
+"""Green Light Optimized Speed Advisory (GLOSA): the paper's approach states, and a speed
+band that goes beyond it.
+
+Source: Kavas-Torris, Cantas, Gelbal, Guvenc, "Hardware-in-the-Loop and Road Testing of
+RLVW and GLOSA Connected Vehicle Applications", section "Green Light Optimized Speed
+Advisory" and the GLOSA scenarios. The paper names four approach states
+(:class:`ApproachState`, with its numbers) and advises a minimum and a maximum speed to
+pass at green; it does not print its flow chart, so the decision table below is
+glosa_core's reading of its scenarios. The whole table, with formulas, is in
+``docs/algorithms.md``.
+
+The band. A green window ``[t_a, t_b]`` (seconds from now) is the time the signal is
+green. A target speed ``u`` is in the band if the vehicle, at distance ``d``, reaches the
+stop line at a time ``T(u)`` inside the window. Without acceleration (the paper),
+``T(u) = d / u`` and the band is ``[d / t_b, d / t_a]``. With acceleration (beyond the
+paper), the vehicle changes speed from ``v0`` to ``u`` at the comfortable rate, then
+holds ``u``; ``T(u)`` is non-increasing in ``u`` and its inverse has a closed form (see
+``docs/algorithms.md``). The band is then clamped to ``[min_advisory_speed_mps,
+speed_limit_mps]``; it is empty when the clamped bounds cross.
+
+The window. On green it is ``[0, end]``; on red ``[end, end + green_s]``; on yellow
+``[end + red_s, end + red_s + green_s]``, with ``end`` the current phase's end time.
+A caller-supplied ``next_green_s`` (from nextTime, or a later movement event) replaces the
+derived green start on yellow and red. An unknown ``green_s`` gives an open window
+(``t_b = inf``). Timing uncertainty (beyond the paper, :attr:`TimingPolicy.ROBUST`): the
+window that is green for every end time in ``[minEndTime, maxEndTime]`` is tried first
+(``[0, minEnd]`` on green; ``[maxEnd, minEnd + green_s]`` on red); if it gives no band, the
+window for likelyTime, whose confidence the advice reports. The paper uses minEndTime as
+exact (:attr:`TimingPolicy.MIN_END_TIME`); :meth:`GlosaOptions.paper` selects it and the
+constant-speed band.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import Final, final
+
+import numpy as np
+import numpy.typing as npt
+
+from glosa_core._check import check_finite, check_nonnegative, check_positive, check_range
+from glosa_core._kinematics import (
+    arrival_time_s,
+    check_color,
+    check_optional_positive,
+    check_time_or_none,
+    target_speed_for_arrival_mps,
+)
+from glosa_core.errors import InvalidInputError
+from glosa_core.rlvw import _warning
+from glosa_core.signal import SignalColor
+
+__all__ = [
+    "DEFAULT_ACCEL_MPS2",
+    "DEFAULT_DECEL_MPS2",
+    "DEFAULT_MIN_ADVISORY_SPEED_MPS",
+    "DEFAULT_NEAR_LINE_M",
+    "DEFAULT_STANDSTILL_SPEED_MPS",
+    "AdviceReason",
+    "ApproachState",
+    "GlosaOptions",
+    "SpeedAdvice",
+    "SpeedBand",
+    "SpeedBandArrays",
+    "TimingPolicy",
+    "glosa_advice",
+    "glosa_band",
+    "glosa_band_array",
+]
+
+_FloatArray = npt.NDArray[np.float64]
+
+# glosa_core's choices; the paper gives no values. Gentle rates suit an advisory a driver
+# follows for comfort and fuel, not an emergency manoeuvre.
+DEFAULT_ACCEL_MPS2: Final = 1.0  # comfortable acceleration
+DEFAULT_DECEL_MPS2: Final = 1.5  # comfortable deceleration
+DEFAULT_MIN_ADVISORY_SPEED_MPS: Final = 5.0  # 18 km/h: slower advice would obstruct traffic
+DEFAULT_STANDSTILL_SPEED_MPS: Final = 0.5  # 1.8 km/h: GNSS speed noise of a vehicle at rest
+DEFAULT_NEAR_LINE_M: Final = 30.0  # "close to the intersection": about four queued cars
+
+
+@enum.unique
+class ApproachState(enum.IntEnum):
+    """The paper's approaching states, with its numbers."""
+
+    WAITING_FOR_GREEN = 1
+    RLVW = 2
+    SPEED_ADVISORY = 3
+    NO_RECOMMENDATION = 4
+
+
+@enum.unique
+class AdviceReason(enum.Enum):
+    """Why a :class:`SpeedAdvice` says what it says (one per row of the decision table)."""
+
+    SIGNAL_NOT_TIMED = "signal-not-timed"
+    """Dark, flashing or unknown: no timed phase to advise on."""
+    PAST_STOP_LINE = "past-stop-line"
+    """``distance_m <= 0``."""
+    WAITING_AT_RED = "waiting-at-red"
+    """At rest near the line on red."""
+    STATIONARY_NEAR_LINE_ON_GREEN = "stationary-near-line-on-green"
+    """At rest near the line on green: the driver just goes."""
+    TIMING_UNKNOWN = "timing-unknown"
+    """No minEndTime, or on yellow no way to know when green starts."""
+    TIMING_STALE = "timing-stale"
+    """minEndTime (or the given next green start) lies in the past."""
+    NO_FEASIBLE_BAND = "no-feasible-band"
+    """No speed in ``[min advisory, limit]`` reaches the line in green."""
+    BAND_FOR_ALL_SWITCH_TIMES = "band-for-all-switch-times"
+    """The band arrives in green for every end time in ``[minEndTime, maxEndTime]``."""
+    BAND_FOR_LIKELY_TIME = "band-for-likely-time"
+    """No band for every end time: the band for likelyTime (confidence reported)."""
+    BAND_FOR_MIN_END_TIME = "band-for-min-end-time"
+    """The paper's band: minEndTime taken as the exact end time."""
+    BAND_FOR_NEXT_GREEN_TIME = "band-for-next-green-time"
+    """The band for the caller's ``next_green_s``, taken as exact."""
+
+
+@enum.unique
+class TimingPolicy(enum.Enum):
+    """How the end time of the current phase is used for the band."""
+
+    ROBUST = "robust"
+    """Every end time in ``[minEndTime, maxEndTime]``, else likelyTime (beyond the paper)."""
+    MIN_END_TIME = "min-end-time"
+    """minEndTime as the exact end time (the paper)."""
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class GlosaOptions:
+    """Tuning of :func:`glosa_advice` and :func:`glosa_band`.
+
+    Attributes
+    ----------
+    timing : TimingPolicy
+        Default :attr:`TimingPolicy.ROBUST`.
+    use_acceleration : bool
+        True: arrival times include the speed change from the current speed at
+        ``accel_mps2`` / ``decel_mps2``. False: constant speed from now (the paper).
+    accel_mps2, decel_mps2 : float
+        Comfortable acceleration and deceleration, m/s², finite ``> 0``.
+    min_advisory_speed_mps : float
+        Lowest speed ever advised, m/s, finite ``> 0``.
+    standstill_speed_mps : float
+        At or below this speed the vehicle counts as at rest for the waiting and
+        stationary rows, m/s, finite ``>= 0``.
+    near_line_m : float
+        "Close to the intersection" for those rows, m, finite ``>= 0``.
+
+    Examples
+    --------
+    >>> GlosaOptions.paper().timing
+    <TimingPolicy.MIN_END_TIME: 'min-end-time'>
+    """
+
+    timing: TimingPolicy = TimingPolicy.ROBUST
+    use_acceleration: bool = True
+    accel_mps2: float = DEFAULT_ACCEL_MPS2
+    decel_mps2: float = DEFAULT_DECEL_MPS2
+    min_advisory_speed_mps: float = DEFAULT_MIN_ADVISORY_SPEED_MPS
+    standstill_speed_mps: float = DEFAULT_STANDSTILL_SPEED_MPS
+    near_line_m: float = DEFAULT_NEAR_LINE_M
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.timing, TimingPolicy):
+            raise InvalidInputError("timing", "a TimingPolicy", self.timing)
+        if not isinstance(self.use_acceleration, bool):
+            raise InvalidInputError("use_acceleration", "a bool", self.use_acceleration)
+        check_positive("accel_mps2", self.accel_mps2)
+        check_positive("decel_mps2", self.decel_mps2)
+        check_positive("min_advisory_speed_mps", self.min_advisory_speed_mps)
+        check_nonnegative("standstill_speed_mps", self.standstill_speed_mps)
+        check_nonnegative("near_line_m", self.near_line_m)
+
+    @classmethod
+    def paper(cls) -> GlosaOptions:
+        """The paper's behaviour: minEndTime as exact, constant-speed band."""
+        return cls(timing=TimingPolicy.MIN_END_TIME, use_acceleration=False)
+
+
+_DEFAULT_OPTIONS: Final = GlosaOptions()
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SpeedBand:
+    """Target speeds that reach the stop line inside a green window (both bounds
+    inclusive), already clamped to ``[min advisory, limit]``."""
+
+    min_speed_mps: float
+    max_speed_mps: float
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.min_speed_mps <= self.max_speed_mps < math.inf):
+            raise InvalidInputError(
+                "min_speed_mps, max_speed_mps",
+                "0 < min <= max < inf",
+                (self.min_speed_mps, self.max_speed_mps),
+            )
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SpeedAdvice:
+    """Result of :func:`glosa_advice`. Not-applicable fields are ``None`` (the paper's
+    display shows -1 for them).
+
+    Attributes
+    ----------
+    state : ApproachState
+        The approach state.
+    reason : AdviceReason
+        Which row of the decision table gave it; for a band, which timing it used.
+    min_speed_mps, max_speed_mps : float or None
+        The advised band, m/s; both ``None`` when there is none.
+    time_to_green_s : float or None
+        On yellow and red, seconds until green starts: the start of the window the band
+        targets, or the earliest start where there is no band; ``None`` on green or
+        where it is not known.
+    window_start_s, window_end_s : float or None
+        The green window the band targets, s from now (``window_end_s`` may be
+        ``math.inf``); ``None`` without a band.
+    likely_confidence : float or None
+        Probability (0..1) that likelyTime is right, for a band from likelyTime.
+    rlvw_warning : bool
+        The paper's warning (:func:`~glosa_core.rlvw.rlvw_warning`) at the current
+        speed, whatever the colour; only on red does it make the state RLVW.
+    """
+
+    state: ApproachState
+    reason: AdviceReason
+    min_speed_mps: float | None
+    max_speed_mps: float | None
+    time_to_green_s: float | None
+    window_start_s: float | None = None
+    window_end_s: float | None = None
+    likely_confidence: float | None = None
+    rlvw_warning: bool = False
+
+    def __post_init__(self) -> None:
+        has_band = self.min_speed_mps is not None
+        if has_band != (self.max_speed_mps is not None) or has_band != (
+            self.window_start_s is not None
+        ):
+            raise InvalidInputError(
+                "min_speed_mps, max_speed_mps, window_start_s", "all None or all set", self
+            )
+        if (
+            self.min_speed_mps is not None
+            and self.max_speed_mps is not None
+            and not (self.min_speed_mps <= self.max_speed_mps)
+        ):
+            raise InvalidInputError("min_speed_mps", "<= max_speed_mps", self.min_speed_mps)
+        if (self.state is ApproachState.SPEED_ADVISORY) != has_band and (
+            self.state is not ApproachState.RLVW
+        ):
+            raise InvalidInputError("state", "SPEED_ADVISORY exactly when a band", self.state)
+
+    @property
+    def has_band(self) -> bool:
+        """True when a band is advised."""
+        return self.min_speed_mps is not None
+
+
+# ---------------------------------------------------------------------------------------
+# The band (scalar core)
+# ---------------------------------------------------------------------------------------
+
+
+def _band(
+    d: float, v0: float, t_a: float, t_b: float, v_limit: float, opt: GlosaOptions
+) -> SpeedBand | None:
+    # Checked arguments: d > 0, v0 >= 0, t_a >= 0, t_b >= 0 (either may be inf).
+    v_min = opt.min_advisory_speed_mps
+    if t_b < t_a or t_b == 0.0 or t_a == math.inf or v_limit < v_min:
+        return None
+    if not opt.use_acceleration:
+        hi = v_limit if t_a == 0.0 else min(d / t_a, v_limit)  # arrive no earlier than t_a
+        lo = v_min if t_b == math.inf else max(d / t_b, v_min)  # arrive no later than t_b
+    else:
+        a = opt.accel_mps2
+        b = opt.decel_mps2
+        t_fast = arrival_time_s(d, v0, v_limit, a, b)  # T is non-increasing in the target
+        t_slow = arrival_time_s(d, v0, v_min, a, b)
+        if t_fast >= t_a:
+            hi = v_limit
+        elif t_slow < t_a:
+            return None
+        else:
+            hi = target_speed_for_arrival_mps(d, v0, t_a, a, b)
+        if t_slow <= t_b:
+            lo = v_min
+        elif t_fast > t_b:
+            return None
+        else:
+            lo = target_speed_for_arrival_mps(d, v0, t_b, a, b)
+        hi = min(hi, v_limit)
+        lo = max(lo, v_min)
+    if lo > hi:
+        return None
+    return SpeedBand(min_speed_mps=lo, max_speed_mps=hi)
+
+
+def _check_window(t_a: object, t_b: object) -> tuple[float, float]:
+    a = check_range("window_start_s", t_a, 0.0, math.inf) if t_a != math.inf else math.inf
+    b = check_range("window_end_s", t_b, 0.0, math.inf) if t_b != math.inf else math.inf
+    return a, b
+
+
+def _check_options(options: object) -> GlosaOptions:
+    if not isinstance(options, GlosaOptions):
+        raise InvalidInputError("options", "a GlosaOptions", options)
+    return options
+
+
+def glosa_band(
+    distance_m: float,
+    speed_mps: float,
+    window_start_s: float,
+    window_end_s: float,
+    *,
+    speed_limit_mps: float,
+    options: GlosaOptions = _DEFAULT_OPTIONS,
+) -> SpeedBand | None:
+    """The band of target speeds that reach the stop line inside a green window.
+
+    Parameters
+    ----------
+    distance_m : float
+        Distance to the stop line, m, finite ``> 0``.
+    speed_mps : float
+        Current speed, m/s, finite ``>= 0`` (used with acceleration only).
+    window_start_s, window_end_s : float
+        The green window, seconds from now, ``>= 0``; either may be ``math.inf``.
+    speed_limit_mps : float
+        Upper clamp, m/s, finite ``> 0``.
+    options : GlosaOptions, optional
+        Acceleration model and minimum advisory speed.
+
+    Returns
+    -------
+    SpeedBand or None
+        ``None`` when no speed in ``[min advisory, limit]`` arrives inside the window.
+
+    Raises
+    ------
+    InvalidInputError
+        For arguments outside the ranges above.
+
+    Examples
+    --------
+    200 m to go, green from 10 s to 40 s, at constant speed (the paper):
+
+    >>> glosa_band(200.0, 10.0, 10.0, 40.0, speed_limit_mps=25.0, options=GlosaOptions.paper())
+    SpeedBand(min_speed_mps=5.0, max_speed_mps=20.0)
+    """
+    d = check_positive("distance_m", distance_m)
+    v0 = check_nonnegative("speed_mps", speed_mps)
+    t_a, t_b = _check_window(window_start_s, window_end_s)
+    v_limit = check_positive("speed_limit_mps", speed_limit_mps)
+    return _band(d, v0, t_a, t_b, v_limit, _check_options(options))
+
+
+# ---------------------------------------------------------------------------------------
+# The advice
+# ---------------------------------------------------------------------------------------
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class _Window:
+    start_s: float
+    end_s: float
+    reason: AdviceReason
+
+
+def _candidate_windows(
+    color: SignalColor,
+    min_end: float,
+    max_end: float | None,
+    likely_end: float | None,
+    next_green: float | None,
+    red: float | None,
+    green: float | None,
+    policy: TimingPolicy,
+) -> list[_Window]:
+    # The windows to try, best first. Called with min_end >= 0, and for yellow with
+    # next_green or red known.
+    robust = policy is TimingPolicy.ROBUST
+    if color is SignalColor.GREEN:
+        first = (
+            AdviceReason.BAND_FOR_ALL_SWITCH_TIMES if robust else AdviceReason.BAND_FOR_MIN_END_TIME
+        )
+        out = [_Window(start_s=0.0, end_s=min_end, reason=first)]
+        if robust and likely_end is not None:
+            out.append(
+                _Window(start_s=0.0, end_s=likely_end, reason=AdviceReason.BAND_FOR_LIKELY_TIME)
+            )
+        return out
+    g = math.inf if green is None else green
+    if next_green is not None:
+        return [
+            _Window(
+                start_s=next_green,
+                end_s=next_green + g,
+                reason=AdviceReason.BAND_FOR_NEXT_GREEN_TIME,
+            )
+        ]
+    offset = 0.0 if color is SignalColor.RED else (0.0 if red is None else red)
+    if not robust:
+        return [
+            _Window(
+                start_s=min_end + offset,
+                end_s=min_end + offset + g,
+                reason=AdviceReason.BAND_FOR_MIN_END_TIME,
+            )
+        ]
+    out = []
+    if max_end is not None:
+        out.append(
+            _Window(
+                start_s=max_end + offset,
+                end_s=min_end + offset + g,
+                reason=AdviceReason.BAND_FOR_ALL_SWITCH_TIMES,
+            )
+        )
+    if likely_end is not None:
+        out.append(
+            _Window(
+                start_s=likely_end + offset,
+                end_s=likely_end + offset + g,
+                reason=AdviceReason.BAND_FOR_LIKELY_TIME,
+            )
+        )
+    return out
+
+
+def _earliest_green(
+    color: SignalColor,
+    min_end: float | None,
+    next_green: float | None,
+    red: float | None,
+) -> float | None:
+    # Seconds until the earliest possible green start, for display; None where unknown.
+    if color is SignalColor.GREEN:
+        return None
+    if next_green is not None:
+        return next_green if next_green >= 0.0 else None
+    if min_end is None or min_end < 0.0:
+        return None
+    if color is SignalColor.RED:
+        return min_end
+    return None if red is None else min_end + red
+
+
+def _timing_problem(
+    color: SignalColor, min_end: float | None, next_green: float | None, red: float | None
+) -> AdviceReason | None:
+    # Why no window can be built, or None when one can.
+    if min_end is None:
+        return AdviceReason.TIMING_UNKNOWN
+    if min_end < 0.0:
+        return AdviceReason.TIMING_STALE
+    if color is not SignalColor.GREEN and next_green is not None and next_green < 0.0:
+        return AdviceReason.TIMING_STALE
+    if color is SignalColor.YELLOW and next_green is None and red is None:
+        return AdviceReason.TIMING_UNKNOWN
+    return None
+
+
+def _no_band(
+    state: ApproachState, reason: AdviceReason, time_to_green_s: float | None, warning: bool
+) -> SpeedAdvice:
+    return SpeedAdvice(
+        state=state,
+        reason=reason,
+        min_speed_mps=None,
+        max_speed_mps=None,
+        time_to_green_s=time_to_green_s,
+        rlvw_warning=warning,
+    )
+
+
+def glosa_advice(
+    color: SignalColor,
+    distance_m: float,
+    speed_mps: float,
+    *,
+    speed_limit_mps: float,
+    min_end_s: float | None,
+    max_end_s: float | None = None,
+    likely_end_s: float | None = None,
+    likely_confidence: float | None = None,
+    next_green_s: float | None = None,
+    yellow_s: float | None = None,
+    red_s: float | None = None,
+    green_s: float | None = None,
+    options: GlosaOptions = _DEFAULT_OPTIONS,
+) -> SpeedAdvice:
+    """The approach state and advised speed band for one vehicle and one signal.
+
+    Parameters
+    ----------
+    color : SignalColor
+        Colour of the movement the vehicle's lane connects to.
+    distance_m : float
+        Distance to the stop line, m, finite; ``<= 0`` is at or past it.
+    speed_mps : float
+        Current speed, m/s, finite ``>= 0``.
+    speed_limit_mps : float
+        Upper clamp of the band, m/s, finite ``> 0``.
+    min_end_s, max_end_s, likely_end_s : float or None
+        minEndTime, maxEndTime, likelyTime of the current phase, seconds from now
+        (:func:`~glosa_core.timemark.seconds_until`). ``None`` unknown, ``math.inf``
+        indefinite, negative stale. Where given, ``min_end_s <= likely_end_s <=
+        max_end_s``.
+    likely_confidence : float or None, optional
+        Probability (0..1) that likelyTime is right
+        (:func:`~glosa_core.signal.time_interval_confidence_probability`).
+    next_green_s : float or None, optional
+        Seconds from now until the next green starts, where the caller knows it (nextTime,
+        or a later movement event). On yellow and red it replaces the derived start, as
+        an exact time.
+    yellow_s : float or None, optional
+        Yellow duration, s, ``>= 0``; only for the paper's warning on green, equation (1)
+        (``None`` counts as 0, as the paper allows).
+    red_s : float or None, optional
+        Duration of the red that follows the current yellow, s, ``>= 0``; lets the green
+        start be derived on yellow.
+    green_s : float or None, optional
+        Duration of the next green, s, ``> 0``; ``None`` leaves the window open-ended.
+    options : GlosaOptions, optional
+        Timing policy, acceleration model and thresholds.
+
+    Returns
+    -------
+    SpeedAdvice
+        The first matching row of the decision table (module docstring and
+        ``docs/algorithms.md``):
+
+        1. dark, flashing or unknown colour: NO_RECOMMENDATION, SIGNAL_NOT_TIMED;
+        2. ``distance_m <= 0``: NO_RECOMMENDATION, PAST_STOP_LINE;
+        3. red and :func:`~glosa_core.rlvw.rlvw_warning` (with ``min_end_s``): RLVW, with
+           the band that avoids the red where one exists;
+        4. red, at rest near the line: WAITING_FOR_GREEN;
+        5. green, at rest near the line: NO_RECOMMENDATION;
+        6. timing unknown or stale: NO_RECOMMENDATION;
+        7. a band from the first window that has one: SPEED_ADVISORY;
+        8. otherwise NO_RECOMMENDATION, NO_FEASIBLE_BAND.
+
+    Raises
+    ------
+    InvalidInputError
+        For arguments outside the ranges above, or end times out of order.
+
+    Examples
+    --------
+    GLOSA scenario 2: slow on green, 120 m to go, 12 s of green left: at 4 m/s the
+    vehicle would need 30 s, so the advice is a minimum speed.
+
+    >>> a = glosa_advice(SignalColor.GREEN, 120.0, 4.0, speed_limit_mps=13.9,
+    ...                  min_end_s=12.0, options=GlosaOptions.paper())
+    >>> a.state, a.min_speed_mps, a.max_speed_mps
+    (<ApproachState.SPEED_ADVISORY: 3>, 10.0, 13.9)
+    """
+    c = check_color("color", color)
+    d = check_finite("distance_m", distance_m)
+    v = check_nonnegative("speed_mps", speed_mps)
+    v_limit = check_positive("speed_limit_mps", speed_limit_mps)
+    t_min = check_time_or_none("min_end_s", min_end_s)
+    t_max = check_time_or_none("max_end_s", max_end_s)
+    t_likely = check_time_or_none("likely_end_s", likely_end_s)
+    t_next = check_time_or_none("next_green_s", next_green_s)
+    conf = (
+        None
+        if likely_confidence is None
+        else check_range("likely_confidence", likely_confidence, 0.0, 1.0)
+    )
+    t_y = None if yellow_s is None else check_nonnegative("yellow_s", yellow_s)
+    t_red = None if red_s is None else check_nonnegative("red_s", red_s)
+    t_green = check_optional_positive("green_s", green_s)
+    opt = _check_options(options)
+    if t_min is not None and t_max is not None and t_max < t_min:
+        raise InvalidInputError("max_end_s", f">= min_end_s ({t_min!r})", t_max)
+    if t_min is not None and t_likely is not None and t_likely < t_min:
+        raise InvalidInputError("likely_end_s", f">= min_end_s ({t_min!r})", t_likely)
+    if t_max is not None and t_likely is not None and t_likely > t_max:
+        raise InvalidInputError("likely_end_s", f"<= max_end_s ({t_max!r})", t_likely)
+
+    warning = _warning(c, d, v, t_min, 0.0 if t_y is None else t_y)
+    nr = ApproachState.NO_RECOMMENDATION
+    if not c.is_timed:
+        return _no_band(nr, AdviceReason.SIGNAL_NOT_TIMED, None, warning)
+    if d <= 0.0:
+        return _no_band(nr, AdviceReason.PAST_STOP_LINE, None, warning)
+    earliest = _earliest_green(c, t_min, t_next, t_red)
+    problem = _timing_problem(c, t_min, t_next, t_red)
+    at_rest_near = v <= opt.standstill_speed_mps and d <= opt.near_line_m
+    state = ApproachState.SPEED_ADVISORY
+    if c is SignalColor.RED and warning:
+        state = ApproachState.RLVW
+        if problem is not None:  # t_min is known here; a stale next_green_s remains
+            return _no_band(state, problem, earliest, warning)
+    elif c is SignalColor.RED and at_rest_near:
+        return _no_band(
+            ApproachState.WAITING_FOR_GREEN, AdviceReason.WAITING_AT_RED, earliest, warning
+        )
+    elif c is SignalColor.GREEN and at_rest_near:
+        return _no_band(nr, AdviceReason.STATIONARY_NEAR_LINE_ON_GREEN, None, warning)
+    elif problem is not None:
+        return _no_band(nr, problem, earliest, warning)
+    assert t_min is not None  # problem is None
+    windows = _candidate_windows(c, t_min, t_max, t_likely, t_next, t_red, t_green, opt.timing)
+    for w in windows:
+        band = _band(d, v, w.start_s, w.end_s, v_limit, opt)
+        if band is not None:
+            return SpeedAdvice(
+                state=state,
+                reason=w.reason,
+                min_speed_mps=band.min_speed_mps,
+                max_speed_mps=band.max_speed_mps,
+                time_to_green_s=None if c is SignalColor.GREEN else w.start_s,
+                window_start_s=w.start_s,
+                window_end_s=w.end_s,
+                likely_confidence=conf if w.reason is AdviceReason.BAND_FOR_LIKELY_TIME else None,
+                rlvw_warning=warning,
+            )
+    if state is ApproachState.SPEED_ADVISORY:
+        state = nr
+    return _no_band(state, AdviceReason.NO_FEASIBLE_BAND, earliest, warning)
+
+
+# ---------------------------------------------------------------------------------------
+# numpy twin of the band
+# ---------------------------------------------------------------------------------------
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class SpeedBandArrays:
+    """Result of :func:`glosa_band_array`: NaN in both arrays where there is no band."""
+
+    min_speed_mps: _FloatArray
+    max_speed_mps: _FloatArray
+
+    def __post_init__(self) -> None:
+        if self.min_speed_mps.shape != self.max_speed_mps.shape:
+            raise InvalidInputError(
+                "max_speed_mps", "the shape of min_speed_mps", self.max_speed_mps.shape
+            )
+
+
+def _arrival_time_array(
+    d: _FloatArray, v0: _FloatArray, u: _FloatArray, a: float, b: float
+) -> _FloatArray:
+    # Twin of _kinematics.arrival_time_s, the same operations in the same order.
+    change_up = (u * u - v0 * v0) / (2.0 * a)
+    line_up = 2.0 * d / (v0 + np.sqrt(v0 * v0 + 2.0 * a * d))
+    cruise_up = (u - v0) / a + (d - change_up) / u
+    change_dn = (v0 * v0 - u * u) / (2.0 * b)
+    line_dn = 2.0 * d / (v0 + np.sqrt(v0 * v0 - 2.0 * b * d))
+    cruise_dn = np.where(u == 0.0, np.inf, (v0 - u) / b + (d - change_dn) / u)
+    up = np.where(change_up >= d, line_up, cruise_up)
+    dn = np.where(change_dn >= d, line_dn, cruise_dn)
+    return np.asarray(np.where(u >= v0, up, dn), dtype=np.float64)
+
+
+def _target_speed_array(
+    d: _FloatArray, v0: _FloatArray, t: _FloatArray, a: float, b: float
+) -> _FloatArray:
+    # Twin of _kinematics.target_speed_for_arrival_mps.
+    p_up = v0 + a * t
+    c_up = v0 * v0 + 2.0 * a * d
+    u_up = c_up / (p_up + np.sqrt(np.maximum(p_up * p_up - c_up, 0.0)))
+    p_dn = v0 - b * t
+    c_dn = v0 * v0 - 2.0 * b * d
+    root_dn = np.sqrt(np.maximum(p_dn * p_dn - c_dn, 0.0))
+    u_dn = np.where(p_dn >= 0.0, p_dn + root_dn, c_dn / (p_dn - root_dn))
+    return np.asarray(np.where((v0 == 0.0) | (v0 * t >= d), u_up, u_dn), dtype=np.float64)
+
+
+def _array(
+    name: str, x: npt.ArrayLike, allowed: str, lo: float, lo_open: bool, inf_ok: bool
+) -> _FloatArray:
+    arr = np.asarray(x, dtype=np.float64)
+    ok = (arr > lo) if lo_open else (arr >= lo)
+    if not inf_ok:
+        ok &= np.isfinite(arr)
+    if not ok.all():
+        first = int(np.flatnonzero(~ok)[0])
+        raise InvalidInputError(f"{name}[{first}] (flat index)", allowed, float(arr.flat[first]))
+    return arr
+
+
+def glosa_band_array(
+    distance_m: npt.ArrayLike,
+    speed_mps: npt.ArrayLike,
+    window_start_s: npt.ArrayLike,
+    window_end_s: npt.ArrayLike,
+    *,
+    speed_limit_mps: npt.ArrayLike,
+    options: GlosaOptions = _DEFAULT_OPTIONS,
+) -> SpeedBandArrays:
+    """Array twin of :func:`glosa_band`; the five arrays broadcast, ``options`` is shared.
+
+    Returns
+    -------
+    SpeedBandArrays
+        Float arrays of the broadcast shape; NaN in both where :func:`glosa_band` gives
+        ``None``.
+
+    Raises
+    ------
+    InvalidInputError
+        Naming the first bad flat index, for the ranges of :func:`glosa_band`.
+
+    Examples
+    --------
+    >>> r = glosa_band_array([200.0, 200.0], 10.0, [10.0, 50.0], [40.0, 60.0],
+    ...                      speed_limit_mps=25.0, options=GlosaOptions.paper())
+    >>> r.min_speed_mps, r.max_speed_mps
+    (array([ 5., nan]), array([20., nan]))
+    """
+    opt = _check_options(options)
+    d = _array("distance_m", distance_m, "a finite number > 0", 0.0, True, False)
+    v0 = _array("speed_mps", speed_mps, "a finite number >= 0", 0.0, False, False)
+    t_a = _array("window_start_s", window_start_s, "a number >= 0 or inf", 0.0, False, True)
+    t_b = _array("window_end_s", window_end_s, "a number >= 0 or inf", 0.0, False, True)
+    v_lim = _array("speed_limit_mps", speed_limit_mps, "a finite number > 0", 0.0, True, False)
+    d, v0, t_a, t_b, v_lim = np.broadcast_arrays(d, v0, t_a, t_b, v_lim)
+    v_min = np.full_like(d, opt.min_advisory_speed_mps)
+    invalid = (t_b < t_a) | (t_b == 0.0) | (t_a == np.inf) | (v_lim < v_min)
+    with np.errstate(all="ignore"):  # lanes masked out below may overflow or be NaN
+        if not opt.use_acceleration:
+            hi = np.where(t_a == 0.0, v_lim, np.minimum(d / t_a, v_lim))
+            lo = np.where(t_b == np.inf, v_min, np.maximum(d / t_b, v_min))
+        else:
+            a = opt.accel_mps2
+            b = opt.decel_mps2
+            t_fast = _arrival_time_array(d, v0, v_lim, a, b)
+            t_slow = _arrival_time_array(d, v0, v_min, a, b)
+            hi = np.where(
+                t_fast >= t_a,
+                v_lim,
+                np.where(t_slow < t_a, np.nan, _target_speed_array(d, v0, t_a, a, b)),
+            )
+            lo = np.where(
+                t_slow <= t_b,
+                v_min,
+                np.where(t_fast > t_b, np.nan, _target_speed_array(d, v0, t_b, a, b)),
+            )
+            hi = np.minimum(hi, v_lim)
+            lo = np.maximum(lo, v_min)
+        none = invalid | np.isnan(hi) | np.isnan(lo) | (lo > hi)
+    lo = np.where(none, np.nan, lo).astype(np.float64)
+    hi = np.where(none, np.nan, hi).astype(np.float64)
+    return SpeedBandArrays(min_speed_mps=lo, max_speed_mps=hi)
