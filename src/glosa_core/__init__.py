@@ -8,6 +8,25 @@ conventions are written once in ``docs/conventions.md``.
 
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, GlosaError, InvalidInputError
+from glosa_core.glosa import (
+    AdviceReason,
+    ApproachState,
+    GlosaOptions,
+    SpeedAdvice,
+    SpeedBand,
+    SpeedBandArrays,
+    TimingPolicy,
+    glosa_advice,
+    glosa_band,
+    glosa_band_array,
+)
+from glosa_core.rlvw import (
+    RlvwAssessment,
+    RlvwZone,
+    rlvw_assessment,
+    rlvw_warning,
+    rlvw_warning_array,
+)
 from glosa_core.signal import (
     MovementPhaseState,
     SignalColor,
@@ -33,15 +52,30 @@ __version__ = "0.1.0"
 __all__ = [
     "DEFAULT_EDITION",
     "DEFAULT_PAST_TOLERANCE_S",
+    "AdviceReason",
+    "ApproachState",
     "DecodeError",
     "GlosaError",
+    "GlosaOptions",
     "InvalidInputError",
     "J2735Edition",
     "MovementPhaseState",
+    "RlvwAssessment",
+    "RlvwZone",
     "SignalColor",
+    "SpeedAdvice",
+    "SpeedBand",
+    "SpeedBandArrays",
+    "TimingPolicy",
     "__version__",
     "encode_time_mark",
+    "glosa_advice",
+    "glosa_band",
+    "glosa_band_array",
     "message_time_unix",
+    "rlvw_assessment",
+    "rlvw_warning",
+    "rlvw_warning_array",
     "seconds_of_hour",
     "seconds_since",
     "seconds_since_array",
