@@ -108,7 +108,7 @@ def target_speed_for_arrival_mps(
     d = distance_m
     v0 = speed_mps
     t = time_s
-    if v0 == 0.0 or v0 * t >= d:  # no later than at constant v0: speed up (or hold v0)
+    if v0 * t <= d:  # no later than at constant v0 (or at rest): speed up or hold v0
         a = accel_mps2
         p = v0 + a * t
         c = v0 * v0 + 2.0 * a * d

@@ -680,7 +680,7 @@ def _target_speed_array(
     c_dn = v0 * v0 - 2.0 * b * d
     root_dn = np.sqrt(np.maximum(p_dn * p_dn - c_dn, 0.0))
     u_dn = np.where(p_dn >= 0.0, p_dn + root_dn, c_dn / (p_dn - root_dn))
-    return np.asarray(np.where((v0 == 0.0) | (v0 * t >= d), u_up, u_dn), dtype=np.float64)
+    return np.asarray(np.where(v0 * t <= d, u_up, u_dn), dtype=np.float64)
 
 
 def _array(
