@@ -460,6 +460,13 @@ def test_row_g4_red_arrival_warning_without_band() -> None:
     assert a.time_to_green_s == 60.0
 
 
+def test_row_g4_red_arrival_warning_with_stale_next_green() -> None:
+    # warned by minEndTime (100 m < 5 m/s x 30 s), but the given next green is stale
+    a = _advice(R, 100.0, 5.0, min_end_s=30.0, next_green_s=-1.0)
+    assert (a.state, a.reason) == (ApproachState.RLVW, AdviceReason.TIMING_STALE)
+    assert not a.has_band
+
+
 def test_row_g5_waiting_at_red() -> None:
     a = _advice(R, 4.0, 0.0, min_end_s=6.0)
     assert (a.state, a.reason) == (ApproachState.WAITING_FOR_GREEN, AdviceReason.WAITING_AT_RED)
@@ -498,8 +505,8 @@ def test_row_g7_yellow_without_red_duration_or_next_green_is_unknown() -> None:
 def test_row_g8_timing_stale(color: SignalColor) -> None:
     a = _advice(color, 100.0, 5.0, min_end_s=-0.5, red_s=20.0)
     assert (a.state, a.reason) == (ApproachState.NO_RECOMMENDATION, AdviceReason.TIMING_STALE)
-    b = _advice(R, 100.0, 5.0, min_end_s=30.0, next_green_s=-1.0)
-    assert b.reason is AdviceReason.TIMING_STALE
+    b = _advice(R, 100.0, 1.0, min_end_s=30.0, next_green_s=-1.0)
+    assert (b.state, b.reason) == (ApproachState.NO_RECOMMENDATION, AdviceReason.TIMING_STALE)
 
 
 def test_row_g9_green_band_for_min_end_time_paper() -> None:
