@@ -242,9 +242,15 @@ class SpeedAdvice:
     rlvw_warning: bool = False
 
     def __post_init__(self) -> None:
+        if not isinstance(self.state, ApproachState):
+            raise InvalidInputError("state", "an ApproachState", self.state)
+        if not isinstance(self.reason, AdviceReason):
+            raise InvalidInputError("reason", "an AdviceReason", self.reason)
         has_band = self.min_speed_mps is not None
-        if has_band != (self.max_speed_mps is not None) or has_band != (
-            self.window_start_s is not None
+        if (
+            has_band != (self.max_speed_mps is not None)
+            or has_band != (self.window_start_s is not None)
+            or has_band != (self.window_end_s is not None)
         ):
             raise InvalidInputError(
                 "min_speed_mps, max_speed_mps, window_start_s", "all None or all set", self
@@ -539,18 +545,18 @@ def glosa_advice(
     Returns
     -------
     SpeedAdvice
-        The first matching row of the decision table (module docstring and
-        ``docs/algorithms.md``):
+        The first matching row of the decision table (``docs/algorithms.md``, rows
+        G1..G14):
 
-        1. dark, flashing or unknown colour: NO_RECOMMENDATION, SIGNAL_NOT_TIMED;
-        2. ``distance_m <= 0``: NO_RECOMMENDATION, PAST_STOP_LINE;
-        3. red and :func:`~glosa_core.rlvw.rlvw_warning` (with ``min_end_s``): RLVW, with
-           the band that avoids the red where one exists;
-        4. red, at rest near the line: WAITING_FOR_GREEN;
-        5. green, at rest near the line: NO_RECOMMENDATION;
-        6. timing unknown or stale: NO_RECOMMENDATION;
-        7. a band from the first window that has one: SPEED_ADVISORY;
-        8. otherwise NO_RECOMMENDATION, NO_FEASIBLE_BAND.
+        * G1 dark, flashing or unknown colour: NO_RECOMMENDATION, SIGNAL_NOT_TIMED;
+        * G2 ``distance_m <= 0``: NO_RECOMMENDATION, PAST_STOP_LINE;
+        * G3, G4 red and :func:`~glosa_core.rlvw.rlvw_warning` (with ``min_end_s``):
+          RLVW, with the band that avoids the red where one exists;
+        * G5 red, at rest near the line: WAITING_FOR_GREEN;
+        * G6 green, at rest near the line: NO_RECOMMENDATION;
+        * G7, G8 timing unknown or stale: NO_RECOMMENDATION;
+        * G9..G13 a band from the first window that has one: SPEED_ADVISORY;
+        * G14 otherwise NO_RECOMMENDATION, NO_FEASIBLE_BAND.
 
     Raises
     ------
