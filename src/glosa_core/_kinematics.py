@@ -8,11 +8,15 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+import numpy.typing as npt
+
 from glosa_core.errors import InvalidInputError
 from glosa_core.signal import SignalColor
 
 __all__ = [
     "arrival_time_s",
+    "check_array",
     "check_color",
     "check_optional_positive",
     "check_time_or_none",
@@ -40,6 +44,17 @@ def check_time_or_none(name: str, value: object) -> float | None:
     if math.isnan(x) or x == -math.inf:
         raise InvalidInputError(name, _TIME_ALLOWED, value)
     return x
+
+
+def check_array(
+    name: str, values: npt.NDArray[np.float64], ok: npt.NDArray[np.bool_], allowed: str
+) -> npt.NDArray[np.float64]:
+    """Return ``values`` if ``ok`` holds everywhere, else raise
+    :class:`~glosa_core.errors.InvalidInputError` naming the first bad flat index."""
+    if not ok.all():
+        first = int(np.flatnonzero(~ok)[0])
+        raise InvalidInputError(f"{name}[{first}] (flat index)", allowed, float(values.flat[first]))
+    return values
 
 
 def check_optional_positive(name: str, value: object) -> float | None:

@@ -43,6 +43,7 @@ import numpy.typing as npt
 from glosa_core._check import check_finite, check_nonnegative, check_positive, check_range
 from glosa_core._kinematics import (
     arrival_time_s,
+    check_array,
     check_color,
     check_optional_positive,
     check_time_or_none,
@@ -689,19 +690,6 @@ def _target_speed_array(
     return np.asarray(np.where(v0 * t <= d, u_up, u_dn), dtype=np.float64)
 
 
-def _array(
-    name: str, x: npt.ArrayLike, allowed: str, lo: float, lo_open: bool, inf_ok: bool
-) -> _FloatArray:
-    arr = np.asarray(x, dtype=np.float64)
-    ok = (arr > lo) if lo_open else (arr >= lo)
-    if not inf_ok:
-        ok &= np.isfinite(arr)
-    if not ok.all():
-        first = int(np.flatnonzero(~ok)[0])
-        raise InvalidInputError(f"{name}[{first}] (flat index)", allowed, float(arr.flat[first]))
-    return arr
-
-
 def glosa_band_array(
     distance_m: npt.ArrayLike,
     speed_mps: npt.ArrayLike,
@@ -732,11 +720,16 @@ def glosa_band_array(
     (array([ 5., nan]), array([20., nan]))
     """
     opt = _check_options(options)
-    d = _array("distance_m", distance_m, "a finite number > 0", 0.0, True, False)
-    v0 = _array("speed_mps", speed_mps, "a finite number >= 0", 0.0, False, False)
-    t_a = _array("window_start_s", window_start_s, "a number >= 0 or inf", 0.0, False, True)
-    t_b = _array("window_end_s", window_end_s, "a number >= 0 or inf", 0.0, False, True)
-    v_lim = _array("speed_limit_mps", speed_limit_mps, "a finite number > 0", 0.0, True, False)
+    d = np.asarray(distance_m, dtype=np.float64)
+    check_array("distance_m", d, np.isfinite(d) & (d > 0.0), "a finite number > 0")
+    v0 = np.asarray(speed_mps, dtype=np.float64)
+    check_array("speed_mps", v0, np.isfinite(v0) & (v0 >= 0.0), "a finite number >= 0")
+    t_a = np.asarray(window_start_s, dtype=np.float64)
+    check_array("window_start_s", t_a, t_a >= 0.0, "a number >= 0 or inf")
+    t_b = np.asarray(window_end_s, dtype=np.float64)
+    check_array("window_end_s", t_b, t_b >= 0.0, "a number >= 0 or inf")
+    v_lim = np.asarray(speed_limit_mps, dtype=np.float64)
+    check_array("speed_limit_mps", v_lim, np.isfinite(v_lim) & (v_lim > 0.0), "a finite number > 0")
     d, v0, t_a, t_b, v_lim = np.broadcast_arrays(d, v0, t_a, t_b, v_lim)
     v_min = np.full_like(d, opt.min_advisory_speed_mps)
     invalid = (t_b < t_a) | (t_b == 0.0) | (t_a == np.inf) | (v_lim < v_min)

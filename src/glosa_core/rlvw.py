@@ -49,7 +49,7 @@ import numpy as np
 import numpy.typing as npt
 
 from glosa_core._check import check_finite, check_nonnegative, check_positive
-from glosa_core._kinematics import check_color, check_time_or_none
+from glosa_core._kinematics import check_array, check_color, check_time_or_none
 from glosa_core.errors import InvalidInputError
 from glosa_core.signal import MovementPhaseState, SignalColor, signal_color
 
@@ -65,7 +65,6 @@ __all__ = [
 ]
 
 BoolArray = npt.NDArray[np.bool_]
-_FloatArray = npt.NDArray[np.float64]
 
 # Institute of Transportation Engineers, kinematic change-interval model (Guidelines for
 # Determining Traffic Signal Change and Clearance Intervals, 2020): perception-reaction
@@ -307,15 +306,6 @@ def _phase_codes(name: str, codes: npt.ArrayLike) -> npt.NDArray[np.int64]:
     return out
 
 
-def _float_array(name: str, x: npt.ArrayLike, allowed: str, ok: BoolArray | None) -> _FloatArray:
-    arr = np.asarray(x, dtype=np.float64)
-    good = np.isfinite(arr) if ok is None else ok
-    if not good.all():
-        first = int(np.flatnonzero(~good)[0])
-        raise InvalidInputError(f"{name}[{first}] (flat index)", allowed, float(arr.flat[first]))
-    return arr
-
-
 def rlvw_warning_array(
     phase_states: npt.ArrayLike,
     distance_m: npt.ArrayLike,
@@ -356,13 +346,14 @@ def rlvw_warning_array(
     array([ True,  True,  True, False, False])
     """
     cls = _COLOR_CLASS[_phase_codes("phase_states", phase_states)]
-    d = _float_array("distance_m", distance_m, "a finite number", None)
-    v_raw = np.asarray(speed_mps, dtype=np.float64)
-    v = _float_array("speed_mps", v_raw, "a finite number >= 0", np.isfinite(v_raw) & (v_raw >= 0))
-    t_raw = np.asarray(remaining_s, dtype=np.float64)
-    t = _float_array("remaining_s", t_raw, "a number or +inf (NaN = unknown)", ~(t_raw == -np.inf))
-    y_raw = np.asarray(yellow_s, dtype=np.float64)
-    y = _float_array("yellow_s", y_raw, "a finite number >= 0", np.isfinite(y_raw) & (y_raw >= 0))
+    d = np.asarray(distance_m, dtype=np.float64)
+    check_array("distance_m", d, np.isfinite(d), "a finite number")
+    v = np.asarray(speed_mps, dtype=np.float64)
+    check_array("speed_mps", v, np.isfinite(v) & (v >= 0.0), "a finite number >= 0")
+    t = np.asarray(remaining_s, dtype=np.float64)
+    check_array("remaining_s", t, t != -np.inf, "a number or +inf (NaN = unknown)")
+    y = np.asarray(yellow_s, dtype=np.float64)
+    check_array("yellow_s", y, np.isfinite(y) & (y >= 0.0), "a finite number >= 0")
     cls, d, v, t, y = np.broadcast_arrays(cls, d, v, t, y)
     with np.errstate(invalid="ignore"):  # inf * 0 never reaches a result: v > 0 is required
         usable = (t >= 0.0) & (d > 0.0) & (v > 0.0)  # NaN (unknown) compares False
