@@ -417,7 +417,7 @@ def _candidate_windows(
                 reason=AdviceReason.BAND_FOR_NEXT_GREEN_TIME,
             )
         ]
-    offset = 0.0 if color is SignalColor.RED else (0.0 if red is None else red)
+    offset = red if color is SignalColor.YELLOW and red is not None else 0.0
     if not robust:
         return [
             _Window(
