@@ -1,0 +1,942 @@
+"""The one place that knows J2735 structure: a normalised tree -> the typed model (private).
+
+Every form's reader turns its input into a tree of plain Python values and hands it here
+with a :class:`Dialect` that says which syntactic spellings the form uses:
+
+* SEQUENCE: a ``Mapping`` keyed by the ASN.1 field name (ODE aliases accepted in the ODE
+  dialect, e.g. ``shareWith`` for ``sharedWith``).
+* SEQUENCE OF: a ``list`` (JSON forms, asn1tools); in XER a list of the repeated items or,
+  for one item, a one-key mapping ``{ItemType: item}``; in ODE a one-key wrapper mapping
+  ``{"GenericLane": [...]}`` or a bare list.
+* CHOICE: a one-key mapping ``{alternative: value}`` (XER, JER, ODE; ODE drops the dashes
+  and schema 6 writes the other alternatives as ``null``) or a tuple
+  ``(alternative, value)`` (asn1tools).
+* ENUMERATED: the ASN.1 identifier as a string, or (XER) a one-key mapping with an empty
+  element; ODE spells it upper case with underscores.
+* BIT STRING: :class:`XerText` of 0/1 (XER), a hex string or ``{"value": hex, "length": n}``
+  (JER), ``(bytes, nbits)`` (asn1tools) or a mapping of named booleans (ODE).
+* INTEGER: ``int`` (``bool`` refused); in XER an :class:`XerText` of decimal digits.
+
+Errors are :class:`~glosa_core.errors.DecodeError` with a path in J2735 field names
+(``intersections[0].laneSet[3].nodeList.nodes[0].delta``). Model validation errors are
+caught where each model object is built and re-raised with the path of that object.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from decimal import Decimal, InvalidOperation
+from typing import Final, TypeVar, final
+
+from glosa_core._bits import BitString
+from glosa_core.edition import J2735Edition
+from glosa_core.errors import DecodeError, InvalidInputError
+from glosa_core.mapdata import (
+    NODE_XY_BITS,
+    AllowedManeuvers,
+    ComputedLane,
+    Connection,
+    IntersectionGeometry,
+    IntersectionReferenceId,
+    Lane,
+    LaneDirection,
+    LaneSharing,
+    LaneType,
+    MapData,
+    Node,
+    NodeKind,
+    Position3D,
+    RegulatorySpeedLimit,
+    SpeedLimitType,
+)
+from glosa_core.signal import MovementPhaseState
+from glosa_core.spat import (
+    AdvisorySpeed,
+    AdvisorySpeedType,
+    IntersectionState,
+    IntersectionStatus,
+    MovementEvent,
+    MovementState,
+    Spat,
+    TimeChangeDetails,
+)
+from glosa_core.timemark import time_mark_max
+
+__all__ = ["Dialect", "XerText", "build_map", "build_spat"]
+
+_T = TypeVar("_T")
+_B = TypeVar("_B", bound=BitString)
+
+_INT_TEXT: Final = re.compile(r"[+-]?[0-9]{1,20}")
+_HEX_TEXT: Final = re.compile(r"(?:[0-9A-Fa-f]{2})*")
+_E7_PER_DEG: Final = Decimal(10_000_000)  # 1/10 micro-degree per degree (DE_Latitude)
+_DM_PER_M: Final = Decimal(10)  # 0.1 m per metre (DE_Elevation)
+
+# J2735 ranges checked here (the model checks them again).
+_LAT_WIRE: Final = (-900000000, 900000001)
+_LON_WIRE: Final = (-1800000000, 1800000001)
+_ELEVATION_WIRE: Final = (-4096, 61439)
+_ELEVATION_UNKNOWN: Final = -4096
+_SPEED_ADVICE_UNAVAILABLE: Final = 501
+_SIGNAL_GROUP_UNKNOWN: Final = 0
+
+
+class XerText(str):
+    """The text of an XER leaf element (distinguishes XER text from a JSON string)."""
+
+    __slots__ = ()
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Dialect:
+    """How a form spells the tree (see the module docstring)."""
+
+    ode: bool = False
+    xer: bool = False
+    edition: J2735Edition = J2735Edition.J2735_2016
+
+
+# ---------------------------------------------------------------- named bits (J2735)
+
+_LANE_DIRECTION_BITS: Final = ("ingressPath", "egressPath")
+_LANE_SHARING_BITS: Final = (
+    "overlappingLaneDescriptionProvided",
+    "multipleLanesTreatedAsOneLane",
+    "otherNonMotorizedTrafficTypes",
+    "individualMotorizedVehicleTraffic",
+    "busVehicleTraffic",
+    "taxiVehicleTraffic",
+    "pedestriansTraffic",
+    "cyclistVehicleTraffic",
+    "trackedVehicleTraffic",
+    "pedestrianTraffic",
+)
+_MANEUVER_BITS: Final = (
+    "maneuverStraightAllowed",
+    "maneuverLeftAllowed",
+    "maneuverRightAllowed",
+    "maneuverUTurnAllowed",
+    "maneuverLeftTurnOnRedAllowed",
+    "maneuverRightTurnOnRedAllowed",
+    "maneuverLaneChangeAllowed",
+    "maneuverNoStoppingAllowed",
+    "yieldAllwaysRequired",
+    "goWithHalt",
+    "caution",
+    "reserved1",
+)
+_STATUS_BITS: Final = (
+    "manualControlIsEnabled",
+    "stopTimeIsActivated",
+    "failureFlash",
+    "preemptIsActive",
+    "signalPriorityIsActive",
+    "fixedTimeOperation",
+    "trafficDependentOperation",
+    "standbyOperation",
+    "failureMode",
+    "off",
+    "recentMAPmessageUpdate",
+    "recentChangeInMAPassignedLanesIDsUsed",
+    "noValidMAPisAvailableAtThisTime",
+    "noValidSPATisAvailableAtThisTime",
+)
+# DF_LaneTypeAttributes: alternative -> (named bits, SIZE); vehicle is SIZE(8, ...).
+_LANE_TYPE_BITS: Final[dict[LaneType, tuple[tuple[str, ...], int]]] = {
+    LaneType.VEHICLE: (
+        (
+            "isVehicleRevocableLane",
+            "isVehicleFlyOverLane",
+            "hovLaneUseOnly",
+            "restrictedToBusUse",
+            "restrictedToTaxiUse",
+            "restrictedFromPublicUse",
+            "hasIRbeaconCoverage",
+            "permissionOnRequest",
+        ),
+        8,
+    ),
+    LaneType.CROSSWALK: (
+        (
+            "crosswalkRevocableLane",
+            "bicyleUseAllowed",
+            "isXwalkFlyOverLane",
+            "fixedCycleTime",
+            "biDirectionalCycleTimes",
+            "hasPushToWalkButton",
+            "audioSupport",
+            "rfSignalRequestPresent",
+            "unsignalizedSegmentsPresent",
+        ),
+        16,
+    ),
+    LaneType.BIKE_LANE: (
+        (
+            "bikeRevocableLane",
+            "pedestrianUseAllowed",
+            "isBikeFlyOverLane",
+            "fixedCycleTime",
+            "biDirectionalCycleTimes",
+            "isolatedByBarrier",
+            "unsignalizedSegmentsPresent",
+        ),
+        16,
+    ),
+    LaneType.SIDEWALK: (
+        ("sidewalk-RevocableLane", "bicyleUseAllowed", "isSidewalkFlyOverLane", "walkBikes"),
+        16,
+    ),
+    LaneType.MEDIAN: (
+        (
+            "median-RevocableLane",
+            "median",
+            "whiteLineHashing",
+            "stripeLines",
+            "doubleStripeLines",
+            "trafficCones",
+            "constructionBarrier",
+            "trafficChannels",
+            "lowCurbs",
+            "highCurbs",
+        ),
+        16,
+    ),
+    LaneType.STRIPING: (
+        (
+            "stripeToConnectingLanesRevocableLane",
+            "stripeDrawOnLeft",
+            "stripeDrawOnRight",
+            "stripeToConnectingLanesLeft",
+            "stripeToConnectingLanesRight",
+            "stripeToConnectingLanesAhead",
+        ),
+        16,
+    ),
+    LaneType.TRACKED_VEHICLE: (
+        (
+            "spec-RevocableLane",
+            "spec-commuterRailRoadTrack",
+            "spec-lightRailRoadTrack",
+            "spec-heavyRailRoadTrack",
+            "spec-otherRailType",
+        ),
+        16,
+    ),
+    LaneType.PARKING: (
+        (
+            "parkingRevocableLane",
+            "parallelParkingInUse",
+            "headInParkingInUse",
+            "doNotParkZone",
+            "parkingForBusUse",
+            "parkingForTaxiUse",
+            "noPublicParkingUse",
+        ),
+        16,
+    ),
+}
+# DE_SpeedConfidence, in code order.
+_SPEED_CONFIDENCE: Final = (
+    "unavailable",
+    "prec100ms",
+    "prec10ms",
+    "prec5ms",
+    "prec1ms",
+    "prec0-1ms",
+    "prec0-05ms",
+    "prec0-01ms",
+)
+_SPEED_LIMIT_NAMES: Final[dict[SpeedLimitType, str]] = {
+    SpeedLimitType.UNKNOWN: "unknown",
+    SpeedLimitType.MAX_SPEED_IN_SCHOOL_ZONE: "maxSpeedInSchoolZone",
+    SpeedLimitType.MAX_SPEED_IN_SCHOOL_ZONE_WHEN_CHILDREN_ARE_PRESENT: (
+        "maxSpeedInSchoolZoneWhenChildrenArePresent"
+    ),
+    SpeedLimitType.MAX_SPEED_IN_CONSTRUCTION_ZONE: "maxSpeedInConstructionZone",
+    SpeedLimitType.VEHICLE_MIN_SPEED: "vehicleMinSpeed",
+    SpeedLimitType.VEHICLE_MAX_SPEED: "vehicleMaxSpeed",
+    SpeedLimitType.VEHICLE_NIGHT_MAX_SPEED: "vehicleNightMaxSpeed",
+    SpeedLimitType.TRUCK_MIN_SPEED: "truckMinSpeed",
+    SpeedLimitType.TRUCK_MAX_SPEED: "truckMaxSpeed",
+    SpeedLimitType.TRUCK_NIGHT_MAX_SPEED: "truckNightMaxSpeed",
+    SpeedLimitType.VEHICLES_WITH_TRAILERS_MIN_SPEED: "vehiclesWithTrailersMinSpeed",
+    SpeedLimitType.VEHICLES_WITH_TRAILERS_MAX_SPEED: "vehiclesWithTrailersMaxSpeed",
+    SpeedLimitType.VEHICLES_WITH_TRAILERS_NIGHT_MAX_SPEED: "vehiclesWithTrailersNightMaxSpeed",
+}
+_ADVISORY_NAMES: Final[dict[AdvisorySpeedType, str]] = {
+    AdvisorySpeedType.NONE: "none",
+    AdvisorySpeedType.GREENWAVE: "greenwave",
+    AdvisorySpeedType.ECO_DRIVE: "ecoDrive",
+    AdvisorySpeedType.TRANSIT: "transit",
+}
+_NODE_XY_NAMES: Final = tuple(kind.value for kind in NODE_XY_BITS)
+
+
+def _key(name: str) -> str:
+    """Spelling-insensitive key: ODE drops dashes and upper-cases enumerations."""
+    return name.replace("-", "").replace("_", "").lower()
+
+
+def _table(names: Mapping[_T, str]) -> dict[str, _T]:
+    return {_key(name): value for value, name in names.items()}
+
+
+_PHASE_BY_KEY: Final = _table({s: s.asn1_name for s in MovementPhaseState})
+_SPEED_LIMIT_BY_KEY: Final = _table(_SPEED_LIMIT_NAMES)
+_ADVISORY_BY_KEY: Final = _table(_ADVISORY_NAMES)
+_CONFIDENCE_BY_KEY: Final = _table(dict(enumerate(_SPEED_CONFIDENCE)))
+_LANE_TYPE_BY_KEY: Final = _table({t: t.value for t in LaneType})
+_NODE_BY_KEY: Final = _table({k: k.value for k in NodeKind})
+
+# Model parameter -> J2735 field, for re-raising model validation errors.
+_FIELD_OF_PARAMETER: Final[dict[str, str]] = {
+    "lat_e7": "lat",
+    "lon_e7": "long",
+    "elevation_dm": "elevation",
+    "lat_e7/lon_e7": "delta",
+    "x_cm": "x",
+    "y_cm": "y",
+    "x_cm/y_cm": "delta",
+    "d_width_cm": "attributes.dWidth",
+    "d_elevation_dm": "attributes.dElevation",
+    "lane_id": "laneID",
+    "ingress_approach": "ingressApproach",
+    "egress_approach": "egressApproach",
+    "nodes/computed": "nodeList",
+    "nodes": "nodeList.nodes",
+    "lanes": "laneSet",
+    "lane_width_cm": "laneWidth",
+    "msg_issue_revision": "msgIssueRevision",
+    "reference_lane_id": "referenceLaneId",
+    "offset_x_cm": "offsetXaxis",
+    "offset_y_cm": "offsetYaxis",
+    "rotate_xy": "rotateXY",
+    "scale_x": "scaleXaxis",
+    "scale_y": "scaleYaxis",
+    "connecting_lane_id": "connectingLane.lane",
+    "signal_group": "signalGroup",
+    "user_class": "userClass",
+    "connection_id": "connectionID",
+    "speed_002mps": "speed",
+    "min_end_ds": "minEndTime",
+    "start_ds": "startTime",
+    "max_end_ds": "maxEndTime",
+    "likely_ds": "likelyTime",
+    "next_ds": "nextTime",
+    "speed_01mps": "speed",
+    "distance_m": "distance",
+    "states": "states",
+    "events": "state-time-speed",
+    "timestamp_ms": "timeStamp",
+}
+
+
+def _make(path: str, factory: Callable[[], _T]) -> _T:
+    """Build a model object; a validation error becomes a DecodeError at ``path``."""
+    try:
+        return factory()
+    except InvalidInputError as exc:
+        field = _FIELD_OF_PARAMETER.get(exc.parameter, exc.parameter)
+        raise DecodeError(f"{path}.{field}" if path else field, exc.allowed, exc.value) from exc
+
+
+# ---------------------------------------------------------------- primitive readers
+
+
+def _join(path: str, name: str) -> str:
+    return f"{path}.{name}" if path else name
+
+
+def _mapping(value: object, path: str) -> Mapping[str, object]:
+    if not isinstance(value, Mapping):
+        raise DecodeError(path, "a SEQUENCE (mapping)", value)
+    return value
+
+
+def _get(node: Mapping[str, object], name: str, d: Dialect, *aliases: str) -> object:
+    """The value of a field, or ``None`` if absent (ODE schema 6 writes ``null``)."""
+    value = node.get(name)
+    if value is None and d.ode:
+        for alias in aliases:
+            value = node.get(alias)
+            if value is not None:
+                break
+    return value
+
+
+def _required(
+    node: Mapping[str, object], name: str, path: str, d: Dialect, *aliases: str
+) -> object:
+    value = _get(node, name, d, *aliases)
+    if value is None:
+        raise DecodeError(_join(path, name), "a value (mandatory field)", None)
+    return value
+
+
+def _int(value: object, path: str, lo: int, hi: int, d: Dialect) -> int:
+    if isinstance(value, XerText) and d.xer:
+        text = value.strip()
+        if not _INT_TEXT.fullmatch(text):
+            raise DecodeError(path, f"an INTEGER in {lo}..{hi}", str(value))
+        number = int(text)
+    elif isinstance(value, int) and not isinstance(value, bool):
+        number = value
+    else:
+        raise DecodeError(path, f"an INTEGER in {lo}..{hi}", value)
+    if not lo <= number <= hi:
+        raise DecodeError(path, f"an INTEGER in {lo}..{hi}", number)
+    return number
+
+
+def _opt_int(
+    node: Mapping[str, object], name: str, path: str, lo: int, hi: int, d: Dialect, *aliases: str
+) -> int | None:
+    value = _get(node, name, d, *aliases)
+    return None if value is None else _int(value, _join(path, name), lo, hi, d)
+
+
+def _req_int(
+    node: Mapping[str, object], name: str, path: str, lo: int, hi: int, d: Dialect, *aliases: str
+) -> int:
+    return _int(_required(node, name, path, d, *aliases), _join(path, name), lo, hi, d)
+
+
+def _text(value: object, path: str, max_len: int) -> str:
+    if not isinstance(value, str) or not 1 <= len(value) <= max_len:
+        raise DecodeError(path, f"a string of 1..{max_len} characters", value)
+    return str(value)
+
+
+def _opt_name(node: Mapping[str, object], name: str, path: str, d: Dialect) -> str | None:
+    value = _get(node, name, d)
+    return None if value is None else _text(value, _join(path, name), 63)
+
+
+def _seq_of(value: object, path: str, item: str, d: Dialect) -> list[object]:
+    """A SEQUENCE OF, unwrapping XER's ``{ItemType: ...}`` and ODE's wrapper objects."""
+    if isinstance(value, list):
+        return value
+    if isinstance(value, Mapping) and len(value) == 1 and (d.xer or d.ode):
+        ((key, inner),) = value.items()
+        if d.xer and key == item:
+            return inner if isinstance(inner, list) else [inner]
+        if d.ode and isinstance(inner, list):
+            return inner
+    raise DecodeError(path, f"a SEQUENCE OF {item}", value)
+
+
+def _choice(value: object, path: str) -> tuple[str, object, str]:
+    """A CHOICE as ``(alternative, value, path of the alternative)``."""
+    if isinstance(value, tuple) and len(value) == 2 and isinstance(value[0], str):
+        alt, inner = value
+        return alt, inner, _join(path, alt)
+    if isinstance(value, Mapping):
+        present = [(k, v) for k, v in value.items() if v is not None]
+        if len(present) == 1 and isinstance(present[0][0], str):
+            alt, inner = present[0]
+            return alt, inner, _join(path, alt)
+    raise DecodeError(path, "a CHOICE (one alternative)", value)
+
+
+def _enum(value: object, path: str, table: Mapping[str, _T]) -> _T:
+    name: object = value
+    if isinstance(value, Mapping) and len(value) == 1:  # XER: <eventState><dark/></eventState>
+        ((name, empty),) = value.items()
+        if empty not in ("", None):
+            raise DecodeError(path, "an ENUMERATED value", value)
+    if isinstance(name, str):
+        found = table.get(_key(name))
+        if found is not None:
+            return found
+    raise DecodeError(path, "one of the ENUMERATED identifiers", value)
+
+
+def _bits(value: object, path: str, names: tuple[str, ...], size: int, d: Dialect) -> int:
+    """A BIT STRING of ``size`` bits (``size`` or more if extensible, as a lower bound)
+    as an integer in which named bit ``n`` is ``1 << n``; bits past the names are dropped."""
+    flags: list[bool]
+    if isinstance(value, XerText) and d.xer:
+        text = value.strip()
+        if len(text) < size or any(c not in "01" for c in text):
+            raise DecodeError(path, f"a BIT STRING of {size} 0/1 characters", str(value))
+        flags = [c == "1" for c in text]
+    elif isinstance(value, tuple) and len(value) == 2:  # asn1tools: (bytes, nbits)
+        data, nbits = value
+        if (
+            not isinstance(data, bytes)
+            or isinstance(nbits, bool)
+            or not isinstance(nbits, int)
+            or nbits < size
+            or len(data) != (nbits + 7) // 8
+        ):
+            raise DecodeError(path, f"(bytes, nbits) with nbits >= {size}", value)
+        flags = _flags_of(data, nbits)
+    elif isinstance(value, Mapping) and d.ode:
+        by_key = {_key(n): i for i, n in enumerate(names)}
+        result = 0
+        for bit_name, flag in value.items():
+            index = by_key.get(_key(bit_name)) if isinstance(bit_name, str) else None
+            if index is None:
+                raise DecodeError(_join(path, str(bit_name)), "a named bit", flag)
+            if not isinstance(flag, bool):
+                raise DecodeError(_join(path, bit_name), "a boolean", flag)
+            if flag:
+                result |= 1 << index
+        return result
+    elif isinstance(value, str | Mapping) and not d.xer and not d.ode:  # pycrate JER
+        flags = _jer_flags(value, path, size)
+    else:
+        raise DecodeError(path, f"a BIT STRING of {size} bits", value)
+    result = 0
+    for index in range(min(len(names), len(flags))):
+        if flags[index]:
+            result |= 1 << index
+    return result
+
+
+def _flags_of(data: bytes, nbits: int) -> list[bool]:
+    return [bool(data[i >> 3] >> (7 - (i & 7)) & 1) for i in range(nbits)]
+
+
+def _jer_flags(value: str | Mapping[str, object], path: str, size: int) -> list[bool]:
+    """JER: a hex string (the bit length is the type's SIZE, padded to whole bytes) or
+    ``{"value": hex, "length": n}``. Padding bits past the length must be 0."""
+    if isinstance(value, Mapping):
+        hex_text, nbits = value.get("value"), value.get("length")
+        if isinstance(nbits, bool) or not isinstance(nbits, int) or nbits < size:
+            raise DecodeError(_join(path, "length"), f"an integer >= {size}", nbits)
+        hex_path = _join(path, "value")
+    else:
+        hex_text, nbits, hex_path = value, size, path
+    if not isinstance(hex_text, str) or not _HEX_TEXT.fullmatch(hex_text):
+        raise DecodeError(hex_path, "a hex string of whole bytes", hex_text)
+    data = bytes.fromhex(hex_text)
+    if len(data) != (nbits + 7) // 8:
+        raise DecodeError(hex_path, f"{(nbits + 7) // 8} bytes for {nbits} bits", hex_text)
+    flags = _flags_of(data, len(data) * 8)
+    if any(flags[nbits:]):
+        raise DecodeError(hex_path, f"padding bits after bit {nbits - 1} set to 0", hex_text)
+    return flags[:nbits]
+
+
+def _flag(cls: type[_B], value: object, path: str, names: tuple[str, ...], d: Dialect) -> _B:
+    size = {LaneDirection: 2, LaneSharing: 10, AllowedManeuvers: 12, IntersectionStatus: 16}
+    return cls(_bits(value, path, names, size[cls], d))
+
+
+def _degrees_to_units(value: object, path: str, per_degree: Decimal) -> int:
+    """ODE degrees (or metres) -> exact J2735 integer units; refuses inexact values."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise DecodeError(path, "a number", value)
+    try:
+        scaled = Decimal(repr(value)) * per_degree
+    except InvalidOperation as exc:
+        raise DecodeError(path, "a finite number", value) from exc
+    if not scaled.is_finite() or scaled != scaled.to_integral_value():
+        raise DecodeError(path, f"a multiple of {1 / per_degree}", value)
+    return int(scaled)
+
+
+# ---------------------------------------------------------------- MAP
+
+
+def _reference_id(value: object, path: str, d: Dialect) -> IntersectionReferenceId:
+    node = _mapping(value, path)
+    region = _opt_int(node, "region", path, 0, 65535, d)
+    ident = _req_int(node, "id", path, 0, 65535, d)
+    return _make(path, lambda: IntersectionReferenceId(id=ident, region=region))
+
+
+def _position(value: object, path: str, d: Dialect) -> Position3D:
+    node = _mapping(value, path)
+    if d.ode:
+        lat = _degrees_to_units(
+            _required(node, "latitude", path, d), _join(path, "lat"), _E7_PER_DEG
+        )
+        lon = _degrees_to_units(
+            _required(node, "longitude", path, d), _join(path, "long"), _E7_PER_DEG
+        )
+        raw_el = _get(node, "elevation", d)
+        elevation = (
+            None
+            if raw_el is None
+            else _degrees_to_units(raw_el, _join(path, "elevation"), _DM_PER_M)
+        )
+        lat = _int(lat, _join(path, "lat"), *_LAT_WIRE, d)
+        lon = _int(lon, _join(path, "long"), *_LON_WIRE, d)
+        if elevation is not None:
+            elevation = _int(elevation, _join(path, "elevation"), *_ELEVATION_WIRE, d)
+    else:
+        lat = _req_int(node, "lat", path, *_LAT_WIRE, d)
+        lon = _req_int(node, "long", path, *_LON_WIRE, d)
+        elevation = _opt_int(node, "elevation", path, *_ELEVATION_WIRE, d)
+    el_dm = None if elevation == _ELEVATION_UNKNOWN else elevation
+    return _make(path, lambda: Position3D(lat_e7=lat, lon_e7=lon, elevation_dm=el_dm))
+
+
+def _node(value: object, path: str, d: Dialect) -> Node:
+    node = _mapping(value, path)
+    delta_path = _join(path, "delta")
+    alt, inner, alt_path = _choice(_required(node, "delta", path, d), delta_path)
+    kind = _NODE_BY_KEY.get(_key(alt))
+    if kind is None:
+        raise DecodeError(delta_path, "a node-XY1..6 or node-LatLon alternative", alt)
+    offset = _mapping(inner, alt_path)
+    d_width: int | None = None
+    d_elevation: int | None = None
+    attributes = _get(node, "attributes", d)
+    if attributes is not None:
+        attr_path = _join(path, "attributes")
+        attr = _mapping(attributes, attr_path)
+        d_width = _opt_int(attr, "dWidth", attr_path, -512, 511, d)
+        d_elevation = _opt_int(attr, "dElevation", attr_path, -512, 511, d)
+    if kind is NodeKind.LAT_LON:
+        if d.ode:
+            lat = _degrees_to_units(
+                _required(offset, "latitude", alt_path, d, "lat"),
+                _join(alt_path, "lat"),
+                _E7_PER_DEG,
+            )
+            lon = _degrees_to_units(
+                _required(offset, "longitude", alt_path, d, "lon"),
+                _join(alt_path, "lon"),
+                _E7_PER_DEG,
+            )
+        else:
+            lat = _req_int(offset, "lat", alt_path, -900000000, 900000000, d)
+            lon = _req_int(offset, "lon", alt_path, -1800000000, 1800000000, d)
+        return _make(
+            path,
+            lambda: Node(
+                kind=kind, lat_e7=lat, lon_e7=lon, d_width_cm=d_width, d_elevation_dm=d_elevation
+            ),
+        )
+    half = 1 << (NODE_XY_BITS[kind] - 1)
+    x = _req_int(offset, "x", alt_path, -half, half - 1, d)
+    y = _req_int(offset, "y", alt_path, -half, half - 1, d)
+    # The most negative value of each size means "unknown" (J2735 DE_Offset_B10..B16).
+    x_cm = None if x == -half else x
+    y_cm = None if y == -half else y
+    return _make(
+        path,
+        lambda: Node(
+            kind=kind, x_cm=x_cm, y_cm=y_cm, d_width_cm=d_width, d_elevation_dm=d_elevation
+        ),
+    )
+
+
+def _driven_offset(node: Mapping[str, object], name: str, path: str, d: Dialect) -> int:
+    value = _required(node, name, path, d)
+    field_path = _join(path, name)
+    if d.ode and not isinstance(value, Mapping):
+        return _int(value, field_path, -32767, 32767, d)
+    alt, inner, alt_path = _choice(value, field_path)
+    if alt == "small":
+        return _int(inner, alt_path, -2047, 2047, d)
+    if alt == "large":
+        return _int(inner, alt_path, -32767, 32767, d)
+    raise DecodeError(field_path, "a small or large alternative", alt)
+
+
+def _computed(value: object, path: str, d: Dialect) -> ComputedLane:
+    node = _mapping(value, path)
+    ref = _req_int(node, "referenceLaneId", path, 0, 255, d)
+    off_x = _driven_offset(node, "offsetXaxis", path, d)
+    off_y = _driven_offset(node, "offsetYaxis", path, d)
+    rotate = _opt_int(node, "rotateXY", path, 0, 28799, d)
+    scale_x = _opt_int(node, "scaleXaxis", path, -2048, 2047, d)
+    scale_y = _opt_int(node, "scaleYaxis", path, -2048, 2047, d)
+    return _make(
+        path,
+        lambda: ComputedLane(
+            reference_lane_id=ref,
+            offset_x_cm=off_x,
+            offset_y_cm=off_y,
+            rotate_xy=rotate,
+            scale_x=scale_x,
+            scale_y=scale_y,
+        ),
+    )
+
+
+def _connection(value: object, path: str, d: Dialect) -> Connection:
+    node = _mapping(value, path)
+    cl_path = _join(path, "connectingLane")
+    connecting = _mapping(_required(node, "connectingLane", path, d), cl_path)
+    lane = _req_int(connecting, "lane", cl_path, 0, 255, d)
+    raw_maneuver = _get(connecting, "maneuver", d)
+    maneuver = (
+        None
+        if raw_maneuver is None
+        else _flag(AllowedManeuvers, raw_maneuver, _join(cl_path, "maneuver"), _MANEUVER_BITS, d)
+    )
+    raw_remote = _get(node, "remoteIntersection", d)
+    remote = (
+        None
+        if raw_remote is None
+        else _reference_id(raw_remote, _join(path, "remoteIntersection"), d)
+    )
+    group = _opt_int(node, "signalGroup", path, 0, 255, d)
+    user_class = _opt_int(node, "userClass", path, 0, 255, d)
+    connection_id = _opt_int(node, "connectionID", path, 0, 255, d)
+    return _make(
+        path,
+        lambda: Connection(
+            connecting_lane_id=lane,
+            maneuver=maneuver,
+            remote_intersection=remote,
+            signal_group=None if group == _SIGNAL_GROUP_UNKNOWN else group,
+            user_class=user_class,
+            connection_id=connection_id,
+        ),
+    )
+
+
+def _lane(value: object, path: str, d: Dialect) -> Lane:
+    node = _mapping(value, path)
+    lane_id = _req_int(node, "laneID", path, 0, 255, d)
+    name = _opt_name(node, "name", path, d)
+    ingress = _opt_int(node, "ingressApproach", path, 0, 15, d)
+    egress = _opt_int(node, "egressApproach", path, 0, 15, d)
+    attr_path = _join(path, "laneAttributes")
+    attr = _mapping(_required(node, "laneAttributes", path, d), attr_path)
+    direction = _flag(
+        LaneDirection,
+        _required(attr, "directionalUse", attr_path, d),
+        _join(attr_path, "directionalUse"),
+        _LANE_DIRECTION_BITS,
+        d,
+    )
+    shared = _flag(
+        LaneSharing,
+        _required(attr, "sharedWith", attr_path, d, "shareWith"),
+        _join(attr_path, "sharedWith"),
+        _LANE_SHARING_BITS,
+        d,
+    )
+    type_path = _join(attr_path, "laneType")
+    alt, inner, alt_path = _choice(_required(attr, "laneType", attr_path, d), type_path)
+    lane_type = _LANE_TYPE_BY_KEY.get(_key(alt))
+    if lane_type is None:
+        raise DecodeError(type_path, "a LaneTypeAttributes alternative", alt)
+    type_names, type_size = _LANE_TYPE_BITS[lane_type]
+    type_attributes = _bits(inner, alt_path, type_names, type_size, d)
+    raw_maneuvers = _get(node, "maneuvers", d)
+    maneuvers = (
+        None
+        if raw_maneuvers is None
+        else _flag(AllowedManeuvers, raw_maneuvers, _join(path, "maneuvers"), _MANEUVER_BITS, d)
+    )
+    list_path = _join(path, "nodeList")
+    nl_alt, nl_inner, nl_path = _choice(_required(node, "nodeList", path, d), list_path)
+    nodes: tuple[Node, ...] | None = None
+    computed: ComputedLane | None = None
+    if nl_alt == "nodes":
+        items = _seq_of(nl_inner, nl_path, "NodeXY", d)
+        nodes = tuple(_node(item, f"{nl_path}[{i}]", d) for i, item in enumerate(items))
+    elif nl_alt == "computed":
+        computed = _computed(nl_inner, nl_path, d)
+    else:
+        raise DecodeError(list_path, "a nodes or computed alternative", nl_alt)
+    raw_connections = _get(node, "connectsTo", d)
+    connections: tuple[Connection, ...] = ()
+    if raw_connections is not None:
+        c_path = _join(path, "connectsTo")
+        items = _seq_of(raw_connections, c_path, "Connection", d)
+        connections = tuple(_connection(c, f"{c_path}[{i}]", d) for i, c in enumerate(items))
+    return _make(
+        path,
+        lambda: Lane(
+            lane_id=lane_id,
+            direction=direction,
+            lane_type=lane_type,
+            type_attributes=type_attributes,
+            shared_with=shared,
+            ingress_approach=ingress,
+            egress_approach=egress,
+            maneuvers=maneuvers,
+            nodes=nodes,
+            computed=computed,
+            connections=connections,
+            name=name,
+        ),
+    )
+
+
+def _speed_limit(value: object, path: str, d: Dialect) -> RegulatorySpeedLimit:
+    node = _mapping(value, path)
+    kind = _enum(_required(node, "type", path, d), _join(path, "type"), _SPEED_LIMIT_BY_KEY)
+    speed = _req_int(node, "speed", path, 0, 8191, d)
+    return _make(path, lambda: RegulatorySpeedLimit(kind=kind, speed_002mps=speed))
+
+
+def _intersection_geometry(value: object, path: str, d: Dialect) -> IntersectionGeometry:
+    node = _mapping(value, path)
+    name = _opt_name(node, "name", path, d)
+    ident = _reference_id(_required(node, "id", path, d), _join(path, "id"), d)
+    revision = _req_int(node, "revision", path, 0, 127, d)
+    ref = _position(_required(node, "refPoint", path, d), _join(path, "refPoint"), d)
+    lane_width = _opt_int(node, "laneWidth", path, 0, 32767, d)
+    limits: tuple[RegulatorySpeedLimit, ...] = ()
+    raw_limits = _get(node, "speedLimits", d)
+    if raw_limits is not None:
+        l_path = _join(path, "speedLimits")
+        items = _seq_of(raw_limits, l_path, "RegulatorySpeedLimit", d)
+        limits = tuple(_speed_limit(x, f"{l_path}[{i}]", d) for i, x in enumerate(items))
+    s_path = _join(path, "laneSet")
+    lanes_raw = _seq_of(_required(node, "laneSet", path, d), s_path, "GenericLane", d)
+    lanes = tuple(_lane(x, f"{s_path}[{i}]", d) for i, x in enumerate(lanes_raw))
+    return _make(
+        path,
+        lambda: IntersectionGeometry(
+            id=ident,
+            revision=revision,
+            ref_point=ref,
+            lanes=lanes,
+            lane_width_cm=lane_width,
+            speed_limits=limits,
+            name=name,
+        ),
+    )
+
+
+def build_map(value: object, d: Dialect) -> MapData:
+    """MSG_MapData from a normalised tree (paths start at the MapData fields)."""
+    node = _mapping(value, "MapData")
+    moy = _opt_int(node, "timeStamp", "", 0, 527040, d)
+    revision = _req_int(node, "msgIssueRevision", "", 0, 127, d)
+    intersections: tuple[IntersectionGeometry, ...] = ()
+    raw = _get(node, "intersections", d)
+    if raw is not None:
+        items = _seq_of(raw, "intersections", "IntersectionGeometry", d)
+        intersections = tuple(
+            _intersection_geometry(x, f"intersections[{i}]", d) for i, x in enumerate(items)
+        )
+    return _make(
+        "",
+        lambda: MapData(msg_issue_revision=revision, intersections=intersections, moy=moy),
+    )
+
+
+# ---------------------------------------------------------------- SPaT
+
+
+def _timing(value: object, path: str, d: Dialect) -> TimeChangeDetails:
+    node = _mapping(value, path)
+    hi = time_mark_max(d.edition)  # the edition's TimeMark range (0..36001 or 0..36111)
+    start = _opt_int(node, "startTime", path, 0, hi, d)
+    min_end = _req_int(node, "minEndTime", path, 0, hi, d)
+    max_end = _opt_int(node, "maxEndTime", path, 0, hi, d)
+    likely = _opt_int(node, "likelyTime", path, 0, hi, d)
+    confidence = _opt_int(node, "confidence", path, 0, 15, d)
+    next_time = _opt_int(node, "nextTime", path, 0, hi, d)
+    return _make(
+        path,
+        lambda: TimeChangeDetails(
+            min_end_ds=min_end,
+            start_ds=start,
+            max_end_ds=max_end,
+            likely_ds=likely,
+            confidence=confidence,
+            next_ds=next_time,
+        ),
+    )
+
+
+def _advisory(value: object, path: str, d: Dialect) -> AdvisorySpeed:
+    node = _mapping(value, path)
+    kind = _enum(_required(node, "type", path, d), _join(path, "type"), _ADVISORY_BY_KEY)
+    speed = _opt_int(node, "speed", path, 0, _SPEED_ADVICE_UNAVAILABLE, d)
+    raw_conf = _get(node, "confidence", d)
+    confidence = (
+        None if raw_conf is None else _enum(raw_conf, _join(path, "confidence"), _CONFIDENCE_BY_KEY)
+    )
+    distance = _opt_int(node, "distance", path, 0, 10000, d)
+    user_class = _opt_int(node, "class", path, 0, 255, d, "classId")
+    return _make(
+        path,
+        lambda: AdvisorySpeed(
+            type=kind,
+            speed_01mps=None if speed == _SPEED_ADVICE_UNAVAILABLE else speed,
+            confidence=confidence,
+            distance_m=distance,
+            user_class=user_class,
+        ),
+    )
+
+
+def _event(value: object, path: str, d: Dialect) -> MovementEvent:
+    node = _mapping(value, path)
+    state = _enum(_required(node, "eventState", path, d), _join(path, "eventState"), _PHASE_BY_KEY)
+    raw_timing = _get(node, "timing", d)
+    timing = None if raw_timing is None else _timing(raw_timing, _join(path, "timing"), d)
+    speeds: tuple[AdvisorySpeed, ...] = ()
+    raw_speeds = _get(node, "speeds", d)
+    if raw_speeds is not None:
+        sp_path = _join(path, "speeds")
+        items = _seq_of(raw_speeds, sp_path, "AdvisorySpeed", d)
+        speeds = tuple(_advisory(x, f"{sp_path}[{i}]", d) for i, x in enumerate(items))
+    return _make(path, lambda: MovementEvent(state=state, timing=timing, speeds=speeds))
+
+
+def _movement(value: object, path: str, d: Dialect) -> MovementState:
+    node = _mapping(value, path)
+    name = _opt_name(node, "movementName", path, d)
+    group = _req_int(node, "signalGroup", path, 0, 255, d)
+    e_path = _join(path, "state-time-speed")
+    raw_events = _required(node, "state-time-speed", path, d, "state_time_speed")
+    items = _seq_of(raw_events, e_path, "MovementEvent", d)
+    events = tuple(_event(x, f"{e_path}[{i}]", d) for i, x in enumerate(items))
+    return _make(path, lambda: MovementState(signal_group=group, events=events, name=name))
+
+
+def _intersection_state(value: object, path: str, d: Dialect) -> IntersectionState:
+    node = _mapping(value, path)
+    name = _opt_name(node, "name", path, d)
+    ident = _reference_id(_required(node, "id", path, d), _join(path, "id"), d)
+    revision = _req_int(node, "revision", path, 0, 127, d)
+    status = _flag(
+        IntersectionStatus,
+        _required(node, "status", path, d),
+        _join(path, "status"),
+        _STATUS_BITS,
+        d,
+    )
+    moy = _opt_int(node, "moy", path, 0, 527040, d)
+    stamp = _opt_int(node, "timeStamp", path, 0, 65535, d)
+    enabled: tuple[int, ...] = ()
+    raw_enabled = _get(node, "enabledLanes", d)
+    if raw_enabled is not None:
+        en_path = _join(path, "enabledLanes")
+        items = _seq_of(raw_enabled, en_path, "LaneID", d)
+        enabled = tuple(_int(x, f"{en_path}[{i}]", 0, 255, d) for i, x in enumerate(items))
+    st_path = _join(path, "states")
+    raw_states = _seq_of(_required(node, "states", path, d), st_path, "MovementState", d)
+    states = tuple(_movement(x, f"{st_path}[{i}]", d) for i, x in enumerate(raw_states))
+    return _make(
+        path,
+        lambda: IntersectionState(
+            id=ident,
+            revision=revision,
+            status=status,
+            states=states,
+            moy=moy,
+            timestamp_ms=stamp,
+            enabled_lanes=enabled,
+            name=name,
+        ),
+    )
+
+
+def build_spat(value: object, d: Dialect) -> Spat:
+    """MSG_SPAT from a normalised tree (paths start at the SPAT fields)."""
+    node = _mapping(value, "SPAT")
+    moy = _opt_int(node, "timeStamp", "", 0, 527040, d)
+    name = _opt_name(node, "name", "", d)
+    raw = _required(node, "intersections", "", d, "intersectionStateList")
+    items = _seq_of(raw, "intersections", "IntersectionState", d)
+    states = tuple(_intersection_state(x, f"intersections[{i}]", d) for i, x in enumerate(items))
+    return _make("", lambda: Spat(intersections=states, moy=moy, name=name))

@@ -1,0 +1,135 @@
+"""asn1c XER (XML) parsed safely with the standard library's expat (private).
+
+XML received over the air is untrusted. The parser:
+
+* refuses any DOCTYPE (so no internal or external DTD, no entity declarations, no
+  billion-laughs expansion), any entity or notation declaration and any external entity
+  reference, and never reads parameter entities;
+* refuses input longer than ``max_bytes`` before parsing, and elements nested deeper than
+  ``max_depth`` while parsing;
+* adds no run-time dependency (``xml.parsers.expat`` is part of CPython).
+
+The tree it returns is the normalised tree of ``_build``: an element with child elements
+becomes a mapping (distinct child names) or a list (a repeated child name: SEQUENCE OF);
+a leaf becomes :class:`~glosa_core.readers._build.XerText`.
+"""
+
+from __future__ import annotations
+
+from typing import Final, final
+from xml.parsers import expat
+
+from glosa_core.errors import DecodeError
+from glosa_core.readers._build import XerText
+
+__all__ = ["DEFAULT_MAX_XML_BYTES", "DEFAULT_MAX_XML_DEPTH", "parse_xer"]
+
+DEFAULT_MAX_XML_BYTES: Final = 4 * 1024 * 1024
+"""Largest XML document read, in bytes (characters for ``str``): 4 MiB, about 60 times the
+28-lane 12110 MAP sample (69 kB with its ODE envelope)."""
+
+DEFAULT_MAX_XML_DEPTH: Final = 64
+"""Deepest element nesting read: the deepest J2735 MAP or SPaT path in XER, inside the ODE
+envelope, is about 16 elements."""
+
+
+@final
+class _RefusedError(Exception):
+    """Raised inside an expat handler to stop the parse."""
+
+    def __init__(self, path: str, expected: str, value: object) -> None:
+        super().__init__(path)
+        self.path = path
+        self.expected = expected
+        self.value = value
+
+
+def _refuse_doctype(name: str, *_args: object) -> None:
+    raise _RefusedError("(document)", "XML without a DOCTYPE (DTDs are refused)", name)
+
+
+def _refuse_entity(name: str, *_args: object) -> None:
+    raise _RefusedError("(document)", "XML without entity declarations", name)
+
+
+def _refuse_external(
+    context: str | None, base: str | None, system_id: str | None, *_a: object
+) -> int:
+    raise _RefusedError("(document)", "XML without external entities", system_id)
+
+
+def _refuse_notation(name: str, *_args: object) -> None:
+    raise _RefusedError("(document)", "XML without notation declarations", name)
+
+
+@final
+class _TreeBuilder:
+    """expat handlers that build the normalised tree with a bounded depth."""
+
+    __slots__ = ("max_depth", "root", "stack")
+
+    def __init__(self, max_depth: int) -> None:
+        self.max_depth = max_depth
+        # Each open element: [tag, children as (tag, value) pairs, text parts].
+        self.stack: list[tuple[str, list[tuple[str, object]], list[str]]] = []
+        self.root: tuple[str, object] | None = None
+
+    def start(self, tag: str, _attributes: object) -> None:
+        if len(self.stack) >= self.max_depth:
+            raise _RefusedError(
+                "/".join(t for t, _, _ in self.stack) + "/" + tag,
+                f"elements nested at most {self.max_depth} deep",
+                len(self.stack) + 1,
+            )
+        self.stack.append((tag, [], []))
+
+    def end(self, _tag: str) -> None:
+        tag, children, text = self.stack.pop()
+        value: object
+        if children:
+            tags = [t for t, _ in children]
+            distinct = len(set(tags)) == len(tags)
+            # Distinct names: a SEQUENCE; a repeated name: the items of a SEQUENCE OF.
+            value = dict(children) if distinct else [v for _, v in children]
+        else:
+            value = XerText("".join(text).strip())
+        if self.stack:
+            self.stack[-1][1].append((tag, value))
+        else:
+            self.root = (tag, value)
+
+    def text(self, data: str) -> None:
+        if self.stack:
+            self.stack[-1][2].append(data)
+
+
+def parse_xer(
+    data: str | bytes,
+    *,
+    max_bytes: int = DEFAULT_MAX_XML_BYTES,
+    max_depth: int = DEFAULT_MAX_XML_DEPTH,
+) -> tuple[str, object]:
+    """Parse an XML document into ``(root tag, normalised tree)``; DecodeError if refused."""
+    if len(data) > max_bytes:
+        raise DecodeError("(document)", f"at most {max_bytes} bytes of XML", len(data))
+    builder = _TreeBuilder(max_depth)
+    parser = expat.ParserCreate()
+    parser.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
+    parser.StartDoctypeDeclHandler = _refuse_doctype
+    parser.EntityDeclHandler = _refuse_entity
+    parser.UnparsedEntityDeclHandler = _refuse_entity
+    parser.NotationDeclHandler = _refuse_notation
+    parser.ExternalEntityRefHandler = _refuse_external
+    parser.StartElementHandler = builder.start
+    parser.EndElementHandler = builder.end
+    parser.CharacterDataHandler = builder.text
+    parser.buffer_text = True
+    try:
+        parser.Parse(data, True)
+    except _RefusedError as exc:
+        raise DecodeError(exc.path, exc.expected, exc.value) from None
+    except expat.ExpatError as exc:
+        raise DecodeError("(document)", "well-formed XML", str(exc)) from None
+    if builder.root is None:  # pragma: no cover - expat refuses a document without a root
+        raise DecodeError("(document)", "an XML root element", None)
+    return builder.root
