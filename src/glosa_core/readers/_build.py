@@ -376,6 +376,18 @@ def _required(
     return value
 
 
+def _ode_degrees(
+    node: Mapping[str, object], ode_names: tuple[str, ...], path: str, field: str, d: Dialect
+) -> object:
+    """An ODE field spelt differently from J2735 (``latitude`` for ``lat``); a missing one
+    is reported under its J2735 name."""
+    for name in ode_names:
+        value = _get(node, name, d)
+        if value is not None:
+            return value
+    raise DecodeError(_join(path, field), "a value (mandatory field)", None)
+
+
 def _int(value: object, path: str, lo: int, hi: int, d: Dialect) -> int:
     if isinstance(value, XerText) and d.xer:
         text = value.strip()
@@ -554,10 +566,10 @@ def _position(value: object, path: str, d: Dialect) -> Position3D:
     node = _mapping(value, path)
     if d.ode:
         lat = _degrees_to_units(
-            _required(node, "latitude", path, d), _join(path, "lat"), _E7_PER_DEG
+            _ode_degrees(node, ("latitude",), path, "lat", d), _join(path, "lat"), _E7_PER_DEG
         )
         lon = _degrees_to_units(
-            _required(node, "longitude", path, d), _join(path, "long"), _E7_PER_DEG
+            _ode_degrees(node, ("longitude",), path, "long", d), _join(path, "long"), _E7_PER_DEG
         )
         raw_el = _get(node, "elevation", d)
         elevation = (
@@ -596,12 +608,12 @@ def _node(value: object, path: str, d: Dialect) -> Node:
     if kind is NodeKind.LAT_LON:
         if d.ode:
             lat = _degrees_to_units(
-                _required(offset, "latitude", alt_path, d, "lat"),
+                _ode_degrees(offset, ("latitude", "lat"), alt_path, "lat", d),
                 _join(alt_path, "lat"),
                 _E7_PER_DEG,
             )
             lon = _degrees_to_units(
-                _required(offset, "longitude", alt_path, d, "lon"),
+                _ode_degrees(offset, ("longitude", "lon"), alt_path, "lon", d),
                 _join(alt_path, "lon"),
                 _E7_PER_DEG,
             )

@@ -35,7 +35,7 @@ OdeMetadata = tuple[float | None, int | None]
 
 
 def _message_id(value: object, d: Dialect) -> int:
-    if isinstance(value, XerText) and d.xer and value.isdigit():
+    if isinstance(value, XerText) and d.xer and value.isascii() and value.isdigit():
         return int(value)
     if isinstance(value, int) and not isinstance(value, bool):
         return value
@@ -67,8 +67,8 @@ def read_frame(frame: Mapping[str, object], d: Dialect) -> MapData | Spat:
         if not isinstance(value, Mapping) or set(value) != {name}:
             raise DecodeError("value", f"a {name} element for messageId {message_id}", value)
         value = value[name]
-    if value is None:
-        raise DecodeError("value", f"a {name}", None)
+    if not isinstance(value, Mapping):
+        raise DecodeError("value", f"a {name} (mapping)", value)
     return read_body(message_id, value, d)
 
 
@@ -105,7 +105,12 @@ def read_ode_metadata(metadata: object, d: Dialect) -> OdeMetadata:
     version: int | None
     if version_raw is None or version_raw == "":
         version = None
-    elif isinstance(version_raw, XerText) and d.xer and version_raw.isdigit():
+    elif (
+        isinstance(version_raw, XerText)
+        and d.xer
+        and version_raw.isascii()
+        and version_raw.isdigit()
+    ):
         version = int(version_raw)
     elif isinstance(version_raw, int) and not isinstance(version_raw, bool):
         version = version_raw

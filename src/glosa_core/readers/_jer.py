@@ -23,5 +23,5 @@ def read_frame_or_body(tree: Mapping[str, object], d: Dialect) -> MapData | Spat
         return read_frame(tree, d)
     message_id = bare_message_id(tree)
     if message_id is None:
-        raise DecodeError("messageId", "a MessageFrame, MapData or SPAT", sorted(tree)[:5])
+        raise DecodeError("messageId", "a MessageFrame, MapData or SPAT", list(tree)[:5])
     return read_body(message_id, tree, d)
