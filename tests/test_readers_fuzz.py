@@ -4,6 +4,7 @@ error's path names a field of the (mutated) input's J2735 structure."""
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Mapping
 from typing import Final
@@ -29,8 +30,11 @@ from tests._readers_util import (
 
 Key = str | int
 _COMPONENT: Final = re.compile(r"([^.\[\]]+)((?:\[\d+\])*)")
+# GLOSA_FUZZ_EXAMPLES raises the example count for a longer local hunt.
 _FUZZ: Final = settings(
-    max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+    max_examples=int(os.environ.get("GLOSA_FUZZ_EXAMPLES", "120")),
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
 )
 
 

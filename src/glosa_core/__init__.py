@@ -8,6 +8,14 @@ conventions are written once in ``docs/conventions.md``.
 
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, GlosaError, InvalidInputError
+from glosa_core.readers import (
+    DecodedMessage,
+    MessageForm,
+    read_map,
+    read_map_csv,
+    read_message,
+    read_spat,
+)
 from glosa_core.signal import (
     MovementPhaseState,
     SignalColor,
@@ -34,14 +42,20 @@ __all__ = [
     "DEFAULT_EDITION",
     "DEFAULT_PAST_TOLERANCE_S",
     "DecodeError",
+    "DecodedMessage",
     "GlosaError",
     "InvalidInputError",
     "J2735Edition",
+    "MessageForm",
     "MovementPhaseState",
     "SignalColor",
     "__version__",
     "encode_time_mark",
     "message_time_unix",
+    "read_map",
+    "read_map_csv",
+    "read_message",
+    "read_spat",
     "seconds_of_hour",
     "seconds_since",
     "seconds_since_array",

@@ -22,15 +22,15 @@ __all__ = ["read_ode"]
 
 
 def _message_id(payload: Mapping[str, object], data: Mapping[str, object]) -> int:
-    found = bare_message_id(data)
-    if found is not None:
-        return found
     data_type = payload.get("dataType")
     if isinstance(data_type, str):
         if data_type.endswith("MAP"):
             return MESSAGE_ID_MAP
         if data_type.endswith("SPAT"):
             return MESSAGE_ID_SPAT
+    found = bare_message_id(data)
+    if found is not None:
+        return found
     raise DecodeError("payload.dataType", "a J2735MAP or J2735SPAT payload", data_type)
 
 
