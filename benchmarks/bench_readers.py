@@ -56,12 +56,13 @@ def main() -> None:
     v8 = (d / "jpo-ode__12110_MAP__ode-json-v8.json").read_text()
     v6 = (d / "geojsonconverter__12110_MAP__ode-json-v6.json").read_text()
     jer = (d / "v2x-hub__156_MAP__pycrate-jer.json").read_text()
+    tree_v8, tree_v6 = json.loads(v8), json.loads(v6)
     cases: list[tuple[str, int, Callable[[], object]]] = [
         ("12110 asn1c XER (text)", len(xer), lambda: read_message(xer)),
         ("12110 ODE v8 (text)", len(v8), lambda: read_message(v8)),
         ("12110 ODE v6 (text)", len(v6), lambda: read_message(v6)),
-        ("12110 ODE v8 (parsed tree)", len(v8), lambda t=json.loads(v8): read_message(t)),
-        ("12110 ODE v6 (parsed tree)", len(v6), lambda t=json.loads(v6): read_message(t)),
+        ("12110 ODE v8 (parsed tree)", len(v8), lambda: read_message(tree_v8)),
+        ("12110 ODE v6 (parsed tree)", len(v6), lambda: read_message(tree_v6)),
         ("156 pycrate JER (text)", len(jer), lambda: read_message(jer)),
     ]
     print(f"{'message and form':<30} {'bytes':>8} {'median ms':>10}   ({runs} runs)")
