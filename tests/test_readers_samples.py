@@ -384,3 +384,27 @@ def test_decoded_message_is_frozen_value() -> None:
     assert decoded == read_message(json.loads(sample_text(ODE_V8_SPAT_12111)))
     with pytest.raises(AttributeError):
         decoded.form = MessageForm.PYCRATE_JER  # type: ignore[misc]
+
+
+def test_12110_raw_deltas_agree_with_the_conflict_monitor_decode() -> None:
+    """An independent decoder's processed 12110 (revision 2, 26 lanes) lists each node's raw
+    delta, dElevation and dWidth. Revision 2 redrew the far ends of four lanes, so: every
+    lane it has exists here, the three nodes nearest the stop line agree for every lane,
+    and all nodes agree for all but those four lanes."""
+    ours = read_map(repaired_xer_map_12110()).intersections[0]
+    oracle = sample_json(GEOJSON_ORACLE)
+    features = oracle["mapFeatureCollection"]["features"]  # type: ignore[index]
+    assert len(features) == 26
+    whole = 0
+    for feature in features:
+        props = feature["properties"]
+        lane = ours.lane(props["laneId"])
+        assert lane is not None
+        assert lane.nodes is not None
+        theirs = [
+            (n["delta"][0], n["delta"][1], n["delevation"], n["dwidth"]) for n in props["nodes"]
+        ]
+        mine = [(n.x_cm, n.y_cm, n.d_elevation_dm, n.d_width_cm) for n in lane.nodes]
+        assert theirs[:3] == mine[:3], props["laneId"]
+        whole += theirs == mine
+    assert whole == 26 - 4
