@@ -63,7 +63,7 @@ _BIT_SIZES: Final = {
     "parking": 16,
     "status": 16,
 }
-_CHOICES: Final = {"delta", "laneType", "nodeList", "offsetXaxis", "offsetYaxis"}
+_CHOICES: Final = {"delta", "laneType", "nodeList", "offsetXaxis", "offsetYaxis"}  # CHOICE fields
 
 
 def jer_to_asn1tools(value: object, key: str = "") -> object:

@@ -408,3 +408,57 @@ def test_12110_raw_deltas_agree_with_the_conflict_monitor_decode() -> None:
         assert theirs[:3] == mine[:3], props["laneId"]
         whole += theirs == mine
     assert whole == 26 - 4
+
+
+def test_sequence_of_sizes_are_checked() -> None:
+    tree = _jer_map()
+    _lanes(tree)[0]["connectsTo"] = []
+    with pytest.raises(DecodeError) as info:
+        read_map(tree)
+    assert info.value.path == "intersections[0].laneSet[0].connectsTo"
+    assert info.value.value == 0
+
+
+def test_computed_lane_and_lat_lon_node_in_jer_and_asn1tools() -> None:
+    tree = _jer_map()
+    lanes = _lanes(tree)
+    lanes[1]["nodeList"] = {
+        "computed": {
+            "referenceLaneId": 1,
+            "offsetXaxis": {"small": 300},
+            "offsetYaxis": {"large": -4000},
+            "rotateXY": 100,
+            "scaleXaxis": -5,
+        }
+    }
+    lanes[2]["nodeList"]["nodes"][0]["delta"] = {  # type: ignore[index]
+        "node-LatLon": {"lon": -772410000, "lat": 389284000}
+    }
+    for data in (tree, jer_to_asn1tools(tree)):
+        g = read_map(data).intersections[0]  # type: ignore[arg-type]
+        computed = g.lanes[1].computed
+        assert computed is not None
+        assert (computed.reference_lane_id, computed.offset_x_cm, computed.offset_y_cm) == (
+            1,
+            300,
+            -4000,
+        )
+        assert (computed.rotate_xy, computed.scale_x, computed.scale_y) == (100, -5, None)
+        nodes = g.lanes[2].nodes
+        assert nodes is not None
+        assert nodes[0].kind is NodeKind.LAT_LON
+        assert (nodes[0].lat_e7, nodes[0].lon_e7, nodes[0].x_cm) == (389284000, -772410000, None)
+
+
+def test_small_driven_offset_out_of_its_range_is_refused() -> None:
+    tree = _jer_map()
+    _lanes(tree)[1]["nodeList"] = {
+        "computed": {
+            "referenceLaneId": 1,
+            "offsetXaxis": {"small": 2048},
+            "offsetYaxis": {"small": 0},
+        }
+    }
+    with pytest.raises(DecodeError) as info:
+        read_map(tree)
+    assert info.value.path == "intersections[0].laneSet[1].nodeList.computed.offsetXaxis.small"

@@ -427,17 +427,39 @@ def _opt_name(node: Mapping[str, object], name: str, path: str, d: Dialect) -> s
     return None if value is None else _text(value, _join(path, name), 63)
 
 
+# SIZE of each SEQUENCE OF, by item type (J2735 DF_*List / DF_NodeSetXY).
+_SEQ_SIZES: Final[dict[str, tuple[int, int]]] = {
+    "IntersectionGeometry": (1, 32),
+    "GenericLane": (1, 255),
+    "NodeXY": (2, 63),
+    "Connection": (1, 16),
+    "RegulatorySpeedLimit": (1, 9),
+    "IntersectionState": (1, 32),
+    "MovementState": (1, 255),
+    "MovementEvent": (1, 16),
+    "AdvisorySpeed": (1, 16),
+    "LaneID": (1, 16),
+}
+
+
 def _seq_of(value: object, path: str, item: str, d: Dialect) -> list[object]:
-    """A SEQUENCE OF, unwrapping XER's ``{ItemType: ...}`` and ODE's wrapper objects."""
+    """A SEQUENCE OF within its SIZE, unwrapping XER's ``{ItemType: ...}`` and ODE's
+    wrapper objects."""
+    items: list[object] | None = None
     if isinstance(value, list):
-        return value
-    if isinstance(value, Mapping) and len(value) == 1 and (d.xer or d.ode):
+        items = value
+    elif isinstance(value, Mapping) and len(value) == 1 and (d.xer or d.ode):
         ((key, inner),) = value.items()
         if d.xer and key == item:
-            return inner if isinstance(inner, list) else [inner]
-        if d.ode and isinstance(inner, list):
-            return inner
-    raise DecodeError(path, f"a SEQUENCE OF {item}", value)
+            items = inner if isinstance(inner, list) else [inner]
+        elif d.ode and isinstance(inner, list):
+            items = inner
+    lo, hi = _SEQ_SIZES[item]
+    if items is None:
+        raise DecodeError(path, f"a SEQUENCE OF {item}", value)
+    if not lo <= len(items) <= hi:
+        raise DecodeError(path, f"a SEQUENCE OF {lo}..{hi} {item}", len(items))
+    return items
 
 
 def _choice(value: object, path: str) -> tuple[str, object, str]:
