@@ -25,7 +25,7 @@ from glosa_core.readers import (
     read_spat,
 )
 from glosa_core.signal import MovementPhaseState
-from glosa_core.spat import IntersectionStatus, Spat
+from glosa_core.spat import AdvisorySpeedType, IntersectionStatus, Spat
 from tests._readers_util import (
     CSV_MAPS,
     GEOJSON_ORACLE,
@@ -181,6 +181,15 @@ def test_12111_spat_ode_v6_reads_start_and_next_time_and_status_bit() -> None:
     timing = state.states[0].current.timing
     assert timing is not None
     assert (timing.start_ds, timing.next_ds, timing.likely_ds) == (22120, 22121, None)
+    # Signal group 5 carries two advisory speeds in the sample text (GREENWAVE, ECODRIVE).
+    group5 = state.movement(5)
+    assert group5 is not None
+    speeds = group5.current.speeds
+    assert [s.type for s in speeds] == [AdvisorySpeedType.GREENWAVE, AdvisorySpeedType.ECO_DRIVE]
+    assert all(
+        (s.speed_01mps, s.confidence, s.distance_m, s.user_class) == (10, 4, 1000, 0)
+        for s in speeds
+    )
 
 
 def test_the_six_maps_of_the_multi_map_csv_read() -> None:
