@@ -77,3 +77,20 @@ def test_malformed_and_wrong_root_xml_are_decode_errors() -> None:
     with pytest.raises(DecodeError) as info:
         read_message("<Foo><bar>1</bar></Foo>", form=MessageForm.ASN1C_XER)
     assert info.value.path == "Foo"
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["[" * 200_000 + "]" * 200_000, '{"a":' * 100_000 + "1" + "}" * 100_000, "null", "[1]"],
+    ids=["deep-array", "deep-object", "null", "array"],
+)
+def test_deep_or_non_object_json_is_a_decode_error(text: str) -> None:
+    with pytest.raises(DecodeError) as info:
+        read_message(text)
+    assert info.value.path == "(document)"
+
+
+def test_invalid_utf8_is_a_decode_error() -> None:
+    with pytest.raises(DecodeError) as info:
+        read_message(b'{"messageId": "\xff"}')
+    assert info.value.path == "(document)"
