@@ -291,6 +291,29 @@ _CONFIDENCE_BY_KEY: Final = _table(dict(enumerate(_SPEED_CONFIDENCE)))
 _LANE_TYPE_BY_KEY: Final = _table({t: t.value for t in LaneType})
 _NODE_BY_KEY: Final = _table({k: k.value for k in NodeKind})
 
+
+def _bit_index(names: tuple[str, ...]) -> dict[str, int]:
+    """Named bit -> index, under the ASN.1 name and its spelling-insensitive key."""
+    return {**{_key(n): i for i, n in enumerate(names)}, **{n: i for i, n in enumerate(names)}}
+
+
+_BIT_INDEX: Final[dict[tuple[str, ...], dict[str, int]]] = {
+    names: _bit_index(names)
+    for names in (
+        _LANE_DIRECTION_BITS,
+        _LANE_SHARING_BITS,
+        _MANEUVER_BITS,
+        _STATUS_BITS,
+        *(bits for bits, _size in _LANE_TYPE_BITS.values()),
+    )
+}
+_FLAG_SIZES: Final[dict[type[BitString], int]] = {
+    LaneDirection: 2,
+    LaneSharing: 10,
+    AllowedManeuvers: 12,
+    IntersectionStatus: 16,
+}
+
 # Model parameter -> J2735 field, for re-raising model validation errors.
 _FIELD_OF_PARAMETER: Final[dict[str, str]] = {
     "lat_e7": "lat",
@@ -509,10 +532,12 @@ def _bits(value: object, path: str, names: tuple[str, ...], size: int, d: Dialec
             raise DecodeError(path, f"(bytes, nbits) with nbits >= {size}", value)
         flags = _flags_of(data, nbits)
     elif isinstance(value, Mapping) and d.ode:
-        by_key = {_key(n): i for i, n in enumerate(names)}
+        by_name = _BIT_INDEX[names]
         result = 0
         for bit_name, flag in value.items():
-            index = by_key.get(_key(bit_name)) if isinstance(bit_name, str) else None
+            index = by_name.get(bit_name)
+            if index is None and isinstance(bit_name, str):
+                index = by_name.get(_key(bit_name))
             if index is None:
                 raise DecodeError(_join(path, str(bit_name)), "a named bit", flag)
             if not isinstance(flag, bool):
@@ -557,8 +582,7 @@ def _jer_flags(value: str | Mapping[str, object], path: str, size: int) -> list[
 
 
 def _flag(cls: type[_B], value: object, path: str, names: tuple[str, ...], d: Dialect) -> _B:
-    size = {LaneDirection: 2, LaneSharing: 10, AllowedManeuvers: 12, IntersectionStatus: 16}
-    return cls(_bits(value, path, names, size[cls], d))
+    return cls(_bits(value, path, names, _FLAG_SIZES[cls], d))
 
 
 def _degrees_to_units(value: object, path: str, per_degree: Decimal) -> int:
