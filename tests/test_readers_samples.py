@@ -471,3 +471,14 @@ def test_small_driven_offset_out_of_its_range_is_refused() -> None:
     with pytest.raises(DecodeError) as info:
         read_map(tree)
     assert info.value.path == "intersections[0].laneSet[1].nodeList.computed.offsetXaxis.small"
+
+
+@pytest.mark.parametrize("version", [-1, 10**7, "8", True])
+def test_bad_ode_schema_version_is_a_decode_error(version: object) -> None:
+    tree = sample_json(ODE_V8_SPAT_12111)
+    metadata = tree["metadata"]
+    assert isinstance(metadata, dict)
+    metadata["schemaVersion"] = version
+    with pytest.raises(DecodeError) as info:
+        read_message(tree)
+    assert info.value.path == "metadata.schemaVersion"

@@ -28,13 +28,19 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Final, final
 
-from glosa_core._check import check_int
+from glosa_core._check import check_finite, check_int
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, InvalidInputError
 from glosa_core.mapdata import MapData
 from glosa_core.readers._asn1tools import read_asn1tools, uses_asn1tools_values
 from glosa_core.readers._build import Dialect
-from glosa_core.readers._envelope import read_body, read_frame, read_ode_metadata
+from glosa_core.readers._envelope import (
+    MESSAGE_ID_MAP,
+    MESSAGE_ID_SPAT,
+    read_body,
+    read_frame,
+    read_ode_metadata,
+)
 from glosa_core.readers._jer import read_frame_or_body
 from glosa_core.readers._ode import read_ode
 from glosa_core.readers._xer import DEFAULT_MAX_XML_BYTES, DEFAULT_MAX_XML_DEPTH, parse_xer
@@ -57,7 +63,11 @@ DEFAULT_MAX_INPUT_BYTES: Final = DEFAULT_MAX_XML_BYTES
 
 @enum.unique
 class MessageForm(enum.Enum):
-    """The form a decoded message came in."""
+    """The form a decoded message came in.
+
+    >>> MessageForm("ode-json")
+    <MessageForm.ODE_JSON: 'ode-json'>
+    """
 
     ASN1C_XER = "asn1c-xer"
     ODE_JSON = "ode-json"
@@ -74,6 +84,16 @@ class DecodedMessage:
     usable as the receive time; ``ode_schema_version`` its ``schemaVersion``; both ``None``
     for forms without the envelope. ``edition`` is the J2735 edition the message was read
     under (it bounds the TimeMarks).
+
+    >>> ode = {"metadata": {"odeReceivedAt": "2024-12-10T17:34:40.359Z", "schemaVersion": 8},
+    ...        "payload": {"dataType": "us.dot.its.jpo.ode.plugin.j2735.J2735SPAT", "data": {
+    ...            "intersectionStateList": {"intersectionStatelist": [{
+    ...                "id": {"id": 12111}, "revision": 0, "status": {"off": False},
+    ...                "states": {"movementList": [{"signalGroup": 2, "state_time_speed": {
+    ...                    "movementEventList": [{"eventState": "STOP_AND_REMAIN"}]}}]}}]}}}}
+    >>> decoded = read_message(ode)
+    >>> decoded.form, decoded.received_at_unix_s, decoded.ode_schema_version
+    (<MessageForm.ODE_JSON: 'ode-json'>, 1733852080.359, 8)
     """
 
     message: MapData | Spat
@@ -81,6 +101,18 @@ class DecodedMessage:
     edition: J2735Edition
     received_at_unix_s: float | None = None
     ode_schema_version: int | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.message, MapData | Spat):
+            raise InvalidInputError("message", "a MapData or a Spat", self.message)
+        if not isinstance(self.form, MessageForm):
+            raise InvalidInputError("form", "a MessageForm", self.form)
+        if not isinstance(self.edition, J2735Edition):
+            raise InvalidInputError("edition", "a J2735Edition", self.edition)
+        if self.received_at_unix_s is not None:
+            check_finite("received_at_unix_s", self.received_at_unix_s)
+        if self.ode_schema_version is not None:
+            check_int("ode_schema_version", self.ode_schema_version, 0, 1_000_000)
 
 
 def _text(data: str | bytes, max_bytes: int) -> str:
@@ -129,7 +161,7 @@ def _read_xer(
     if root == "MessageFrame":
         message = read_frame(tree, d)
     elif root in ("MapData", "SPAT"):
-        message = read_body(18 if root == "MapData" else 19, tree, d)
+        message = read_body(MESSAGE_ID_MAP if root == "MapData" else MESSAGE_ID_SPAT, tree, d)
     else:
         raise DecodeError(root, "a MessageFrame, MapData, SPAT or OdeAsn1Data root", root)
     return DecodedMessage(
@@ -280,7 +312,13 @@ def read_spat(
     form: MessageForm | None = None,
     edition: J2735Edition = DEFAULT_EDITION,
 ) -> Spat:
-    """Read a SPaT (see :func:`read_message`); DecodeError if the message is a MAP."""
+    """Read a SPaT (see :func:`read_message`); DecodeError if the message is a MAP.
+
+    >>> read_spat("<MapData><msgIssueRevision>0</msgIssueRevision></MapData>")
+    Traceback (most recent call last):
+    ...
+    glosa_core.errors.DecodeError: messageId: expected a SPAT (19), got 'MAP (18)'
+    """
     message = read_message(data, form=form, edition=edition).message
     if not isinstance(message, Spat):
         raise DecodeError("messageId", "a SPAT (19)", "MAP (18)")

@@ -28,6 +28,7 @@ __all__ = [
 
 MESSAGE_ID_MAP: Final = 18  # DSRCmsgID mapData
 MESSAGE_ID_SPAT: Final = 19  # DSRCmsgID signalPhaseAndTimingMessage
+_SCHEMA_VERSION_MAX: Final = 1_000_000  # bound of DecodedMessage.ode_schema_version
 _BODY_NAMES: Final = {MESSAGE_ID_MAP: "MapData", MESSAGE_ID_SPAT: "SPAT"}
 
 OdeMetadata = tuple[float | None, int | None]
@@ -116,4 +117,8 @@ def read_ode_metadata(metadata: object, d: Dialect) -> OdeMetadata:
         version = version_raw
     else:
         raise DecodeError("metadata.schemaVersion", "an integer", version_raw)
+    if version is not None and not 0 <= version <= _SCHEMA_VERSION_MAX:
+        raise DecodeError(
+            "metadata.schemaVersion", f"an integer in 0..{_SCHEMA_VERSION_MAX}", version
+        )
     return _received_at(metadata.get("odeReceivedAt")), version
