@@ -20,6 +20,14 @@ from glosa_core.glosa import (
     glosa_band,
     glosa_band_array,
 )
+from glosa_core.readers import (
+    DecodedMessage,
+    MessageForm,
+    read_map,
+    read_map_csv,
+    read_message,
+    read_spat,
+)
 from glosa_core.rlvw import (
     RlvwAssessment,
     RlvwZone,
@@ -55,10 +63,12 @@ __all__ = [
     "AdviceReason",
     "ApproachState",
     "DecodeError",
+    "DecodedMessage",
     "GlosaError",
     "GlosaOptions",
     "InvalidInputError",
     "J2735Edition",
+    "MessageForm",
     "MovementPhaseState",
     "RlvwAssessment",
     "RlvwZone",
@@ -73,6 +83,10 @@ __all__ = [
     "glosa_band",
     "glosa_band_array",
     "message_time_unix",
+    "read_map",
+    "read_map_csv",
+    "read_message",
+    "read_spat",
     "rlvw_assessment",
     "rlvw_warning",
     "rlvw_warning_array",
