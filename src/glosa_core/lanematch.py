@@ -1,0 +1,682 @@
+"""Lane matching, distance to the stop line and the signal group of a lane.
+
+Two matchers work on a :class:`~glosa_core.geometry.CompiledIntersection`, with positions
+in its local frame (``east_m``, ``north_m``; see :mod:`glosa_core.frame`):
+
+* :func:`match_lane_closest_node`: the paper's method. The lane of the nearest node among
+  all lane nodes (ties: the node first in message order); its distance is the straight
+  line from the vehicle to node 0 of that lane.
+* :func:`match_lane`: the robust matcher. For each candidate lane the closest point on its
+  polyline (segments, clamped at both ends; ties: the segment nearer node 0). A lane passes
+  if that point is within the compiled ``search_radius_m``, within ``width_factor`` times
+  half the lane width there (the width tapers linearly between nodes), and, when a heading
+  is given, if the direction of travel of that segment is within ``heading_tolerance_deg``
+  of the heading. The lane with the smallest distance wins (ties: the lane first in message
+  order); if the runner-up is less than ``ambiguity_margin_m`` farther, the result is
+  ``AMBIGUOUS``.
+
+Conventions
+-----------
+* Heading: degrees clockwise from true north, in [0, 360). On an ingress lane the direction
+  of travel is towards node 0; on any other lane away from node 0.
+* ``heading_error_deg``: vehicle heading minus lane direction, wrapped to [-180, 180).
+* ``lateral_offset_m``: distance from the lane's centre line, positive when the vehicle is
+  left of the centre line seen in the direction of travel (ISO 8855: y to the left).
+* ``distance_to_stop_m``: the along-path length from the vehicle's projection on the
+  polyline to node 0 (the stop line of an ingress lane). The applications use this one: on
+  a curved lane the straight line cuts the corner and underestimates the distance still to
+  drive. ``straight_to_stop_m`` is the paper's straight line to node 0, kept for
+  comparison. A vehicle beyond node 0 projects onto node 0 (distance 0).
+
+The ``_array`` twins match N positions at once and agree with the scalar functions element
+by element (same formulas, same tie rules; property-tested).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import Final, final
+
+import numpy as np
+import numpy.typing as npt
+
+from glosa_core._check import check_nonnegative, check_positive, check_range
+from glosa_core.errors import InvalidInputError
+from glosa_core.geometry import CompiledIntersection, LaneFilter
+from glosa_core.mapdata import AllowedManeuvers, Lane
+
+__all__ = [
+    "DEFAULT_AMBIGUITY_MARGIN_M",
+    "DEFAULT_HEADING_TOLERANCE_DEG",
+    "DEFAULT_WIDTH_FACTOR",
+    "ClosestNodeMatch",
+    "ClosestNodeMatchArray",
+    "LaneMatch",
+    "LaneMatchArray",
+    "MatchStatus",
+    "SignalGroupSelection",
+    "SignalGroupStatus",
+    "match_lane",
+    "match_lane_array",
+    "match_lane_closest_node",
+    "match_lane_closest_node_array",
+    "signal_group_for",
+]
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+
+DEFAULT_HEADING_TOLERANCE_DEG: Final = 45.0  # as MMITSS's heading gate
+DEFAULT_WIDTH_FACTOR: Final = 1.0  # accept up to half a lane width from the centre line
+DEFAULT_AMBIGUITY_MARGIN_M: Final = 0.1  # runner-up closer than this: ambiguous
+_CHUNK: Final = 32768  # positions per block in the array twins (bounds temporary memory)
+
+
+@enum.unique
+class MatchStatus(enum.Enum):
+    """Outcome of a match; the value is the code used in the array twins."""
+
+    MATCHED = 0
+    AMBIGUOUS = 1  # best lane reported, the runner-up within the ambiguity margin
+    HEADING_MISMATCH = 2  # some lane passed the width gate, none the heading gate
+    OUTSIDE_LANE_WIDTH = 3  # some lane within the search radius, none within its width
+    NO_LANE_NEARBY = 4  # no lane of the filter within the search radius (or none at all)
+
+
+_STATUS_BY_CODE: Final = tuple(MatchStatus)
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class LaneMatch:
+    """Result of :func:`match_lane`.
+
+    ``lane_id`` (and every distance) is set when ``status`` is ``MATCHED`` or
+    ``AMBIGUOUS`` (then the best lane; ``runner_up_lane_id`` is the other). ``node_index``
+    is the lane's node at the near end of the matched segment. ``heading_error_deg`` is
+    ``None`` when no heading was given. ``signal_groups`` are the lane's distinct
+    connection signal groups in message order (see :func:`signal_group_for`).
+    """
+
+    status: MatchStatus
+    lane_id: int | None = None
+    runner_up_lane_id: int | None = None
+    distance_to_stop_m: float | None = None
+    straight_to_stop_m: float | None = None
+    lateral_offset_m: float | None = None
+    heading_error_deg: float | None = None
+    node_index: int | None = None
+    signal_groups: tuple[int, ...] = ()
+
+    def __post_init__(self) -> None:
+        found = self.status is MatchStatus.MATCHED or self.status is MatchStatus.AMBIGUOUS
+        if found != (self.lane_id is not None):
+            raise InvalidInputError("lane_id", "set exactly for MATCHED/AMBIGUOUS", self.lane_id)
+
+    @property
+    def matched(self) -> bool:
+        """True only for an unambiguous match."""
+        return self.status is MatchStatus.MATCHED
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ClosestNodeMatch:
+    """Result of :func:`match_lane_closest_node` (the paper's method).
+
+    ``status`` is ``MATCHED`` or ``NO_LANE_NEARBY`` (the filter holds no node).
+    """
+
+    status: MatchStatus
+    lane_id: int | None = None
+    node_index: int | None = None
+    node_distance_m: float | None = None
+    straight_to_stop_m: float | None = None
+    signal_groups: tuple[int, ...] = ()
+
+    def __post_init__(self) -> None:
+        if (self.status is MatchStatus.MATCHED) != (self.lane_id is not None):
+            raise InvalidInputError("lane_id", "set exactly when MATCHED", self.lane_id)
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class LaneMatchArray:
+    """Result of :func:`match_lane_array`: arrays of shape (N,).
+
+    ``status`` holds :class:`MatchStatus` codes; ``lane_id`` and ``runner_up_lane_id`` are
+    -1 and the floats NaN where the scalar result has ``None``.
+    """
+
+    status: npt.NDArray[np.int8]
+    lane_id: IntArray
+    runner_up_lane_id: IntArray
+    distance_to_stop_m: FloatArray
+    straight_to_stop_m: FloatArray
+    lateral_offset_m: FloatArray
+    heading_error_deg: FloatArray
+    node_index: IntArray
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ClosestNodeMatchArray:
+    """Result of :func:`match_lane_closest_node_array`: arrays of shape (N,), -1 / NaN
+    where the scalar result has ``None``."""
+
+    status: npt.NDArray[np.int8]
+    lane_id: IntArray
+    node_index: IntArray
+    node_distance_m: FloatArray
+    straight_to_stop_m: FloatArray
+
+
+def _check_position(east_m: float, north_m: float) -> None:
+    if not (math.isfinite(east_m) and math.isfinite(north_m)):
+        raise InvalidInputError("east_m/north_m", "finite numbers", (east_m, north_m))
+
+
+def match_lane(
+    compiled: CompiledIntersection,
+    east_m: float,
+    north_m: float,
+    heading_deg: float | None,
+    *,
+    lane_filter: LaneFilter = LaneFilter.INGRESS,
+    heading_tolerance_deg: float = DEFAULT_HEADING_TOLERANCE_DEG,
+    width_factor: float = DEFAULT_WIDTH_FACTOR,
+    ambiguity_margin_m: float = DEFAULT_AMBIGUITY_MARGIN_M,
+) -> LaneMatch:
+    """Match a position to a lane (the robust matcher, see the module docstring).
+
+    Parameters
+    ----------
+    compiled : CompiledIntersection
+        The intersection (:func:`~glosa_core.geometry.compile_intersection`).
+    east_m, north_m : float
+        Position in the intersection's local frame, metres.
+    heading_deg : float or None
+        Heading, degrees clockwise from north in [0, 360); ``None`` = unknown (no gate).
+    lane_filter : LaneFilter
+        Lanes considered; default ingress vehicle lanes.
+    heading_tolerance_deg : float
+        Heading gate half-width, degrees in [0, 180].
+    width_factor : float
+        > 0. A lane passes within ``width_factor * width / 2`` of its centre line.
+    ambiguity_margin_m : float
+        >= 0 m. A runner-up at most this much farther makes the result ``AMBIGUOUS``.
+
+    Returns
+    -------
+    LaneMatch
+
+    Examples
+    --------
+    >>> from glosa_core.geometry import compile_intersection
+    >>> from glosa_core.mapdata import (IntersectionGeometry, IntersectionReferenceId,
+    ...     Lane, LaneDirection, Node, Position3D, Connection)
+    >>> lane = Lane(lane_id=5, direction=LaneDirection.INGRESS_PATH,
+    ...             nodes=(Node.xy(1000, -200), Node.xy(5000, 0)),
+    ...             connections=(Connection(connecting_lane_id=9, signal_group=2),))
+    >>> g = IntersectionGeometry(id=IntersectionReferenceId(id=1), revision=0,
+    ...     ref_point=Position3D(lat_e7=395952649, lon_e7=-1050914122), lanes=(lane,),
+    ...     lane_width_cm=366)
+    >>> m = match_lane(compile_intersection(g), 53.2, -1.5, 270.0)
+    >>> m.status, m.lane_id, m.distance_to_stop_m, m.lateral_offset_m, m.signal_groups
+    (<MatchStatus.MATCHED: 0>, 5, 43.2, -0.5, (2,))
+    """
+    _check_position(east_m, north_m)
+    if heading_deg is not None and not (0.0 <= heading_deg < 360.0):
+        raise InvalidInputError("heading_deg", "None or in [0, 360)", heading_deg)
+    check_range("heading_tolerance_deg", heading_tolerance_deg, 0.0, 180.0)
+    check_positive("width_factor", width_factor)
+    check_nonnegative("ambiguity_margin_m", ambiguity_margin_m)
+    index = compiled.segment_index[lane_filter]
+    k = index.grid.flat_index(east_m, north_m)
+    candidates = index.all_lanes if k < 0 else index.cells[k]
+    ax_all, ay_all = compiled.seg_ax_m, compiled.seg_ay_m
+    dx_all, dy_all = compiled.seg_dx_m, compiled.seg_dy_m
+    len2_all = compiled.seg_len2_m2
+    radius = compiled.search_radius_m
+    half_factor = 0.5 * width_factor
+    any_near = any_wide = False
+    best_lane = second_lane = -1
+    best_d = second_d = math.inf
+    best_s = -1
+    best_t = best_err = 0.0
+    for lane_i, segs in candidates:
+        # Nearest point of this lane's polyline (first segment wins a tie).
+        lane_d2 = math.inf
+        lane_s = -1
+        lane_t = 0.0
+        for s in segs:
+            dx = dx_all[s]
+            dy = dy_all[s]
+            ax = ax_all[s]
+            ay = ay_all[s]
+            t = ((east_m - ax) * dx + (north_m - ay) * dy) / len2_all[s]
+            if t < 0.0:
+                t = 0.0
+            elif t > 1.0:
+                t = 1.0
+            qx = east_m - (ax + t * dx)
+            qy = north_m - (ay + t * dy)
+            d2 = qx * qx + qy * qy
+            if d2 < lane_d2:
+                lane_d2 = d2
+                lane_s = s
+                lane_t = t
+        d = math.sqrt(lane_d2)
+        if d > radius:
+            continue
+        any_near = True
+        if d > (compiled.seg_w0_m[lane_s] + lane_t * compiled.seg_dw_m[lane_s]) * half_factor:
+            continue
+        any_wide = True
+        err = 0.0
+        if heading_deg is not None:
+            err = (heading_deg - compiled.seg_heading_deg[lane_s] + 180.0) % 360.0 - 180.0
+            if abs(err) > heading_tolerance_deg:
+                continue
+        if d < best_d:
+            second_d, second_lane = best_d, best_lane
+            best_d, best_lane, best_s, best_t, best_err = d, lane_i, lane_s, lane_t, err
+        elif d < second_d:
+            second_d, second_lane = d, lane_i
+    if best_lane < 0:
+        if any_wide:
+            return LaneMatch(status=MatchStatus.HEADING_MISMATCH)
+        if any_near:
+            return LaneMatch(status=MatchStatus.OUTSIDE_LANE_WIDTH)
+        return LaneMatch(status=MatchStatus.NO_LANE_NEARBY)
+    s = best_s
+    cross = dx_all[s] * (north_m - ay_all[s]) - dy_all[s] * (east_m - ax_all[s])
+    lateral = best_d if compiled.seg_side[s] * cross >= 0.0 else -best_d
+    ambiguous = second_lane >= 0 and second_d - best_d < ambiguity_margin_m
+    ex = east_m - compiled.lane_node0_x_m[best_lane]
+    ey = north_m - compiled.lane_node0_y_m[best_lane]
+    return LaneMatch(
+        status=MatchStatus.AMBIGUOUS if ambiguous else MatchStatus.MATCHED,
+        lane_id=compiled.lane_ids[best_lane],
+        runner_up_lane_id=compiled.lane_ids[second_lane] if second_lane >= 0 else None,
+        distance_to_stop_m=compiled.seg_s0_m[s] + best_t * compiled.seg_len_m[s],
+        straight_to_stop_m=math.sqrt(ex * ex + ey * ey),  # the paper's distance
+        lateral_offset_m=lateral,
+        heading_error_deg=None if heading_deg is None else best_err,
+        node_index=compiled.seg_node[s],
+        signal_groups=compiled.lane_signal_groups[best_lane],
+    )
+
+
+def _positions(
+    east_m: npt.ArrayLike, north_m: npt.ArrayLike
+) -> tuple[FloatArray, FloatArray]:
+    e = np.asarray(east_m, dtype=np.float64)
+    n = np.asarray(north_m, dtype=np.float64)
+    if e.ndim != 1 or e.shape != n.shape:
+        raise InvalidInputError("east_m/north_m", "1-D arrays of one shape", (e.shape, n.shape))
+    if not (np.all(np.isfinite(e)) and np.all(np.isfinite(n))):
+        raise InvalidInputError("east_m/north_m", "finite values", "non-finite")
+    return e, n
+
+
+def match_lane_array(
+    compiled: CompiledIntersection,
+    east_m: npt.ArrayLike,
+    north_m: npt.ArrayLike,
+    heading_deg: npt.ArrayLike | None,
+    *,
+    lane_filter: LaneFilter = LaneFilter.INGRESS,
+    heading_tolerance_deg: float = DEFAULT_HEADING_TOLERANCE_DEG,
+    width_factor: float = DEFAULT_WIDTH_FACTOR,
+    ambiguity_margin_m: float = DEFAULT_AMBIGUITY_MARGIN_M,
+) -> LaneMatchArray:
+    """Numpy twin of :func:`match_lane` for N positions (1-D arrays of one shape).
+
+    ``heading_deg`` NaN (or ``None`` for all) means unknown, like the scalar ``None``.
+
+    Examples
+    --------
+    >>> from glosa_core.geometry import compile_intersection
+    >>> from glosa_core.mapdata import (IntersectionGeometry, IntersectionReferenceId,
+    ...     Lane, LaneDirection, Node, Position3D)
+    >>> lane = Lane(lane_id=5, direction=LaneDirection.INGRESS_PATH,
+    ...             nodes=(Node.xy(1000, -200), Node.xy(5000, 0)))
+    >>> g = IntersectionGeometry(id=IntersectionReferenceId(id=1), revision=0,
+    ...     ref_point=Position3D(lat_e7=395952649, lon_e7=-1050914122), lanes=(lane,))
+    >>> r = match_lane_array(compile_intersection(g), [53.2, 53.2], [-1.5, 9.0], None)
+    >>> r.lane_id.tolist(), r.status.tolist()
+    ([5, -1], [0, 3])
+    """
+    e, n = _positions(east_m, north_m)
+    if heading_deg is None:
+        h = np.full(e.shape, np.nan)
+    else:
+        h = np.asarray(heading_deg, dtype=np.float64)
+        if h.shape != e.shape:
+            raise InvalidInputError("heading_deg", "None or the shape of east_m", h.shape)
+        known = ~np.isnan(h)
+        if np.any(known & ~((h >= 0.0) & (h < 360.0))):
+            raise InvalidInputError("heading_deg", "NaN or in [0, 360)", "out of range")
+    check_range("heading_tolerance_deg", heading_tolerance_deg, 0.0, 180.0)
+    check_positive("width_factor", width_factor)
+    check_nonnegative("ambiguity_margin_m", ambiguity_margin_m)
+    size = e.shape[0]
+    out = LaneMatchArray(
+        status=np.empty(size, dtype=np.int8),
+        lane_id=np.empty(size, dtype=np.int64),
+        runner_up_lane_id=np.empty(size, dtype=np.int64),
+        distance_to_stop_m=np.empty(size),
+        straight_to_stop_m=np.empty(size),
+        lateral_offset_m=np.empty(size),
+        heading_error_deg=np.empty(size),
+        node_index=np.empty(size, dtype=np.int64),
+    )
+    for start in range(0, size, _CHUNK):
+        sl = slice(start, min(size, start + _CHUNK))
+        _match_block(
+            compiled, e[sl], n[sl], h[sl], lane_filter, heading_tolerance_deg,
+            width_factor, ambiguity_margin_m, out, sl,
+        )  # fmt: skip
+    return out
+
+
+def _match_block(
+    compiled: CompiledIntersection,
+    e: FloatArray,
+    n: FloatArray,
+    h: FloatArray,
+    lane_filter: LaneFilter,
+    heading_tolerance_deg: float,
+    width_factor: float,
+    ambiguity_margin_m: float,
+    out: LaneMatchArray,
+    sl: slice,
+) -> None:
+    a = compiled.arrays
+    index = compiled.segment_index[lane_filter]
+    k = index.grid.flat_index_array(e, n)
+    k = np.where(k < 0, index.dense.shape[0] - 1, k)
+    segs = index.dense[k]  # (B, L, S)
+    ex, ny = e[:, None, None], n[:, None, None]
+    ax, ay = a["seg_ax_m"][segs], a["seg_ay_m"][segs]
+    dx, dy = a["seg_dx_m"][segs], a["seg_dy_m"][segs]
+    t = np.clip(((ex - ax) * dx + (ny - ay) * dy) / a["seg_len2_m2"][segs], 0.0, 1.0)
+    qx = ex - (ax + t * dx)
+    qy = ny - (ay + t * dy)
+    d2 = qx * qx + qy * qy
+    j = np.argmin(d2, axis=2)[:, :, None]  # nearest segment of each lane (first on a tie)
+    s = np.take_along_axis(segs, j, axis=2)[:, :, 0]  # (B, L)
+    t_l = np.take_along_axis(t, j, axis=2)[:, :, 0]
+    d = np.sqrt(np.take_along_axis(d2, j, axis=2)[:, :, 0])
+    near = d <= compiled.search_radius_m
+    wide = near & (d <= (a["seg_w0_m"][s] + t_l * a["seg_dw_m"][s]) * (0.5 * width_factor))
+    hb = h[:, None]
+    err = (hb - a["seg_heading_deg"][s] + 180.0) % 360.0 - 180.0
+    heading_ok = np.isnan(hb) | (np.abs(err) <= heading_tolerance_deg)
+    ok = wide & heading_ok
+    d_ok = np.where(ok, d, np.inf)
+    rows = np.arange(e.shape[0])
+    best = np.argmin(d_ok, axis=1)
+    best_d = d_ok[rows, best]
+    d_ok[rows, best] = np.inf
+    second = np.argmin(d_ok, axis=1)
+    second_d = d_ok[rows, second]
+    found = np.isfinite(best_d)
+    has_second = np.isfinite(second_d)
+    bs = s[rows, best]
+    bt = t_l[rows, best]
+    lane_i = np.where(found, a["seg_lane"][bs], -1)
+    lane_ids = a["lane_ids"]
+    status = np.full(e.shape[0], MatchStatus.NO_LANE_NEARBY.value, dtype=np.int8)
+    status[np.any(near, axis=1)] = MatchStatus.OUTSIDE_LANE_WIDTH.value
+    status[np.any(wide, axis=1)] = MatchStatus.HEADING_MISMATCH.value
+    gap = np.where(has_second, second_d, np.inf) - np.where(found, best_d, 0.0)
+    ambiguous = found & has_second & (gap < ambiguity_margin_m)
+    status[found] = MatchStatus.MATCHED.value
+    status[ambiguous] = MatchStatus.AMBIGUOUS.value
+    cross = a["seg_dx_m"][bs] * (n - a["seg_ay_m"][bs]) - a["seg_dy_m"][bs] * (
+        e - a["seg_ax_m"][bs]
+    )
+    lateral = np.where(a["seg_side"][bs] * cross >= 0.0, best_d, -best_d)
+    n0x = a["lane_node0_x_m"][lane_i]
+    n0y = a["lane_node0_y_m"][lane_i]
+    sx, sy = e - n0x, n - n0y
+    nan = np.nan
+    out.status[sl] = status
+    out.lane_id[sl] = np.where(found, lane_ids[lane_i], -1)
+    second_i = np.where(found & has_second, a["seg_lane"][s[rows, second]], -1)
+    out.runner_up_lane_id[sl] = np.where(second_i >= 0, lane_ids[second_i], -1)
+    out.distance_to_stop_m[sl] = np.where(found, a["seg_s0_m"][bs] + bt * a["seg_len_m"][bs], nan)
+    out.straight_to_stop_m[sl] = np.where(found, np.sqrt(sx * sx + sy * sy), nan)
+    out.lateral_offset_m[sl] = np.where(found, lateral, nan)
+    out.heading_error_deg[sl] = np.where(found & ~np.isnan(h), err[rows, best], nan)
+    out.node_index[sl] = np.where(found, a["seg_node"][bs], -1)
+
+
+def match_lane_closest_node(
+    compiled: CompiledIntersection,
+    east_m: float,
+    north_m: float,
+    *,
+    lane_filter: LaneFilter = LaneFilter.ALL,
+) -> ClosestNodeMatch:
+    """The paper's lane match: the lane of the nearest node among all lane nodes.
+
+    Parameters
+    ----------
+    compiled : CompiledIntersection
+        The intersection.
+    east_m, north_m : float
+        Position in its local frame, metres.
+    lane_filter : LaneFilter
+        Default ``ALL`` (the paper uses every lane node).
+
+    Returns
+    -------
+    ClosestNodeMatch
+        The lane, the nearest node and its distance, and the paper's distance to the stop
+        line: the straight line to node 0 of that lane.
+
+    Examples
+    --------
+    >>> from glosa_core.geometry import compile_intersection
+    >>> from glosa_core.mapdata import (IntersectionGeometry, IntersectionReferenceId,
+    ...     Lane, LaneDirection, Node, Position3D)
+    >>> lanes = (Lane(lane_id=1, direction=LaneDirection.INGRESS_PATH,
+    ...               nodes=(Node.xy(1000, 0), Node.xy(3000, 0))),
+    ...          Lane(lane_id=2, direction=LaneDirection.EGRESS_PATH,
+    ...               nodes=(Node.xy(-1000, 0), Node.xy(-3000, 0))))
+    >>> g = IntersectionGeometry(id=IntersectionReferenceId(id=1), revision=0,
+    ...     ref_point=Position3D(lat_e7=395952649, lon_e7=-1050914122), lanes=lanes)
+    >>> m = match_lane_closest_node(compile_intersection(g), 43.0, 4.0)
+    >>> m.lane_id, m.node_index, m.node_distance_m, m.straight_to_stop_m
+    (1, 1, 5.0, 33.24154027718932)
+    """
+    _check_position(east_m, north_m)
+    index = compiled.node_index_grid[lane_filter]
+    k = index.grid.flat_index(east_m, north_m)
+    candidates = index.all_nodes if k < 0 else index.cells[k]
+    xs, ys = compiled.node_x_m, compiled.node_y_m
+    best = -1
+    best_d2 = math.inf
+    for i in candidates:
+        dx = east_m - xs[i]
+        dy = north_m - ys[i]
+        d2 = dx * dx + dy * dy
+        if d2 < best_d2:
+            best_d2 = d2
+            best = i
+    if best < 0:
+        return ClosestNodeMatch(status=MatchStatus.NO_LANE_NEARBY)
+    lane_i = compiled.node_lane[best]
+    ex = east_m - compiled.lane_node0_x_m[lane_i]
+    ey = north_m - compiled.lane_node0_y_m[lane_i]
+    return ClosestNodeMatch(
+        status=MatchStatus.MATCHED,
+        lane_id=compiled.lane_ids[lane_i],
+        node_index=compiled.node_index[best],
+        node_distance_m=math.sqrt(best_d2),
+        straight_to_stop_m=math.sqrt(ex * ex + ey * ey),
+        signal_groups=compiled.lane_signal_groups[lane_i],
+    )
+
+
+def match_lane_closest_node_array(
+    compiled: CompiledIntersection,
+    east_m: npt.ArrayLike,
+    north_m: npt.ArrayLike,
+    *,
+    lane_filter: LaneFilter = LaneFilter.ALL,
+) -> ClosestNodeMatchArray:
+    """Numpy twin of :func:`match_lane_closest_node` for N positions (1-D arrays)."""
+    e, n = _positions(east_m, north_m)
+    a = compiled.arrays
+    index = compiled.node_index_grid[lane_filter]
+    size = e.shape[0]
+    status = np.empty(size, dtype=np.int8)
+    lane_id = np.empty(size, dtype=np.int64)
+    node_index = np.empty(size, dtype=np.int64)
+    node_d = np.empty(size)
+    straight = np.empty(size)
+    node_lane = a["node_lane"]
+    node_idx_arr = a["node_index"]
+    for start in range(0, size, _CHUNK):
+        sl = slice(start, min(size, start + _CHUNK))
+        eb, nb = e[sl], n[sl]
+        k = index.grid.flat_index_array(eb, nb)
+        k = np.where(k < 0, index.dense.shape[0] - 1, k)
+        cand = index.dense[k]  # (B, K)
+        dx = eb[:, None] - a["node_x_m"][cand]
+        dy = nb[:, None] - a["node_y_m"][cand]
+        d2 = dx * dx + dy * dy
+        j = np.argmin(d2, axis=1)
+        rows = np.arange(eb.shape[0])
+        best = cand[rows, j]
+        bd2 = d2[rows, j]
+        found = node_lane[best] >= 0
+        lane_i = node_lane[best]
+        sx = eb - a["lane_node0_x_m"][lane_i]
+        sy = nb - a["lane_node0_y_m"][lane_i]
+        status[sl] = np.where(found, MatchStatus.MATCHED.value, MatchStatus.NO_LANE_NEARBY.value)
+        lane_id[sl] = np.where(found, a["lane_ids"][lane_i], -1)
+        node_index[sl] = np.where(found, node_idx_arr[best], -1)
+        node_d[sl] = np.where(found, np.sqrt(bd2), np.nan)
+        straight[sl] = np.where(found, np.sqrt(sx * sx + sy * sy), np.nan)
+    return ClosestNodeMatchArray(
+        status=status,
+        lane_id=lane_id,
+        node_index=node_index,
+        node_distance_m=node_d,
+        straight_to_stop_m=straight,
+    )
+
+
+@enum.unique
+class SignalGroupStatus(enum.Enum):
+    """How :func:`signal_group_for` chose (or could not choose) a signal group."""
+
+    UNIQUE = "unique"  # one signal group among the connections considered
+    STRAIGHT_PREFERRED = "straight-preferred"  # several; the straight connections agree
+    AMBIGUOUS = "ambiguous"  # several, no rule picks one
+    MANEUVER_NOT_FOUND = "maneuver-not-found"  # no connection allows the maneuver asked
+    NO_SIGNAL_GROUP = "no-signal-group"  # connections without a signal group
+    NO_CONNECTION = "no-connection"  # the lane has no connections
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SignalGroupSelection:
+    """Result of :func:`signal_group_for`.
+
+    ``signal_group`` is set for ``UNIQUE`` and ``STRAIGHT_PREFERRED``; ``signal_groups``
+    lists every distinct group of the connections considered (all of the lane's for
+    ``MANEUVER_NOT_FOUND``), in message order.
+    """
+
+    lane_id: int
+    status: SignalGroupStatus
+    signal_group: int | None = None
+    signal_groups: tuple[int, ...] = ()
+
+    def __post_init__(self) -> None:
+        chosen = self.status in (SignalGroupStatus.UNIQUE, SignalGroupStatus.STRAIGHT_PREFERRED)
+        if chosen != (self.signal_group is not None):
+            raise InvalidInputError("signal_group", "set exactly when chosen", self.signal_group)
+
+
+def _groups(lane: Lane, maneuver: AllowedManeuvers | None) -> tuple[int, ...]:
+    seen: list[int] = []
+    for c in lane.connections:
+        if c.signal_group is None or c.signal_group in seen:
+            continue
+        if maneuver is None or (c.maneuver is not None and c.maneuver & maneuver):
+            seen.append(c.signal_group)
+    return tuple(seen)
+
+
+def signal_group_for(
+    lane: Lane, maneuver: AllowedManeuvers | None = None
+) -> SignalGroupSelection:
+    """The signal group that controls a lane, from its connections.
+
+    Parameters
+    ----------
+    lane : Lane
+        The matched lane.
+    maneuver : AllowedManeuvers or None
+        The intended maneuver (any of its bits): only connections whose maneuver shares a
+        bit count. ``None``: all connections; if they carry several groups, the group of
+        the straight connections is preferred when they have exactly one.
+
+    Returns
+    -------
+    SignalGroupSelection
+
+    Examples
+    --------
+    >>> from glosa_core.mapdata import Connection, LaneDirection, Node
+    >>> lane = Lane(lane_id=3, direction=LaneDirection.INGRESS_PATH,
+    ...     nodes=(Node.xy(0, 0), Node.xy(100, 0)),
+    ...     connections=(Connection(connecting_lane_id=10, signal_group=2,
+    ...                             maneuver=AllowedManeuvers.STRAIGHT),
+    ...                  Connection(connecting_lane_id=11, signal_group=5,
+    ...                             maneuver=AllowedManeuvers.LEFT)))
+    >>> r = signal_group_for(lane)
+    >>> r.status, r.signal_group, r.signal_groups
+    (<SignalGroupStatus.STRAIGHT_PREFERRED: 'straight-preferred'>, 2, (2, 5))
+    >>> signal_group_for(lane, AllowedManeuvers.LEFT).signal_group
+    5
+    """
+    lane_id = lane.lane_id
+    if not lane.connections:
+        return SignalGroupSelection(lane_id=lane_id, status=SignalGroupStatus.NO_CONNECTION)
+    every = _groups(lane, None)
+    if not every:
+        return SignalGroupSelection(lane_id=lane_id, status=SignalGroupStatus.NO_SIGNAL_GROUP)
+    groups = every if maneuver is None else _groups(lane, maneuver)
+    if not groups:
+        return SignalGroupSelection(
+            lane_id=lane_id, status=SignalGroupStatus.MANEUVER_NOT_FOUND, signal_groups=every
+        )
+    if len(groups) == 1:
+        return SignalGroupSelection(
+            lane_id=lane_id,
+            status=SignalGroupStatus.UNIQUE,
+            signal_group=groups[0],
+            signal_groups=groups,
+        )
+    if maneuver is None:
+        straight = _groups(lane, AllowedManeuvers.STRAIGHT)
+        if len(straight) == 1:
+            return SignalGroupSelection(
+                lane_id=lane_id,
+                status=SignalGroupStatus.STRAIGHT_PREFERRED,
+                signal_group=straight[0],
+                signal_groups=groups,
+            )
+    return SignalGroupSelection(
+        lane_id=lane_id, status=SignalGroupStatus.AMBIGUOUS, signal_groups=groups
+    )
