@@ -342,14 +342,14 @@ class _SegmentIndex:
     """Candidate segments per cell for one lane filter.
 
     ``cells[k]``: tuple of ``(lane_index, segment indices)`` for cell ``k``, lanes and
-    segments ascending. ``dense``: the same as an ``(ncells + 1, L, S)`` array padded with
-    the padding segment; row ``ncells`` (used outside the grid) holds every lane.
-    ``all_lanes``: the ``cells`` entry used outside the grid.
+    segments ascending: every segment within the search radius of some point of the cell.
+    ``dense``: the same as an ``(ncells, L, S)`` array padded with the padding segment.
+    The grid covers the segments' bounding box grown by the search radius, so no segment
+    is within the radius of a point outside it.
     """
 
     grid: _Grid
     cells: tuple[tuple[tuple[int, tuple[int, ...]], ...], ...]
-    all_lanes: tuple[tuple[int, tuple[int, ...]], ...]
     dense: IntArray
 
 
@@ -358,7 +358,7 @@ class _SegmentIndex:
 class _NodeIndex:
     """Candidate nodes per cell for one lane filter: every node that can be the nearest
     for some point of the cell, ascending. ``dense`` is ``(ncells + 1, K)`` padded with the
-    padding node; row ``ncells`` (outside the grid) holds every node of the filter."""
+    padding node. ``all_nodes`` (every node of the filter) serves points outside the grid."""
 
     grid: _Grid
     cells: tuple[tuple[int, ...], ...]
@@ -470,23 +470,18 @@ def _segment_index(
         near = d <= radius_m + half_diag + 1e-9
         for k in (ix.ravel() * grid.ny + iy.ravel())[near].tolist():
             per_cell[k].setdefault(seg_lane[s], []).append(s)
-    all_map: dict[int, list[int]] = {}
-    for s in chosen:
-        all_map.setdefault(seg_lane[s], []).append(s)
 
     def freeze(m: dict[int, list[int]]) -> tuple[tuple[int, tuple[int, ...]], ...]:
         return tuple((lane, tuple(sorted(m[lane]))) for lane in sorted(m))
 
     cells = tuple(freeze(m) for m in per_cell)
-    all_lanes = freeze(all_map)
-    rows = [*cells, all_lanes]
-    n_l = max(1, max(len(r) for r in rows))
-    n_s = max(1, max((len(segs) for r in rows for _, segs in r), default=1))
-    dense = np.full((len(rows), n_l, n_s), n_seg, dtype=np.int64)  # n_seg = padding
-    for k, row in enumerate(rows):
+    n_l = max(1, max(len(r) for r in cells))
+    n_s = max(1, max((len(segs) for r in cells for _, segs in r), default=1))
+    dense = np.full((len(cells), n_l, n_s), n_seg, dtype=np.int64)  # n_seg = padding
+    for k, row in enumerate(cells):
         for j, (_, segs) in enumerate(row):
             dense[k, j, : len(segs)] = segs
-    return _SegmentIndex(grid=grid, cells=cells, all_lanes=all_lanes, dense=dense)
+    return _SegmentIndex(grid=grid, cells=cells, dense=dense)
 
 
 def _node_index(
@@ -527,10 +522,9 @@ def _node_index(
         keep = near2 <= best_far2[:, None] * (1.0 + 1e-9) + 1e-9
         cells_list.extend(tuple(chosen[row].tolist()) for row in keep)
     all_nodes = tuple(chosen.tolist())
-    rows = [*cells_list, all_nodes]
-    width = max(1, max(len(r) for r in rows))
-    dense = np.full((len(rows), width), n_node, dtype=np.int64)  # n_node = padding
-    for k, row in enumerate(rows):
+    width = max(1, max(len(r) for r in cells_list))
+    dense = np.full((len(cells_list), width), n_node, dtype=np.int64)  # n_node = padding
+    for k, row in enumerate(cells_list):
         dense[k, : len(row)] = row
     return _NodeIndex(grid=grid, cells=tuple(cells_list), all_nodes=all_nodes, dense=dense)
 

@@ -227,15 +227,22 @@ def match_lane(
     >>> m.status, m.lane_id, m.distance_to_stop_m, m.lateral_offset_m, m.signal_groups
     (<MatchStatus.MATCHED: 0>, 5, 43.2, -0.5, (2,))
     """
-    _check_position(east_m, north_m)
+    # Inline checks (this is the 10 Hz path); NaN fails every comparison.
+    if not (math.isfinite(east_m) and math.isfinite(north_m)):
+        raise InvalidInputError("east_m/north_m", "finite numbers", (east_m, north_m))
     if heading_deg is not None and not (0.0 <= heading_deg < 360.0):
         raise InvalidInputError("heading_deg", "None or in [0, 360)", heading_deg)
-    check_range("heading_tolerance_deg", heading_tolerance_deg, 0.0, 180.0)
-    check_positive("width_factor", width_factor)
-    check_nonnegative("ambiguity_margin_m", ambiguity_margin_m)
+    if not (0.0 <= heading_tolerance_deg <= 180.0):
+        raise InvalidInputError("heading_tolerance_deg", "in [0, 180]", heading_tolerance_deg)
+    if not (0.0 < width_factor < math.inf):
+        raise InvalidInputError("width_factor", "finite and > 0", width_factor)
+    if not (0.0 <= ambiguity_margin_m < math.inf):
+        raise InvalidInputError("ambiguity_margin_m", "finite and >= 0", ambiguity_margin_m)
     index = compiled.segment_index[lane_filter]
     k = index.grid.flat_index(east_m, north_m)
-    candidates = index.all_lanes if k < 0 else index.cells[k]
+    if k < 0:  # the grid covers every point within the search radius of a segment
+        return LaneMatch(status=MatchStatus.NO_LANE_NEARBY)
+    candidates = index.cells[k]
     ax_all, ay_all = compiled.seg_ax_m, compiled.seg_ay_m
     dx_all, dy_all = compiled.seg_dx_m, compiled.seg_dy_m
     len2_all = compiled.seg_len2_m2
@@ -346,7 +353,7 @@ def match_lane_array(
     ...             nodes=(Node.xy(1000, -200), Node.xy(5000, 0)))
     >>> g = IntersectionGeometry(id=IntersectionReferenceId(id=1), revision=0,
     ...     ref_point=Position3D(lat_e7=395952649, lon_e7=-1050914122), lanes=(lane,))
-    >>> r = match_lane_array(compile_intersection(g), [53.2, 53.2], [-1.5, 9.0], None)
+    >>> r = match_lane_array(compile_intersection(g), [53.2, 53.2], [-1.5, 3.0], None)
     >>> r.lane_id.tolist(), r.status.tolist()
     ([5, -1], [0, 3])
     """
@@ -398,8 +405,8 @@ def _match_block(
     a = compiled.arrays
     index = compiled.segment_index[lane_filter]
     k = index.grid.flat_index_array(e, n)
-    k = np.where(k < 0, index.dense.shape[0] - 1, k)
-    segs = index.dense[k]  # (B, L, S)
+    segs = index.dense[np.maximum(k, 0)]  # (B, L, S)
+    segs[k < 0] = a["seg_lane"].shape[0] - 1  # outside the grid: padding only
     ex, ny = e[:, None, None], n[:, None, None]
     ax, ay = a["seg_ax_m"][segs], a["seg_ay_m"][segs]
     dx, dy = a["seg_dx_m"][segs], a["seg_dy_m"][segs]
@@ -547,8 +554,16 @@ def match_lane_closest_node_array(
         sl = slice(start, min(size, start + _CHUNK))
         eb, nb = e[sl], n[sl]
         k = index.grid.flat_index_array(eb, nb)
-        k = np.where(k < 0, index.dense.shape[0] - 1, k)
-        cand = index.dense[k]  # (B, K)
+        cand = index.dense[np.maximum(k, 0)]  # (B, K)
+        outside = k < 0
+        if np.any(outside):  # outside the grid: every node of the filter
+            all_nodes = np.array(index.all_nodes, dtype=np.int64)
+            width = max(cand.shape[1], all_nodes.size)
+            padded = np.full((cand.shape[0], width), node_lane.shape[0] - 1, dtype=np.int64)
+            padded[:, : cand.shape[1]] = cand
+            padded[outside] = node_lane.shape[0] - 1
+            padded[outside, : all_nodes.size] = all_nodes
+            cand = padded
         dx = eb[:, None] - a["node_x_m"][cand]
         dy = nb[:, None] - a["node_y_m"][cand]
         d2 = dx * dx + dy * dy
