@@ -30,7 +30,8 @@ GEOJSON_12110: Final = "conflictmonitor__12110_MAP__processed-geojson-latlon-ora
 
 def _int(elem: ET.Element, path: str) -> int:
     found = elem.find(path)
-    assert found is not None and found.text is not None, path
+    assert found is not None, path
+    assert found.text is not None, path
     return int(found.text)
 
 
@@ -41,7 +42,8 @@ def _opt_int(elem: ET.Element, path: str) -> int | None:
 
 def _node(elem: ET.Element) -> Node:
     delta = elem.find("delta")
-    assert delta is not None and len(delta) == 1
+    assert delta is not None
+    assert len(delta) == 1
     choice = delta[0]
     kind = NodeKind(choice.tag)
     d_width = _opt_int(elem, "attributes/dWidth")

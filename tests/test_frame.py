@@ -115,14 +115,19 @@ def test_fast_path_agrees_with_proj_within_bound(
 def test_scalar_in_gives_float_out_and_arrays_in_give_arrays_out() -> None:
     frame = LocalFrame(lat_deg=REF_12110[0], lon_deg=REF_12110[1], h_m=REF_12110[2])
     for p in (frame.to_enu(39.596, -105.09, 1680.0), frame.to_enu_fast(39.596, -105.09, 1680.0)):
-        assert type(p.east_m) is float and type(p.north_m) is float and type(p.up_m) is float
+        assert type(p.east_m) is float
+        assert type(p.north_m) is float
+        assert type(p.up_m) is float
     q = frame.from_enu(10.0, 20.0, 1.0)
-    assert type(q.lat_deg) is float and type(q.lon_deg) is float and type(q.h_m) is float
+    assert type(q.lat_deg) is float
+    assert type(q.lon_deg) is float
+    assert type(q.h_m) is float
     lat = np.array([39.596, 39.595, 39.5952649])
     lon = np.array([-105.09, -105.092, -105.0914122])
     for arr in (frame.to_enu_array(lat, lon), frame.to_enu_fast_array(lat, lon)):
         assert isinstance(arr, EnuArray)
-        assert arr.east_m.shape == (3,) and arr.east_m.dtype == np.float64
+        assert arr.east_m.shape == (3,)
+        assert arr.east_m.dtype == np.float64
         assert arr.up_m.tolist() == [0.0, 0.0, 0.0]
     back = frame.from_enu_array(
         frame.to_enu_array(lat, lon).east_m, frame.to_enu_array(lat, lon).north_m

@@ -67,12 +67,14 @@ def test_node_offsets_are_a_cumulative_sum(rows: list[tuple[int, int]]) -> None:
     """Row i equals the running sum of offsets 0..i, in metres; differences give back the
     offsets."""
     out = node_offsets_to_enu(rows)
-    assert out.shape == (len(rows), 2) and out.dtype == np.float64
+    assert out.shape == (len(rows), 2)
+    assert out.dtype == np.float64
     sx = sy = 0
     for i, (x, y) in enumerate(rows):
         sx += x
         sy += y
-        assert out[i, 0] == sx / 100.0 and out[i, 1] == sy / 100.0
+        assert out[i, 0] == sx / 100.0
+        assert out[i, 1] == sy / 100.0
     np.testing.assert_allclose(
         np.diff(out, axis=0) * 100.0, np.array(rows[1:]).reshape(-1, 2), atol=1e-6
     )
@@ -98,7 +100,8 @@ def test_xy_ranges_are_exact_at_their_boundaries(kind: NodeKind) -> None:
     assert not unknown.is_known
     g = _geometry(_ingress(1, Node.xy(100, 0), unknown))
     p = lane_placement(g.lanes[0], g)
-    assert p.status is PlacementStatus.UNKNOWN_OFFSET and p.xy_m is None
+    assert p.status is PlacementStatus.UNKNOWN_OFFSET
+    assert p.xy_m is None
 
 
 def test_width_and_elevation_accumulate_from_their_node_on() -> None:
@@ -110,11 +113,13 @@ def test_width_and_elevation_accumulate_from_their_node_on() -> None:
         Node.xy(1000, 0, d_width_cm=-10, d_elevation_dm=5),
     )
     p = lane_placement(lane, _geometry(lane, lane_width_cm=350))
-    assert p.width_m is not None and p.elevation_m is not None
+    assert p.width_m is not None
+    assert p.elevation_m is not None
     assert p.width_m.tolist() == [3.5, 3.8, 3.8, 3.7]
     assert p.elevation_m.tolist() == pytest.approx([1676.0, 1676.0, 1676.0, 1676.5])
     fallback = lane_placement(lane, _geometry(lane, lane_width_cm=None))
-    assert fallback.width_m is not None and fallback.width_m[0] == FALLBACK_LANE_WIDTH_CM / 100.0
+    assert fallback.width_m is not None
+    assert fallback.width_m[0] == FALLBACK_LANE_WIDTH_CM / 100.0
     no_elev = IntersectionGeometry(
         id=IntersectionReferenceId(id=1),
         revision=0,
@@ -164,8 +169,9 @@ def test_computed_lane_scales_rotates_clockwise_then_translates() -> None:
     )
     q = lane_placement(plain, _geometry(ref_lane, plain))
     ref_p = lane_placement(ref_lane, g)
-    assert q.xy_m is not None and ref_p.xy_m is not None
-    np.testing.assert_allclose(q.xy_m, ref_p.xy_m + [-3.66, 0.0], atol=1e-12)
+    assert q.xy_m is not None
+    assert ref_p.xy_m is not None
+    np.testing.assert_allclose(q.xy_m, ref_p.xy_m + np.array([-3.66, 0.0]), atol=1e-12)
 
 
 def test_computed_lane_without_a_placeable_reference_is_a_reason() -> None:
@@ -225,4 +231,5 @@ def test_12110_node0_of_every_ingress_travel_lane_is_its_stop_line() -> None:
         p = lane_placement(lane, g)
         assert p.xy_m is not None
         assert int(np.argmin(np.hypot(p.xy_m[:, 0], p.xy_m[:, 1]))) == 0, lane.lane_id
-    assert len(c.lane_ids) == 28 and not c.unplaced
+    assert len(c.lane_ids) == 28
+    assert not c.unplaced

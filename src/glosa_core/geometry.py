@@ -178,23 +178,20 @@ def frame_for(geometry: IntersectionGeometry) -> LocalFrame:
     return LocalFrame(lat_deg=ref.lat_deg, lon_deg=ref.lon_deg, h_m=0.0 if h is None else h)
 
 
-def _place_nodes(
-    lane: Lane, geometry: IntersectionGeometry, frame: LocalFrame
-) -> LanePlacement:
+def _place_nodes(lane: Lane, geometry: IntersectionGeometry, frame: LocalFrame) -> LanePlacement:
     assert lane.nodes is not None
     n = len(lane.nodes)
     xy = np.empty((n, 2), dtype=np.float64)
     width = np.empty(n, dtype=np.float64)
     elev_dm = geometry.ref_point.elevation_dm
     elevation: FloatArray | None = None if elev_dm is None else np.empty(n, dtype=np.float64)
-    width_cm = (
-        FALLBACK_LANE_WIDTH_CM if geometry.lane_width_cm is None else geometry.lane_width_cm
-    )
+    width_cm = FALLBACK_LANE_WIDTH_CM if geometry.lane_width_cm is None else geometry.lane_width_cm
     anchor_e = anchor_n = 0.0
     sum_x_cm = sum_y_cm = 0  # integer cm since the anchor (exact sums)
     for i, node in enumerate(lane.nodes):
         if node.kind is NodeKind.LAT_LON:
-            assert node.lat_e7 is not None and node.lon_e7 is not None
+            assert node.lat_e7 is not None
+            assert node.lon_e7 is not None
             p = frame.to_enu(node.lat_e7 / 1e7, node.lon_e7 / 1e7)
             anchor_e, anchor_n = p.east_m, p.north_m
             sum_x_cm = sum_y_cm = 0
@@ -266,9 +263,7 @@ def lane_placement(
         return LanePlacement(lane_id=lane.lane_id, status=PlacementStatus.REFERENCE_LANE_COMPUTED)
     base = _place_nodes(ref, geometry, frame)
     if base.xy_m is None:
-        return LanePlacement(
-            lane_id=lane.lane_id, status=PlacementStatus.REFERENCE_LANE_NOT_PLACED
-        )
+        return LanePlacement(lane_id=lane.lane_id, status=PlacementStatus.REFERENCE_LANE_NOT_PLACED)
     p0 = base.xy_m[0]
     rel = base.xy_m - p0
     sx = 1.0 + (computed.scale_x or 0) * SCALE_PER_UNIT
@@ -373,9 +368,10 @@ class CompiledIntersection:
 
     Lanes are indexed ``0..L-1`` in message order (placed lanes only; ``unplaced`` lists
     the others with their reason). Segment ``s`` joins node ``i = seg_node[s]`` and
-    ``i + 1`` of lane ``seg_lane[s]``; zero-length segments are left out. Nodes of every placed lane are
-    in ``node_x_m``/``node_y_m`` with ``node_lane`` and ``node_index``. Each array has one
-    extra padding entry at the end (far away) used to pad the per-cell candidate lists.
+    ``i + 1`` of lane ``seg_lane[s]``; zero-length segments are left out. Nodes of every
+    placed lane are in ``node_x_m``/``node_y_m`` with ``node_lane`` and ``node_index``.
+    Each array has one extra padding entry at the end (far away) that pads the per-cell
+    candidate lists.
 
     Travel direction: towards node 0 on a lane with the ingressPath bit, away from node 0
     otherwise. ``seg_heading_deg`` is that direction, clockwise from north in [0, 360).
@@ -459,9 +455,7 @@ def _segment_index(
         x_hi = min(grid.nx - 1, int((max(ax[s], bx[s]) + radius_m - grid.x0_m) / grid.cell_m) + 1)
         y_lo = max(0, int((min(ay[s], by[s]) - radius_m - grid.y0_m) / grid.cell_m) - 1)
         y_hi = min(grid.ny - 1, int((max(ay[s], by[s]) + radius_m - grid.y0_m) / grid.cell_m) + 1)
-        ix, iy = np.meshgrid(
-            np.arange(x_lo, x_hi + 1), np.arange(y_lo, y_hi + 1), indexing="ij"
-        )
+        ix, iy = np.meshgrid(np.arange(x_lo, x_hi + 1), np.arange(y_lo, y_hi + 1), indexing="ij")
         cx = grid.x0_m + (ix.ravel() + 0.5) * grid.cell_m
         cy = grid.y0_m + (iy.ravel() + 0.5) * grid.cell_m
         dx, dy = bx[s] - ax[s], by[s] - ay[s]
@@ -500,7 +494,10 @@ def _node_index(
         xs, ys = node_x[chosen], node_y[chosen]
         m = _NODE_GRID_MARGIN_M
         grid = _make_grid(
-            float(xs.min()) - m, float(ys.min()) - m, float(xs.max()) + m, float(ys.max()) + m,
+            float(xs.min()) - m,
+            float(ys.min()) - m,
+            float(xs.max()) + m,
+            float(ys.max()) + m,
             cell_m,
         )
     else:
@@ -594,7 +591,8 @@ def compile_intersection(
     node_lane: list[int] = []
     node_idx: list[int] = []
     for li, (lane, p) in enumerate(zip(lanes, placed, strict=True)):
-        assert p.xy_m is not None and p.width_m is not None
+        assert p.xy_m is not None
+        assert p.width_m is not None
         xy = p.xy_m.tolist()
         w = p.width_m.tolist()
         s0 = 0.0

@@ -317,9 +317,7 @@ def match_lane(
     )
 
 
-def _positions(
-    east_m: npt.ArrayLike, north_m: npt.ArrayLike
-) -> tuple[FloatArray, FloatArray]:
+def _positions(east_m: npt.ArrayLike, north_m: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
     e = np.asarray(east_m, dtype=np.float64)
     n = np.asarray(north_m, dtype=np.float64)
     if e.ndim != 1 or e.shape != n.shape:
@@ -632,9 +630,7 @@ def _groups(lane: Lane, maneuver: AllowedManeuvers | None) -> tuple[int, ...]:
     return tuple(seen)
 
 
-def signal_group_for(
-    lane: Lane, maneuver: AllowedManeuvers | None = None
-) -> SignalGroupSelection:
+def signal_group_for(lane: Lane, maneuver: AllowedManeuvers | None = None) -> SignalGroupSelection:
     """The signal group that controls a lane, from its connections.
 
     Parameters
