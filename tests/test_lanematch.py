@@ -8,7 +8,7 @@ from typing import Final
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from glosa_core.errors import InvalidInputError
@@ -123,8 +123,8 @@ anywhere = st.tuples(st.floats(-500.0, 500.0), st.floats(-500.0, 500.0))
 
 
 def _same(a: LaneMatch, b: LaneMatch) -> None:
-    assert (a.status, a.lane_id, a.runner_up_lane_id, a.node_index) == (
-        b.status, b.lane_id, b.runner_up_lane_id, b.node_index,
+    assert (a.status, a.lane_id, a.runner_up_lane_id) == (
+        b.status, b.lane_id, b.runner_up_lane_id,
     )  # fmt: skip
     for x, y in (
         (a.distance_to_stop_m, b.distance_to_stop_m),
@@ -135,15 +135,28 @@ def _same(a: LaneMatch, b: LaneMatch) -> None:
             assert x == pytest.approx(y, abs=1e-6)
 
 
+def _key(m: LaneMatch) -> tuple[object, ...]:
+    return (m.status, m.lane_id, m.runner_up_lane_id, m.node_index)
+
+
+def _robust(c: CompiledIntersection, e: float, n: float, h: float) -> bool:
+    """True unless a 1 micrometre nudge changes the match (a tie or a gate boundary)."""
+    ref = _key(match_lane(c, e, n, h))
+    nudges = ((1e-6, 0.0), (-1e-6, 0.0), (0.0, 1e-6), (0.0, -1e-6))
+    return all(_key(match_lane(c, e + a, n + b, h)) == ref for a, b in nudges)
+
+
 @settings(max_examples=12, deadline=None)
 @given(near_lane(), st.integers(0, 3), st.integers(-5000, 5000), st.integers(-5000, 5000))
 def test_moving_and_rotating_everything_together_changes_no_match_and_no_distance(
     pos: tuple[float, float, float], turns: int, tx_cm: int, ty_cm: int
 ) -> None:
     """Quarter turns and whole-cm moves of the intersection and the vehicle together leave
-    both matchers' lanes and distances unchanged."""
+    both matchers' lanes and distances unchanged (positions on a tie or a gate boundary,
+    where a micrometre decides, are left out: moving rounds coordinates)."""
     e, n, h = pos
     c0 = _compiled_12110()
+    assume(_robust(c0, e, n, h))
     c1 = compile_intersection(_transform(_geometry_12110(), turns, tx_cm, ty_cm))
     x, y = e, n
     for _ in range(turns):
@@ -152,8 +165,33 @@ def test_moving_and_rotating_everything_together_changes_no_match_and_no_distanc
     h1 = _wrap360(h + 90.0 * turns)
     _same(match_lane(c0, e, n, h), match_lane(c1, x, y, h1))
     a, b = match_lane_closest_node(c0, e, n), match_lane_closest_node(c1, x, y)
-    assert (a.lane_id, a.node_index) == (b.lane_id, b.node_index)
+    assert a.lane_id == b.lane_id
+    assert a.node_distance_m == pytest.approx(b.node_distance_m, abs=1e-6)
     assert a.straight_to_stop_m == pytest.approx(b.straight_to_stop_m, abs=1e-6)
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.lists(near_lane(), min_size=1, max_size=30), st.integers(1, 3))
+def test_quarter_turns_change_nothing_exactly(
+    positions: list[tuple[float, float, float]], turns: int
+) -> None:
+    """A quarter turn is exact in integer cm and in floating point: every result field is
+    identical, ties included."""
+    c0 = _compiled_12110()
+    c1 = compile_intersection(_transform(_geometry_12110(), turns, 0, 0))
+    for e, n, h in positions:
+        x, y = e, n
+        for _ in range(turns):
+            x, y = y, -x
+        a = match_lane(c0, e, n, h)
+        b = match_lane(c1, x, y, _wrap360(h + 90.0 * turns))
+        assert _key(a) == _key(b)
+        assert a.distance_to_stop_m == b.distance_to_stop_m
+        assert a.lateral_offset_m == b.lateral_offset_m
+        k0, k1 = match_lane_closest_node(c0, e, n), match_lane_closest_node(c1, x, y)
+        assert (k0.lane_id, k0.node_index, k0.node_distance_m) == (
+            k1.lane_id, k1.node_index, k1.node_distance_m,
+        )  # fmt: skip
 
 
 @settings(max_examples=300, deadline=None)

@@ -331,21 +331,30 @@ def _make_grid(x_min: float, y_min: float, x_max: float, y_max: float, cell_m: f
         cell *= 2.0
 
 
+# One candidate segment in a cell: (segment index, ax_m, ay_m, dx_m, dy_m, len2_m2).
+_SegmentRow = tuple[int, float, float, float, float, float]
+
+
 @final
 @dataclass(frozen=True, slots=True, kw_only=True)
 class _SegmentIndex:
     """Candidate segments per cell for one lane filter.
 
-    ``cells[k]``: tuple of ``(lane_index, segment indices)`` for cell ``k``, lanes and
+    ``cells[k]``: tuple of ``(lane_index, segments)`` for cell ``k``, each segment a row
+    ``(s, ax_m, ay_m, dx_m, dy_m, len2_m2)`` (copied for the scalar loop); lanes and
     segments ascending: every segment within the search radius of some point of the cell.
-    ``dense``: the same as an ``(ncells, L, S)`` array padded with the padding segment.
+    ``dense``: the same as an ``(ncells, L, S)`` array padded with the padding segment;
+    ``params``: ``(ncells, 5, L, S)`` copies of ax, ay, dx, dy, len2 of those segments (one
+    contiguous row per cell for the array twin); ``params_padding`` one padding row.
     The grid covers the segments' bounding box grown by the search radius, so no segment
     is within the radius of a point outside it.
     """
 
     grid: _Grid
-    cells: tuple[tuple[tuple[int, tuple[int, ...]], ...], ...]
+    cells: tuple[tuple[tuple[int, tuple[_SegmentRow, ...]], ...], ...]
     dense: IntArray
+    params: npt.NDArray[np.float64]
+    params_padding: npt.NDArray[np.float64]
 
 
 @final
@@ -465,8 +474,14 @@ def _segment_index(
         for k in (ix.ravel() * grid.ny + iy.ravel())[near].tolist():
             per_cell[k].setdefault(seg_lane[s], []).append(s)
 
-    def freeze(m: dict[int, list[int]]) -> tuple[tuple[int, tuple[int, ...]], ...]:
-        return tuple((lane, tuple(sorted(m[lane]))) for lane in sorted(m))
+    seg_rows = [
+        (s, float(ax[s]), float(ay[s]), float(bx[s] - ax[s]), float(by[s] - ay[s]),
+         float(arrays["seg_len2_m2"][s]))
+        for s in range(n_seg)
+    ]  # fmt: skip
+
+    def freeze(m: dict[int, list[int]]) -> tuple[tuple[int, tuple[_SegmentRow, ...]], ...]:
+        return tuple((lane, tuple(seg_rows[s] for s in sorted(m[lane]))) for lane in sorted(m))
 
     cells = tuple(freeze(m) for m in per_cell)
     n_l = max(1, max(len(r) for r in cells))
@@ -474,8 +489,11 @@ def _segment_index(
     dense = np.full((len(cells), n_l, n_s), n_seg, dtype=np.int64)  # n_seg = padding
     for k, row in enumerate(cells):
         for j, (_, segs) in enumerate(row):
-            dense[k, j, : len(segs)] = segs
-    return _SegmentIndex(grid=grid, cells=cells, dense=dense)
+            dense[k, j, : len(segs)] = [r[0] for r in segs]
+    fields = ("seg_ax_m", "seg_ay_m", "seg_dx_m", "seg_dy_m", "seg_len2_m2")
+    params = np.stack([arrays[f][dense] for f in fields], axis=1).astype(np.float64)
+    padding = np.stack([np.full((n_l, n_s), arrays[f][n_seg], dtype=np.float64) for f in fields])
+    return _SegmentIndex(grid=grid, cells=cells, dense=dense, params=params, params_padding=padding)
 
 
 def _node_index(

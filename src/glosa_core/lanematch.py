@@ -71,7 +71,7 @@ IntArray = npt.NDArray[np.int64]
 DEFAULT_HEADING_TOLERANCE_DEG: Final = 45.0  # as MMITSS's heading gate
 DEFAULT_WIDTH_FACTOR: Final = 1.0  # accept up to half a lane width from the centre line
 DEFAULT_AMBIGUITY_MARGIN_M: Final = 0.1  # runner-up closer than this: ambiguous
-_CHUNK: Final = 32768  # positions per block in the array twins (bounds temporary memory)
+_CHUNK: Final = 2048  # positions per block in the array twins (cache-sized; bounds memory)
 
 
 @enum.unique
@@ -243,9 +243,6 @@ def match_lane(
     if k < 0:  # the grid covers every point within the search radius of a segment
         return LaneMatch(status=MatchStatus.NO_LANE_NEARBY)
     candidates = index.cells[k]
-    ax_all, ay_all = compiled.seg_ax_m, compiled.seg_ay_m
-    dx_all, dy_all = compiled.seg_dx_m, compiled.seg_dy_m
-    len2_all = compiled.seg_len2_m2
     radius = compiled.search_radius_m
     half_factor = 0.5 * width_factor
     any_near = any_wide = False
@@ -258,18 +255,16 @@ def match_lane(
         lane_d2 = math.inf
         lane_s = -1
         lane_t = 0.0
-        for s in segs:
-            dx = dx_all[s]
-            dy = dy_all[s]
-            ax = ax_all[s]
-            ay = ay_all[s]
-            t = ((east_m - ax) * dx + (north_m - ay) * dy) / len2_all[s]
+        for s, ax, ay, dx, dy, len2 in segs:
+            px = east_m - ax
+            py = north_m - ay
+            t = (px * dx + py * dy) / len2
             if t < 0.0:
                 t = 0.0
             elif t > 1.0:
                 t = 1.0
-            qx = east_m - (ax + t * dx)
-            qy = north_m - (ay + t * dy)
+            qx = px - t * dx
+            qy = py - t * dy
             d2 = qx * qx + qy * qy
             if d2 < lane_d2:
                 lane_d2 = d2
@@ -299,7 +294,9 @@ def match_lane(
             return LaneMatch(status=MatchStatus.OUTSIDE_LANE_WIDTH)
         return LaneMatch(status=MatchStatus.NO_LANE_NEARBY)
     s = best_s
-    cross = dx_all[s] * (north_m - ay_all[s]) - dy_all[s] * (east_m - ax_all[s])
+    cross = compiled.seg_dx_m[s] * (north_m - compiled.seg_ay_m[s]) - compiled.seg_dy_m[s] * (
+        east_m - compiled.seg_ax_m[s]
+    )
     lateral = best_d if compiled.seg_side[s] * cross >= 0.0 else -best_d
     ambiguous = second_lane >= 0 and second_d - best_d < ambiguity_margin_m
     ex = east_m - compiled.lane_node0_x_m[best_lane]
@@ -403,15 +400,30 @@ def _match_block(
     a = compiled.arrays
     index = compiled.segment_index[lane_filter]
     k = index.grid.flat_index_array(e, n)
-    segs = index.dense[np.maximum(k, 0)]  # (B, L, S)
-    segs[k < 0] = a["seg_lane"].shape[0] - 1  # outside the grid: padding only
-    ex, ny = e[:, None, None], n[:, None, None]
-    ax, ay = a["seg_ax_m"][segs], a["seg_ay_m"][segs]
-    dx, dy = a["seg_dx_m"][segs], a["seg_dy_m"][segs]
-    t = np.clip(((ex - ax) * dx + (ny - ay) * dy) / a["seg_len2_m2"][segs], 0.0, 1.0)
-    qx = ex - (ax + t * dx)
-    qy = ny - (ay + t * dy)
-    d2 = qx * qx + qy * qy
+    inside = np.maximum(k, 0)
+    segs = index.dense[inside]  # (B, L, S) segment ids
+    params = index.params[inside]  # (B, 5, L, S): ax, ay, dx, dy, len2 (row gathers)
+    outside = k < 0
+    if np.any(outside):  # outside the grid: padding only (no segment within the radius)
+        segs[outside] = a["seg_lane"].shape[0] - 1
+        params[outside] = index.params_padding
+    dx = params[:, 2]
+    dy = params[:, 3]
+    px = params[:, 0]
+    py = params[:, 1]
+    np.subtract(e[:, None, None], px, out=px)  # px = e - ax (in place)
+    np.subtract(n[:, None, None], py, out=py)
+    t = px * dx
+    t += py * dy
+    t /= params[:, 4]
+    np.clip(t, 0.0, 1.0, out=t)
+    tmp = t * dx
+    px -= tmp  # qx = px - t dx
+    np.multiply(t, dy, out=tmp)
+    py -= tmp  # qy = py - t dy
+    d2 = px * px
+    np.multiply(py, py, out=tmp)
+    d2 += tmp
     j = np.argmin(d2, axis=2)[:, :, None]  # nearest segment of each lane (first on a tie)
     s = np.take_along_axis(segs, j, axis=2)[:, :, 0]  # (B, L)
     t_l = np.take_along_axis(t, j, axis=2)[:, :, 0]
