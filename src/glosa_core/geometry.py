@@ -345,7 +345,9 @@ class _SegmentIndex:
     segments ascending: every segment within the search radius of some point of the cell.
     ``dense``: the same as an ``(ncells, L, S)`` array padded with the padding segment;
     ``params``: ``(ncells, 5, L, S)`` copies of ax, ay, dx, dy, len2 of those segments (one
-    contiguous row per cell for the array twin); ``params_padding`` one padding row.
+    contiguous row per cell for the array twin). ``tier``: 0 for a cell without candidates,
+    1 if they fit ``small_dense``/``small_params`` (at most 3 lanes of at most 2 segments,
+    the common case; less work per position), 2 otherwise.
     The grid covers the segments' bounding box grown by the search radius, so no segment
     is within the radius of a point outside it.
     """
@@ -354,7 +356,9 @@ class _SegmentIndex:
     cells: tuple[tuple[tuple[int, tuple[_SegmentRow, ...]], ...], ...]
     dense: IntArray
     params: npt.NDArray[np.float64]
-    params_padding: npt.NDArray[np.float64]
+    tier: npt.NDArray[np.int8]
+    small_dense: IntArray
+    small_params: npt.NDArray[np.float64]
 
 
 @final
@@ -492,8 +496,26 @@ def _segment_index(
             dense[k, j, : len(segs)] = [r[0] for r in segs]
     fields = ("seg_ax_m", "seg_ay_m", "seg_dx_m", "seg_dy_m", "seg_len2_m2")
     params = np.stack([arrays[f][dense] for f in fields], axis=1).astype(np.float64)
-    padding = np.stack([np.full((n_l, n_s), arrays[f][n_seg], dtype=np.float64) for f in fields])
-    return _SegmentIndex(grid=grid, cells=cells, dense=dense, params=params, params_padding=padding)
+    small_l, small_s = min(3, n_l), min(2, n_s)
+    small_dense = np.ascontiguousarray(dense[:, :small_l, :small_s])
+    small_params = np.stack([arrays[f][small_dense] for f in fields], axis=1).astype(np.float64)
+    tier = np.array(
+        [
+            0 if not row else 1 if len(row) <= small_l and all(len(x) <= small_s for _, x in row)
+            else 2
+            for row in cells
+        ],
+        dtype=np.int8,
+    )  # fmt: skip
+    return _SegmentIndex(
+        grid=grid,
+        cells=cells,
+        dense=dense,
+        params=params,
+        tier=tier,
+        small_dense=small_dense,
+        small_params=small_params,
+    )
 
 
 def _node_index(

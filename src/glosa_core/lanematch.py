@@ -71,7 +71,7 @@ IntArray = npt.NDArray[np.int64]
 DEFAULT_HEADING_TOLERANCE_DEG: Final = 45.0  # as MMITSS's heading gate
 DEFAULT_WIDTH_FACTOR: Final = 1.0  # accept up to half a lane width from the centre line
 DEFAULT_AMBIGUITY_MARGIN_M: Final = 0.1  # runner-up closer than this: ambiguous
-_CHUNK: Final = 2048  # positions per block in the array twins (cache-sized; bounds memory)
+_CHUNK: Final = 8192  # positions per block in the array twins (bounds temporary memory)
 
 
 @enum.unique
@@ -376,12 +376,29 @@ def match_lane_array(
         heading_error_deg=np.empty(size),
         node_index=np.empty(size, dtype=np.int64),
     )
+    index = compiled.segment_index[lane_filter]
+    tiers = ((1, index.small_dense, index.small_params), (2, index.dense, index.params))
     for start in range(0, size, _CHUNK):
-        sl = slice(start, min(size, start + _CHUNK))
-        _match_block(
-            compiled, e[sl], n[sl], h[sl], lane_filter, heading_tolerance_deg,
-            width_factor, ambiguity_margin_m, out, sl,
-        )  # fmt: skip
+        eb, nb, hb = e[start : start + _CHUNK], n[start : start + _CHUNK], h[start : start + _CHUNK]
+        k = index.grid.flat_index_array(eb, nb)
+        tier = np.where(k < 0, 0, index.tier[np.maximum(k, 0)])
+        none = start + np.nonzero(tier == 0)[0]  # no segment within the radius
+        out.status[none] = MatchStatus.NO_LANE_NEARBY.value
+        for arr in (out.lane_id, out.runner_up_lane_id, out.node_index):
+            arr[none] = -1
+        for farr in (
+            out.distance_to_stop_m, out.straight_to_stop_m, out.lateral_offset_m,
+            out.heading_error_deg,
+        ):  # fmt: skip
+            farr[none] = np.nan
+        for level, dense, params in tiers:
+            sel = np.nonzero(tier == level)[0]
+            if sel.size:
+                kk = k[sel]
+                _match_block(
+                    compiled, eb[sel], nb[sel], hb[sel], dense[kk], params[kk],
+                    heading_tolerance_deg, width_factor, ambiguity_margin_m, out, start + sel,
+                )  # fmt: skip
     return out
 
 
@@ -390,23 +407,17 @@ def _match_block(
     e: FloatArray,
     n: FloatArray,
     h: FloatArray,
-    lane_filter: LaneFilter,
+    segs: IntArray,
+    params: FloatArray,
     heading_tolerance_deg: float,
     width_factor: float,
     ambiguity_margin_m: float,
     out: LaneMatchArray,
-    sl: slice,
+    sl: IntArray,
 ) -> None:
+    # segs: (B, L, S) candidate segment ids per lane slot; params: (B, 5, L, S) their
+    # ax, ay, dx, dy, len2 (a fresh copy: overwritten in place).
     a = compiled.arrays
-    index = compiled.segment_index[lane_filter]
-    k = index.grid.flat_index_array(e, n)
-    inside = np.maximum(k, 0)
-    segs = index.dense[inside]  # (B, L, S) segment ids
-    params = index.params[inside]  # (B, 5, L, S): ax, ay, dx, dy, len2 (row gathers)
-    outside = k < 0
-    if np.any(outside):  # outside the grid: padding only (no segment within the radius)
-        segs[outside] = a["seg_lane"].shape[0] - 1
-        params[outside] = index.params_padding
     dx = params[:, 2]
     dy = params[:, 3]
     px = params[:, 0]
