@@ -456,3 +456,48 @@ def test_default_heading_tolerance_is_45_degrees() -> None:
     assert DEFAULT_HEADING_TOLERANCE_DEG == 45.0
     assert match_lane(c, 40.0, 0.0, 225.0).status is MatchStatus.MATCHED
     assert match_lane(c, 40.0, 0.0, 224.9).status is MatchStatus.HEADING_MISMATCH
+
+
+def test_scalar_equals_array_twin_on_a_lattice_over_every_cell_tier() -> None:
+    """A 1.7 m lattice over the whole 12110 grid (empty cells, small and full candidate
+    tiers, outside the grid) gives the scalar results element by element."""
+    c = _compiled_12110()
+    index = c.segment_index[LaneFilter.INGRESS]
+    g = index.grid
+    xs = np.arange(g.x0_m - 10.0, g.x0_m + g.nx * g.cell_m + 10.0, 1.7)
+    ys = np.arange(g.y0_m - 10.0, g.y0_m + g.ny * g.cell_m + 10.0, 1.7)
+    e, n = (a.ravel() for a in np.meshgrid(xs, ys))
+    h = np.where(np.arange(e.size) % 7 == 0, np.nan, (np.arange(e.size) * 37.0) % 360.0)
+    r = match_lane_array(c, e, n, h)
+    tiers = {int(index.tier[k]) if k >= 0 else -1 for k in g.flat_index_array(e, n).tolist()}
+    assert tiers == {-1, 0, 1, 2}
+    for i in range(e.size):
+        hi = None if math.isnan(h[i]) else float(h[i])
+        m = match_lane(c, float(e[i]), float(n[i]), hi)
+        assert MatchStatus(int(r.status[i])) is m.status
+        assert int(r.lane_id[i]) == (-1 if m.lane_id is None else m.lane_id)
+        if m.distance_to_stop_m is not None:
+            assert float(r.distance_to_stop_m[i]) == pytest.approx(
+                m.distance_to_stop_m, abs=FLOAT_ATOL
+            )
+            assert m.lateral_offset_m is not None
+            assert float(r.lateral_offset_m[i]) == pytest.approx(m.lateral_offset_m, abs=FLOAT_ATOL)
+
+
+@cache
+def _compiled_12110_one_cell() -> CompiledIntersection:
+    return compile_intersection(_geometry_12110(), cell_m=1.0e5)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.one_of(
+        near_lane(),
+        st.tuples(st.floats(-400.0, 400.0), st.floats(-400.0, 400.0), st.floats(0.0, 359.9)),
+    )
+)
+def test_robust_match_equals_a_scan_over_every_segment(pos: tuple[float, float, float]) -> None:
+    """The grid changes nothing: a one-cell grid (every segment a candidate) gives the same
+    result field for field."""
+    e, n, h = pos
+    assert match_lane(_compiled_12110(), e, n, h) == match_lane(_compiled_12110_one_cell(), e, n, h)
