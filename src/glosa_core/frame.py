@@ -318,7 +318,17 @@ class LocalFrame:
         lon_deg: npt.ArrayLike,
         h_m: npt.ArrayLike | None = None,
     ) -> EnuArray:
-        """Numpy twin of :meth:`to_enu` (through PROJ); arrays of one shape in and out."""
+        """Numpy twin of :meth:`to_enu` (through PROJ); arrays of one shape in and out.
+
+        ``h_m`` ``None`` means the reference height (``up_m`` 0).
+
+        Examples
+        --------
+        >>> frame = LocalFrame(lat_deg=39.5952649, lon_deg=-105.0914122)
+        >>> p = frame.to_enu_array([39.5952649, 39.5962649], [-105.0914122, -105.0904122])
+        >>> p.east_m.round(3).tolist(), p.north_m.round(3).tolist()
+        ([0.0, 85.895], [0.0, 111.027])
+        """
         lat, lon, up = self._coerce_geodetic(lat_deg, lon_deg, h_m)
         e, n, _ = _proj_transform(
             self._transformer, lon, lat, np.full(lat.shape, self._plane_h_m), inverse=False
@@ -331,7 +341,14 @@ class LocalFrame:
         lon_deg: npt.ArrayLike,
         h_m: npt.ArrayLike | None = None,
     ) -> EnuArray:
-        """Numpy twin of :meth:`to_enu_fast` (same formulas, element by element)."""
+        """Numpy twin of :meth:`to_enu_fast` (same formulas, element by element).
+
+        Examples
+        --------
+        >>> frame = LocalFrame(lat_deg=39.5952649, lon_deg=-105.0914122)
+        >>> frame.to_enu_fast_array([39.5962649], [-105.0904122]).east_m.round(3).tolist()
+        [85.895]
+        """
         lat, lon, up = self._coerce_geodetic(lat_deg, lon_deg, h_m)
         phi = np.radians(lat)
         dlam = np.radians(lon - self.lon_deg)
@@ -378,7 +395,15 @@ class LocalFrame:
         north_m: npt.ArrayLike,
         up_m: npt.ArrayLike | None = None,
     ) -> GeodeticArray:
-        """Numpy twin of :meth:`from_enu`; arrays of one shape in and out."""
+        """Numpy twin of :meth:`from_enu`; arrays of one shape in and out.
+
+        Examples
+        --------
+        >>> frame = LocalFrame(lat_deg=39.5952649, lon_deg=-105.0914122, h_m=1677.0)
+        >>> g = frame.from_enu_array([85.894644725], [111.027352395])
+        >>> g.lat_deg.round(7).tolist(), g.lon_deg.round(7).tolist(), g.h_m.tolist()
+        ([39.5962649], [-105.0904122], [1677.0])
+        """
         e = _coerce("east_m", east_m)
         n = _coerce("north_m", north_m)
         up = np.zeros(e.shape) if up_m is None else _coerce("up_m", up_m)

@@ -559,7 +559,23 @@ def match_lane_closest_node_array(
     *,
     lane_filter: LaneFilter = LaneFilter.ALL,
 ) -> ClosestNodeMatchArray:
-    """Numpy twin of :func:`match_lane_closest_node` for N positions (1-D arrays)."""
+    """Numpy twin of :func:`match_lane_closest_node` for N positions (1-D arrays).
+
+    Examples
+    --------
+    >>> from glosa_core.geometry import compile_intersection
+    >>> from glosa_core.mapdata import (IntersectionGeometry, IntersectionReferenceId,
+    ...     Lane, LaneDirection, Node, Position3D)
+    >>> lanes = (Lane(lane_id=1, direction=LaneDirection.INGRESS_PATH,
+    ...               nodes=(Node.xy(1000, 0), Node.xy(3000, 0))),
+    ...          Lane(lane_id=2, direction=LaneDirection.EGRESS_PATH,
+    ...               nodes=(Node.xy(-1000, 0), Node.xy(-3000, 0))))
+    >>> g = IntersectionGeometry(id=IntersectionReferenceId(id=1), revision=0,
+    ...     ref_point=Position3D(lat_e7=395952649, lon_e7=-1050914122), lanes=lanes)
+    >>> r = match_lane_closest_node_array(compile_intersection(g), [43.0, -35.0], [4.0, 0.0])
+    >>> r.lane_id.tolist(), r.node_index.tolist(), r.node_distance_m.tolist()
+    ([1, 2], [1, 1], [5.0, 5.0])
+    """
     e, n = _positions(east_m, north_m)
     a = compiled.arrays
     index = compiled.node_index_grid[lane_filter]
