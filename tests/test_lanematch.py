@@ -140,10 +140,14 @@ def _key(m: LaneMatch) -> tuple[object, ...]:
 
 
 def _robust(c: CompiledIntersection, e: float, n: float, h: float) -> bool:
-    """True unless a 1 micrometre nudge changes the match (a tie or a gate boundary)."""
+    """True unless a 1 micrometre or 1e-6 degree nudge changes the match (a tie or a gate
+    boundary)."""
     ref = _key(match_lane(c, e, n, h))
-    nudges = ((1e-6, 0.0), (-1e-6, 0.0), (0.0, 1e-6), (0.0, -1e-6))
-    return all(_key(match_lane(c, e + a, n + b, h)) == ref for a, b in nudges)
+    nudges = ((1e-6, 0.0, 0.0), (-1e-6, 0.0, 0.0), (0.0, 1e-6, 0.0), (0.0, -1e-6, 0.0))
+    headings = ((0.0, 0.0, 1e-6), (0.0, 0.0, -1e-6))
+    return all(
+        _key(match_lane(c, e + a, n + b, _wrap360(h + dh))) == ref for a, b, dh in nudges + headings
+    )
 
 
 @settings(max_examples=12, deadline=None)
@@ -175,11 +179,14 @@ def test_moving_and_rotating_everything_together_changes_no_match_and_no_distanc
 def test_quarter_turns_change_nothing_exactly(
     positions: list[tuple[float, float, float]], turns: int
 ) -> None:
-    """A quarter turn is exact in integer cm and in floating point: every result field is
-    identical, ties included."""
+    """A quarter turn is exact in integer cm and in floating point for positions: lanes,
+    nodes and distances are identical, ties included. (Headings are not exact: the turned
+    lane direction comes from atan2, so positions on the heading gate's edge are left out.)"""
     c0 = _compiled_12110()
     c1 = compile_intersection(_transform(_geometry_12110(), turns, 0, 0))
     for e, n, h in positions:
+        if not _robust(c0, e, n, h):
+            continue
         x, y = e, n
         for _ in range(turns):
             x, y = y, -x
