@@ -22,6 +22,7 @@ from glosa_core.lanematch import (
     match_lane_array,
     match_lane_closest_node,
     match_lane_closest_node_array,
+    match_on_lane,
     signal_group_for,
 )
 from glosa_core.mapdata import (
@@ -508,3 +509,40 @@ def test_robust_match_equals_a_scan_over_every_segment(pos: tuple[float, float, 
     result field for field."""
     e, n, h = pos
     assert match_lane(_compiled_12110(), e, n, h) == match_lane(_compiled_12110_one_cell(), e, n, h)
+
+
+@settings(max_examples=300, deadline=None)
+@given(near_lane())
+def test_match_on_lane_agrees_with_match_lane_for_the_lane_it_matched(
+    p: tuple[float, float, float],
+) -> None:
+    """Where match_lane matches lane L, match_on_lane(L) gives the same distances, lateral
+    offset and heading error; and it never matches a lane outside its gates."""
+    c = _compiled_12110()
+    e, n, h = p
+    m = match_lane(c, e, n, h)
+    if m.matched:
+        assert m.lane_id is not None
+        held = match_on_lane(c, m.lane_id, e, n, h)
+        assert held.matched
+        assert held.distance_to_stop_m == m.distance_to_stop_m
+        assert held.lateral_offset_m == m.lateral_offset_m
+        assert held.heading_error_deg == m.heading_error_deg
+        assert held.half_width_m == m.half_width_m
+    for lane_id in c.lane_ids:
+        q = match_on_lane(c, lane_id, e, n, h)
+        if q.matched:
+            assert q.lateral_offset_m is not None
+            assert q.half_width_m is not None
+            assert q.heading_error_deg is not None
+            assert abs(q.lateral_offset_m) <= q.half_width_m + 1e-9
+            assert abs(q.heading_error_deg) <= 45.0
+
+
+def test_match_on_lane_reports_the_gate_it_fails() -> None:
+    c = _one_lane(Node.xy(1000, 0), Node.xy(5000, 0))
+    assert match_on_lane(c, 5, 30.0, 0.5, 270.0).matched
+    assert match_on_lane(c, 5, 30.0, 0.5, 90.0).status is MatchStatus.HEADING_MISMATCH
+    assert match_on_lane(c, 5, 30.0, 3.0, 270.0).status is MatchStatus.OUTSIDE_LANE_WIDTH
+    assert match_on_lane(c, 5, 30.0, 50.0, 270.0).status is MatchStatus.NO_LANE_NEARBY
+    assert match_on_lane(c, 77, 30.0, 0.5, 270.0).status is MatchStatus.NO_LANE_NEARBY

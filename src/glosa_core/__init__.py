@@ -50,6 +50,7 @@ from glosa_core.lanematch import (
     match_lane_array,
     match_lane_closest_node,
     match_lane_closest_node_array,
+    match_on_lane,
     signal_group_for,
 )
 from glosa_core.readers import (
@@ -138,6 +139,7 @@ __all__ = [
     "match_lane_array",
     "match_lane_closest_node",
     "match_lane_closest_node_array",
+    "match_on_lane",
     "message_time_unix",
     "node_offsets_to_enu",
     "read_map",

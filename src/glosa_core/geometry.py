@@ -381,7 +381,8 @@ class CompiledIntersection:
 
     Lanes are indexed ``0..L-1`` in message order (placed lanes only; ``unplaced`` lists
     the others with their reason). Segment ``s`` joins node ``i = seg_node[s]`` and
-    ``i + 1`` of lane ``seg_lane[s]``; zero-length segments are left out. Nodes of every
+    ``i + 1`` of lane ``seg_lane[s]`` (``lane_segments[l]`` lists lane ``l``'s segments as
+    rows ``(s, ax, ay, dx, dy, len2)``); zero-length segments are left out. Nodes of every
     placed lane are in ``node_x_m``/``node_y_m`` with ``node_lane`` and ``node_index``.
     Each array has one extra padding entry at the end (far away) that pads the per-cell
     candidate lists.
@@ -405,6 +406,7 @@ class CompiledIntersection:
     lane_node0_x_m: tuple[float, ...]
     lane_node0_y_m: tuple[float, ...]
     seg_lane: tuple[int, ...]
+    lane_segments: tuple[tuple[_SegmentRow, ...], ...]
     seg_ax_m: tuple[float, ...]
     seg_ay_m: tuple[float, ...]
     seg_dx_m: tuple[float, ...]
@@ -691,6 +693,21 @@ def compile_intersection(
         lane_node0_x_m=tuple(n0x),
         lane_node0_y_m=tuple(n0y),
         seg_lane=tuple(seg_lane),
+        lane_segments=tuple(
+            tuple(
+                (
+                    k,
+                    seg["seg_ax_m"][k],
+                    seg["seg_ay_m"][k],
+                    seg["seg_dx_m"][k],
+                    seg["seg_dy_m"][k],
+                    seg["seg_len2_m2"][k],
+                )
+                for k, li in enumerate(seg_lane)
+                if li == i
+            )
+            for i in range(len(lanes))
+        ),
         node_x_m=tuple(node_x),
         node_y_m=tuple(node_y),
         node_lane=tuple(node_lane),

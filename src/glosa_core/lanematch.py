@@ -44,7 +44,7 @@ import numpy.typing as npt
 
 from glosa_core._check import check_nonnegative, check_positive, check_range
 from glosa_core.errors import InvalidInputError
-from glosa_core.geometry import CompiledIntersection, LaneFilter
+from glosa_core.geometry import CompiledIntersection, LaneFilter, _SegmentRow
 from glosa_core.mapdata import AllowedManeuvers, Lane
 
 __all__ = [
@@ -62,6 +62,7 @@ __all__ = [
     "match_lane_array",
     "match_lane_closest_node",
     "match_lane_closest_node_array",
+    "match_on_lane",
     "signal_group_for",
 ]
 
@@ -109,6 +110,7 @@ class LaneMatch:
     heading_error_deg: float | None = None
     node_index: int | None = None
     signal_groups: tuple[int, ...] = ()
+    half_width_m: float | None = None
 
     def __post_init__(self) -> None:
         found = self.status is MatchStatus.MATCHED or self.status is MatchStatus.AMBIGUOUS
@@ -251,25 +253,7 @@ def match_lane(
     best_s = -1
     best_t = best_err = 0.0
     for lane_i, segs in candidates:
-        # Nearest point of this lane's polyline (first segment wins a tie).
-        lane_d2 = math.inf
-        lane_s = -1
-        lane_t = 0.0
-        for s, ax, ay, dx, dy, len2 in segs:
-            px = east_m - ax
-            py = north_m - ay
-            t = (px * dx + py * dy) / len2
-            if t < 0.0:
-                t = 0.0
-            elif t > 1.0:
-                t = 1.0
-            qx = px - t * dx
-            qy = py - t * dy
-            d2 = qx * qx + qy * qy
-            if d2 < lane_d2:
-                lane_d2 = d2
-                lane_s = s
-                lane_t = t
+        lane_d2, lane_s, lane_t = _nearest_on_lane(segs, east_m, north_m)
         d = math.sqrt(lane_d2)
         if d > radius:
             continue
@@ -293,25 +277,128 @@ def match_lane(
         if any_near:
             return LaneMatch(status=MatchStatus.OUTSIDE_LANE_WIDTH)
         return LaneMatch(status=MatchStatus.NO_LANE_NEARBY)
-    s = best_s
+    status = MatchStatus.MATCHED
+    if second_lane >= 0 and second_d - best_d < ambiguity_margin_m:
+        status = MatchStatus.AMBIGUOUS
+    error = None if heading_deg is None else best_err
+    return _lane_match(
+        compiled, status, best_lane, second_lane, best_s, best_t, best_d, east_m, north_m, error
+    )
+
+
+def _nearest_on_lane(
+    segs: tuple[_SegmentRow, ...], east_m: float, north_m: float
+) -> tuple[float, int, float]:
+    """(squared distance, segment, parameter t) of the nearest point of a lane's segment
+    rows ``(s, ax, ay, dx, dy, len2)``; the first segment wins a tie."""
+    lane_d2 = math.inf
+    lane_s = -1
+    lane_t = 0.0
+    for s, ax, ay, dx, dy, len2 in segs:
+        px = east_m - ax
+        py = north_m - ay
+        t = (px * dx + py * dy) / len2
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+        qx = px - t * dx
+        qy = py - t * dy
+        d2 = qx * qx + qy * qy
+        if d2 < lane_d2:
+            lane_d2 = d2
+            lane_s = s
+            lane_t = t
+    return (lane_d2, lane_s, lane_t)
+
+
+def _lane_match(
+    compiled: CompiledIntersection,
+    status: MatchStatus,
+    lane_i: int,
+    runner_up: int,
+    s: int,
+    t: float,
+    d: float,
+    east_m: float,
+    north_m: float,
+    heading_error_deg: float | None,
+) -> LaneMatch:
+    """The result for lane ``lane_i`` at parameter ``t`` of its segment ``s``."""
     cross = compiled.seg_dx_m[s] * (north_m - compiled.seg_ay_m[s]) - compiled.seg_dy_m[s] * (
         east_m - compiled.seg_ax_m[s]
     )
-    lateral = best_d if compiled.seg_side[s] * cross >= 0.0 else -best_d
-    ambiguous = second_lane >= 0 and second_d - best_d < ambiguity_margin_m
-    ex = east_m - compiled.lane_node0_x_m[best_lane]
-    ey = north_m - compiled.lane_node0_y_m[best_lane]
+    lateral = d if compiled.seg_side[s] * cross >= 0.0 else -d
+    ex = east_m - compiled.lane_node0_x_m[lane_i]
+    ey = north_m - compiled.lane_node0_y_m[lane_i]
     return LaneMatch(
-        status=MatchStatus.AMBIGUOUS if ambiguous else MatchStatus.MATCHED,
-        lane_id=compiled.lane_ids[best_lane],
-        runner_up_lane_id=compiled.lane_ids[second_lane] if second_lane >= 0 else None,
-        distance_to_stop_m=compiled.seg_s0_m[s] + best_t * compiled.seg_len_m[s],
+        status=status,
+        lane_id=compiled.lane_ids[lane_i],
+        runner_up_lane_id=compiled.lane_ids[runner_up] if runner_up >= 0 else None,
+        distance_to_stop_m=compiled.seg_s0_m[s] + t * compiled.seg_len_m[s],
         straight_to_stop_m=math.sqrt(ex * ex + ey * ey),  # the paper's distance
         lateral_offset_m=lateral,
-        heading_error_deg=None if heading_deg is None else best_err,
+        heading_error_deg=heading_error_deg,
         node_index=compiled.seg_node[s],
-        signal_groups=compiled.lane_signal_groups[best_lane],
+        signal_groups=compiled.lane_signal_groups[lane_i],
+        half_width_m=0.5 * (compiled.seg_w0_m[s] + t * compiled.seg_dw_m[s]),
     )
+
+
+def match_on_lane(
+    compiled: CompiledIntersection,
+    lane_id: int,
+    east_m: float,
+    north_m: float,
+    heading_deg: float | None,
+    *,
+    heading_tolerance_deg: float = DEFAULT_HEADING_TOLERANCE_DEG,
+    width_factor: float = DEFAULT_WIDTH_FACTOR,
+) -> LaneMatch:
+    """Match a position against one given lane, with :func:`match_lane`'s gates.
+
+    What a tracker calls for the lane it already holds (lane hysteresis): the same
+    nearest point, distances, lateral offset and gates as :func:`match_lane`, for that lane
+    alone, whatever the lane's direction. ``status`` is ``MATCHED`` or the gate it fails
+    (``NO_LANE_NEARBY`` also for a lane id that is not placed).
+
+    Examples
+    --------
+    >>> from glosa_core.geometry import compile_intersection
+    >>> from glosa_core.mapdata import (IntersectionGeometry, IntersectionReferenceId,
+    ...     Lane, LaneDirection, Node, Position3D)
+    >>> lanes = tuple(Lane(lane_id=i, direction=LaneDirection.INGRESS_PATH,
+    ...     nodes=(Node.xy(1000, y), Node.xy(5000, 0))) for i, y in ((1, -183), (2, -549)))
+    >>> g = IntersectionGeometry(id=IntersectionReferenceId(id=1), revision=0,
+    ...     ref_point=Position3D(lat_e7=395952649, lon_e7=-1050914122), lanes=lanes,
+    ...     lane_width_cm=366)
+    >>> m = match_on_lane(compile_intersection(g), 2, 30.0, -4.0, 270.0)
+    >>> m.status, m.lane_id, round(m.lateral_offset_m, 2)
+    (<MatchStatus.MATCHED: 0>, 2, -1.49)
+    """
+    if not (math.isfinite(east_m) and math.isfinite(north_m)):
+        raise InvalidInputError("east_m/north_m", "finite numbers", (east_m, north_m))
+    if heading_deg is not None and not (0.0 <= heading_deg < 360.0):
+        raise InvalidInputError("heading_deg", "None or in [0, 360)", heading_deg)
+    if not (0.0 <= heading_tolerance_deg <= 180.0):
+        raise InvalidInputError("heading_tolerance_deg", "in [0, 180]", heading_tolerance_deg)
+    if not (0.0 < width_factor < math.inf):
+        raise InvalidInputError("width_factor", "finite and > 0", width_factor)
+    lane_i = compiled.lane_index(lane_id)
+    if lane_i is None or not compiled.lane_segments[lane_i]:
+        return LaneMatch(status=MatchStatus.NO_LANE_NEARBY)
+    d2, s, t = _nearest_on_lane(compiled.lane_segments[lane_i], east_m, north_m)
+    d = math.sqrt(d2)
+    if d > compiled.search_radius_m:
+        return LaneMatch(status=MatchStatus.NO_LANE_NEARBY)
+    if d > (compiled.seg_w0_m[s] + t * compiled.seg_dw_m[s]) * 0.5 * width_factor:
+        return LaneMatch(status=MatchStatus.OUTSIDE_LANE_WIDTH)
+    err: float | None = None
+    if heading_deg is not None:
+        err = (heading_deg - compiled.seg_heading_deg[s] + 180.0) % 360.0 - 180.0
+        if abs(err) > heading_tolerance_deg:
+            return LaneMatch(status=MatchStatus.HEADING_MISMATCH)
+    return _lane_match(compiled, MatchStatus.MATCHED, lane_i, -1, s, t, d, east_m, north_m, err)
 
 
 def _positions(east_m: npt.ArrayLike, north_m: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
