@@ -6,6 +6,17 @@ band. Units are in the names (``_m``, ``_mps``, ``_s``, ``_deg``, ``_ds``, ``_cm
 conventions are written once in ``docs/conventions.md``.
 """
 
+from glosa_core.app import (
+    AppConfig,
+    AppState,
+    Evaluation,
+    Fix,
+    PreparedMap,
+    Reason,
+    ReceivedSpat,
+    evaluate,
+    prepare_map,
+)
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, GlosaError, InvalidInputError
 from glosa_core.frame import (
@@ -94,6 +105,8 @@ __all__ = [
     "DEFAULT_EDITION",
     "DEFAULT_PAST_TOLERANCE_S",
     "AdviceReason",
+    "AppConfig",
+    "AppState",
     "ApproachState",
     "ClosestNodeMatch",
     "ClosestNodeMatchArray",
@@ -102,6 +115,8 @@ __all__ = [
     "DecodedMessage",
     "EnuArray",
     "EnuPoint",
+    "Evaluation",
+    "Fix",
     "GeodeticArray",
     "GeodeticPoint",
     "GlosaError",
@@ -118,6 +133,9 @@ __all__ = [
     "MessageForm",
     "MovementPhaseState",
     "PlacementStatus",
+    "PreparedMap",
+    "Reason",
+    "ReceivedSpat",
     "RlvwAssessment",
     "RlvwZone",
     "SignalColor",
@@ -130,6 +148,7 @@ __all__ = [
     "__version__",
     "compile_intersection",
     "encode_time_mark",
+    "evaluate",
     "frame_for",
     "glosa_advice",
     "glosa_band",
@@ -142,6 +161,7 @@ __all__ = [
     "match_on_lane",
     "message_time_unix",
     "node_offsets_to_enu",
+    "prepare_map",
     "read_map",
     "read_map_csv",
     "read_message",

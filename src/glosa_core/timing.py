@@ -73,6 +73,7 @@ class TimingIssue(enum.Enum):
     MIN_END_MOVED_EARLIER = "min-end-moved-earlier"  # against the previous message
     MAX_END_MOVED_LATER = "max-end-moved-later"  # against the previous message
     MAX_BEFORE_MIN = "max-end-before-min-end"
+    LIKELY_OUTSIDE_RANGE = "likely-outside-min-max"  # likelyTime not in [minEnd, maxEnd]
     YELLOW_MIN_MAX_DIFFER = "yellow-min-max-differ"  # a yellow's length is fixed
     SIGNAL_NOT_NORMAL = "signal-not-normal"  # failure flash, failure mode, off, standby
     TIMING_OVERRIDDEN = "timing-overridden"  # manual control, preemption, stop time
@@ -253,7 +254,7 @@ def movement_timing(
         mn = mx = likely = green_start = green_end = None
         issue = TimingIssue.INVALID_TIME_MARK if issue is TimingIssue.NONE else issue
     if issue is TimingIssue.NONE:
-        issue = _own_issue(current, color, mn, mx, at)
+        issue = _own_issue(current, color, mn, mx, likely, at)
     return MovementTiming(
         signal_group=signal_group,
         state=current.state,
@@ -276,6 +277,7 @@ def _own_issue(
     color: SignalColor,
     mn: float | None,
     mx: float | None,
+    likely: float | None,
     at: float,
 ) -> TimingIssue:
     if not color.is_timed:
@@ -290,6 +292,8 @@ def _own_issue(
         return TimingIssue.END_TIME_PASSED
     if mx is not None and mx < mn:
         return TimingIssue.MAX_BEFORE_MIN
+    if likely is not None and (likely < mn or (mx is not None and likely > mx)):
+        return TimingIssue.LIKELY_OUTSIDE_RANGE
     if color is SignalColor.YELLOW and mx is not None and mx != mn:
         return TimingIssue.YELLOW_MIN_MAX_DIFFER
     return TimingIssue.NONE

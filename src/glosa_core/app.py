@@ -1,0 +1,677 @@
+"""The on-board application layer: one call per GPS fix.
+
+:func:`evaluate` takes one vehicle :class:`Fix`, the MAPs and SPaTs the OBU holds, the
+previous :class:`AppState` and an :class:`AppConfig`, and returns an :class:`Evaluation`
+(every field of the paper's Figure 3 and Figure 5 displays, plus a reason code and the
+message ages) and the next state. It is a pure function: no clock (time comes in with the
+fix and the receive times), no hidden state (the state is an immutable value passed in and
+returned, a struct in a firmware port), no I/O.
+
+Trust. A warning or an advice is only ever produced from data the layer trusts: any
+stale, unknown, indefinite or inconsistent timing, a flashing or failed signal, a MAP or
+SPaT marked invalid, or a signal group the SPaT does not carry gives
+``ApproachState.NO_RECOMMENDATION``, ``warning=False`` and the reason, never a guess.
+
+Hysteresis (documented parameters in :class:`AppConfig`):
+
+* Lane: once a lane is held, another lane replaces it only after it has been the best
+  match for ``lane_switch_fixes`` consecutive fixes *and* the held lane has stopped
+  matching or the vehicle lies outside the held lane's half width plus
+  ``lane_switch_margin_m``. A held lane is dropped after ``lane_drop_fixes`` consecutive
+  fixes without a match for it.
+* Band: the advised band never contains a speed outside the band computed for this fix
+  (so smoothing never makes advice unsafe); within it, each bound may move outwards by at
+  most ``band_widen_rate_mps_per_s`` times the time since the previous fix. Narrowing is
+  immediate. Any cause (new lane, new phase, new end times, a first fix) resets it.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Final, final
+
+from glosa_core._check import check_finite, check_nonnegative, check_range
+from glosa_core.edition import DEFAULT_EDITION, J2735Edition
+from glosa_core.errors import InvalidInputError
+from glosa_core.geometry import CompiledIntersection, compile_intersection
+from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice, glosa_advice
+from glosa_core.lanematch import (
+    DEFAULT_HEADING_TOLERANCE_DEG,
+    DEFAULT_WIDTH_FACTOR,
+    LaneMatch,
+    MatchStatus,
+    match_lane,
+    match_on_lane,
+    signal_group_for,
+)
+from glosa_core.mapdata import (
+    AllowedManeuvers,
+    IntersectionGeometry,
+    IntersectionReferenceId,
+    Lane,
+    MapData,
+)
+from glosa_core.rlvw import rlvw_warning
+from glosa_core.signal import (
+    MovementPhaseState,
+    SignalColor,
+    time_interval_confidence_probability,
+)
+from glosa_core.spat import IntersectionState, Spat
+from glosa_core.timemark import DEFAULT_PAST_TOLERANCE_S, message_time_unix
+from glosa_core.timing import (
+    DEFAULT_MONOTONIC_SLACK_S,
+    MovementTiming,
+    TimingIssue,
+    TimingMemory,
+    check_timing_consistency,
+    movement_timing,
+)
+
+__all__ = [
+    "AppConfig",
+    "AppState",
+    "Evaluation",
+    "Fix",
+    "PreparedMap",
+    "Reason",
+    "ReceivedSpat",
+    "evaluate",
+    "prepare_map",
+]
+
+DEFAULT_MAX_SPAT_AGE_S: Final = 1.0  # ten missed messages at the usual 10 Hz
+DEFAULT_MAX_MAP_AGE_S: Final = 30.0  # thirty missed messages at the usual 1 Hz
+DEFAULT_MAX_CLOCK_SKEW_S: Final = 1.0  # a message this far "from the future" is accepted
+DEFAULT_SPEED_LIMIT_MPS: Final = 13.89  # 50 km/h, where the MAP sends no vehicleMaxSpeed
+DEFAULT_LANE_SWITCH_FIXES: Final = 5
+DEFAULT_LANE_SWITCH_MARGIN_M: Final = 0.5
+DEFAULT_LANE_DROP_FIXES: Final = 5
+DEFAULT_BAND_WIDEN_RATE_MPS_PER_S: Final = 1.0
+
+
+@enum.unique
+class Reason(enum.Enum):
+    """Why an :class:`Evaluation` says what it says. ``OK``: lane, timing and algorithms
+    all ran on trusted data (the approach state and the advice reason say the rest)."""
+
+    OK = "ok"
+    NO_MAP = "no-map"
+    MAP_STALE = "map-stale"
+    NO_LANE = "no-lane"
+    AMBIGUOUS_LANE = "ambiguous-lane"
+    NO_SIGNAL_GROUP = "no-signal-group"  # the matched lane has no connection with one
+    NO_SPAT = "no-spat"  # no SPaT for the matched intersection
+    SPAT_STALE = "spat-stale"
+    SPAT_FROM_FUTURE = "spat-from-future"  # message time beyond the allowed clock skew
+    SPAT_OUT_OF_ORDER = "spat-out-of-order"  # older than one already used
+    SIGNAL_GROUP_ABSENT = "signal-group-absent"
+    NO_TIMING = "no-timing"
+    END_TIME_UNKNOWN = "end-time-unknown"
+    END_TIME_INDEFINITE = "end-time-indefinite"
+    END_TIME_PASSED = "end-time-passed"
+    MIN_END_MOVED_EARLIER = "min-end-moved-earlier"
+    MAX_END_MOVED_LATER = "max-end-moved-later"
+    MAX_BEFORE_MIN = "max-end-before-min-end"
+    LIKELY_OUTSIDE_RANGE = "likely-outside-min-max"
+    YELLOW_MIN_MAX_DIFFER = "yellow-min-max-differ"
+    SIGNAL_NOT_NORMAL = "signal-not-normal"
+    TIMING_OVERRIDDEN = "timing-overridden"
+    MAP_INVALID = "map-invalid"
+    SPAT_INVALID = "spat-invalid"
+    NOT_TIMED = "not-timed"
+    INVALID_TIME_MARK = "invalid-time-mark"
+
+
+_FROM_ISSUE: Final[dict[TimingIssue, Reason]] = {
+    issue: Reason(issue.value) for issue in TimingIssue if issue is not TimingIssue.NONE
+}
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Fix:
+    """One vehicle fix: UNIX time (UTC, s), WGS-84 position, speed and heading.
+
+    ``heading_deg`` is the course over ground, clockwise from true north in ``[0, 360)``;
+    ``None`` where unknown (the heading gate is then skipped). ``elevation_m`` is above the
+    WGS-84 ellipsoid, ``None`` if unknown.
+    """
+
+    time_unix_s: float
+    lat_deg: float
+    lon_deg: float
+    speed_mps: float
+    heading_deg: float | None = None
+    elevation_m: float | None = None
+
+    def __post_init__(self) -> None:
+        check_finite("time_unix_s", self.time_unix_s)
+        check_range("lat_deg", self.lat_deg, -90.0, 90.0)
+        check_range("lon_deg", self.lon_deg, -180.0, 180.0)
+        check_nonnegative("speed_mps", self.speed_mps)
+        if self.heading_deg is not None:
+            check_range("heading_deg", self.heading_deg, 0.0, 360.0, hi_open=True)
+        if self.elevation_m is not None:
+            check_finite("elevation_m", self.elevation_m)
+
+
+@final
+@dataclass(frozen=True, slots=True, eq=False)
+class PreparedMap:
+    """One MAP intersection compiled for matching, with when it was received.
+
+    Build with :func:`prepare_map` once per received MAP (compilation costs milliseconds;
+    a match then costs microseconds). Equality is identity: it is a cache entry.
+    """
+
+    geometry: IntersectionGeometry
+    compiled: CompiledIntersection
+    receive_unix_s: float
+
+    @property
+    def key(self) -> tuple[int | None, int]:
+        """(region, id) of the intersection."""
+        return (self.geometry.id.region, self.geometry.id.id)
+
+
+def prepare_map(message: MapData, *, receive_unix_s: float) -> tuple[PreparedMap, ...]:
+    """Compile every intersection of a MAP message (explicit cache for :func:`evaluate`)."""
+    receive = check_finite("receive_unix_s", receive_unix_s)
+    return tuple(
+        PreparedMap(geometry=g, compiled=compile_intersection(g), receive_unix_s=receive)
+        for g in message.intersections
+    )
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ReceivedSpat:
+    """A SPaT message and when the OBU received it (UNIX s, the OBU's clock)."""
+
+    spat: Spat
+    receive_unix_s: float
+
+    def __post_init__(self) -> None:
+        check_finite("receive_unix_s", self.receive_unix_s)
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class AppConfig:
+    """Parameters of :func:`evaluate`; every default is documented in ``docs/application.md``.
+
+    Attributes
+    ----------
+    edition : J2735Edition
+        TimeMark semantics of the SPaTs (default :data:`~glosa_core.edition.DEFAULT_EDITION`).
+    max_spat_age_s, max_map_age_s : float
+        Oldest message used, s (1 s and 30 s).
+    max_clock_skew_s : float
+        A SPaT whose message time is up to this far after the fix is accepted (1 s).
+    past_tolerance_s : float
+        TimeMark past tolerance, :func:`~glosa_core.timemark.seconds_until`.
+    monotonic_slack_s : float
+        Allowed backwards jitter of minEndTime between messages (0.1 s).
+    maneuver : AllowedManeuvers or None
+        The intended maneuver, where the lane's connections carry several signal groups;
+        ``None`` (default) takes the straight connections' group
+        (:func:`~glosa_core.lanematch.signal_group_for`).
+    speed_limit_mps : float or None
+        Overrides the MAP's vehicleMaxSpeed; ``None`` uses the MAP, else
+        ``default_speed_limit_mps``.
+    yellow_s : float or None
+        Yellow duration for equation (1); ``None`` learns it from yellows seen on the
+        movement (0 until one is seen, as the paper allows).
+    lane_switch_fixes, lane_switch_margin_m, lane_drop_fixes, band_widen_rate_mps_per_s
+        Hysteresis, see the module docstring.
+    glosa : GlosaOptions
+        Passed to :func:`~glosa_core.glosa.glosa_advice`.
+    heading_tolerance_deg, width_factor : float
+        The lane matcher's heading and width gates
+        (:func:`~glosa_core.lanematch.match_lane`).
+    """
+
+    edition: J2735Edition = DEFAULT_EDITION
+    max_spat_age_s: float = DEFAULT_MAX_SPAT_AGE_S
+    max_map_age_s: float = DEFAULT_MAX_MAP_AGE_S
+    max_clock_skew_s: float = DEFAULT_MAX_CLOCK_SKEW_S
+    past_tolerance_s: float = DEFAULT_PAST_TOLERANCE_S
+    monotonic_slack_s: float = DEFAULT_MONOTONIC_SLACK_S
+    maneuver: AllowedManeuvers | None = None
+    speed_limit_mps: float | None = None
+    default_speed_limit_mps: float = DEFAULT_SPEED_LIMIT_MPS
+    yellow_s: float | None = None
+    lane_switch_fixes: int = DEFAULT_LANE_SWITCH_FIXES
+    lane_switch_margin_m: float = DEFAULT_LANE_SWITCH_MARGIN_M
+    lane_drop_fixes: int = DEFAULT_LANE_DROP_FIXES
+    band_widen_rate_mps_per_s: float = DEFAULT_BAND_WIDEN_RATE_MPS_PER_S
+    glosa: GlosaOptions = field(default_factory=GlosaOptions)
+    heading_tolerance_deg: float = DEFAULT_HEADING_TOLERANCE_DEG
+    width_factor: float = DEFAULT_WIDTH_FACTOR
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.edition, J2735Edition):
+            raise InvalidInputError("edition", "a J2735Edition", self.edition)
+        check_range("max_spat_age_s", self.max_spat_age_s, 0.0, 3600.0)
+        check_range("max_map_age_s", self.max_map_age_s, 0.0, 86400.0)
+        check_range("max_clock_skew_s", self.max_clock_skew_s, 0.0, 30.0)
+        check_range("past_tolerance_s", self.past_tolerance_s, 0.0, 1800.0)
+        check_range("monotonic_slack_s", self.monotonic_slack_s, 0.0, 60.0)
+        if self.speed_limit_mps is not None:
+            check_range("speed_limit_mps", self.speed_limit_mps, 0.1, 100.0)
+        check_range("default_speed_limit_mps", self.default_speed_limit_mps, 0.1, 100.0)
+        if self.yellow_s is not None:
+            check_range("yellow_s", self.yellow_s, 0.0, 60.0)
+        for name in ("lane_switch_fixes", "lane_drop_fixes"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 1000:
+                raise InvalidInputError(name, "an integer in 1..1000", value)
+        check_range("lane_switch_margin_m", self.lane_switch_margin_m, 0.0, 10.0)
+        check_nonnegative("band_widen_rate_mps_per_s", self.band_widen_rate_mps_per_s)
+        check_range("heading_tolerance_deg", self.heading_tolerance_deg, 0.0, 180.0)
+        check_range("width_factor", self.width_factor, 0.01, 100.0)
+        if not isinstance(self.glosa, GlosaOptions):
+            raise InvalidInputError("glosa", "a GlosaOptions", self.glosa)
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class AppState:
+    """What :func:`evaluate` carries from one fix to the next (start with ``AppState()``).
+
+    One approach at a time: the held intersection and lane, the lane-switch candidate,
+    the last trusted timing of the held movement (for the monotonic checks), the newest
+    SPaT message time used, the learned yellow duration and the last advised band.
+    """
+
+    intersection: tuple[int | None, int] | None = None
+    lane_id: int | None = None
+    candidate_lane: tuple[tuple[int | None, int], int] | None = None
+    candidate_count: int = 0
+    miss_count: int = 0
+    signal_group: int | None = None
+    timing_memory: TimingMemory | None = None
+    last_spat_message_unix_s: float | None = None
+    yellow_s: float | None = None
+    yellow_seen_state: bool = False
+    last_fix_unix_s: float | None = None
+    band: tuple[float, float] | None = None
+    band_cause: tuple[object, ...] | None = None
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Evaluation:
+    """Everything the paper's Figure 3 (RLVW) and Figure 5 (GLOSA) displays show, and why.
+
+    Not-applicable fields are ``None`` (the displays print -1). ``distance_m`` is the
+    along-path distance to the stop line (node 0 of the lane); ``straight_distance_m`` is
+    the paper's straight line to it.
+    """
+
+    time_unix_s: float
+    reason: Reason
+    speed_mps: float
+    intersection: IntersectionReferenceId | None = None
+    lane_id: int | None = None
+    signal_group: int | None = None
+    phase_state: MovementPhaseState | None = None
+    color: SignalColor | None = None
+    remaining_s: float | None = None
+    remaining_max_s: float | None = None
+    distance_m: float | None = None
+    straight_distance_m: float | None = None
+    lateral_offset_m: float | None = None
+    warning: bool = False
+    approach_state: ApproachState = ApproachState.NO_RECOMMENDATION
+    min_speed_mps: float | None = None
+    max_speed_mps: float | None = None
+    time_to_green_s: float | None = None
+    advice: SpeedAdvice | None = None
+    spat_age_s: float | None = None
+    map_age_s: float | None = None
+
+
+# ---------------------------------------------------------------------------------------
+# evaluate
+# ---------------------------------------------------------------------------------------
+
+
+@final
+@dataclass(frozen=True, slots=True)
+class _Located:
+    prepared: PreparedMap
+    lane: Lane
+    match: LaneMatch
+
+
+def _locate(
+    fix: Fix, maps: Sequence[PreparedMap], state: AppState, config: AppConfig
+) -> tuple[_Located | None, AppState, Reason]:
+    """Match the fix against every fresh MAP and apply the lane hysteresis."""
+    best: _Located | None = None
+    held: _Located | None = None
+    ambiguous = False
+    for prepared in maps:
+        frame = prepared.compiled.frame
+        p = frame.to_enu_fast(fix.lat_deg, fix.lon_deg, fix.elevation_m)
+        m = match_lane(
+            prepared.compiled,
+            p.east_m,
+            p.north_m,
+            fix.heading_deg,
+            heading_tolerance_deg=config.heading_tolerance_deg,
+            width_factor=config.width_factor,
+        )
+        if m.matched and m.lane_id is not None:
+            lane = prepared.geometry.lane(m.lane_id)
+            assert lane is not None
+            if best is None or abs(_lateral(m)) < abs(_lateral(best.match)):
+                best = _Located(prepared, lane, m)
+        elif m.status is MatchStatus.AMBIGUOUS:
+            ambiguous = True
+        if prepared.key == state.intersection and state.lane_id is not None:
+            h = match_on_lane(
+                prepared.compiled,
+                state.lane_id,
+                p.east_m,
+                p.north_m,
+                fix.heading_deg,
+                heading_tolerance_deg=config.heading_tolerance_deg,
+                width_factor=config.width_factor,
+            )
+            lane = prepared.geometry.lane(state.lane_id)
+            if h.matched and lane is not None:
+                held = _Located(prepared, lane, h)
+    if best is None and held is None:
+        misses = state.miss_count + 1
+        if misses >= config.lane_drop_fixes or state.lane_id is None:
+            state = AppState(last_spat_message_unix_s=state.last_spat_message_unix_s)
+        else:
+            state = replace(state, miss_count=misses)
+        return (None, state, Reason.AMBIGUOUS_LANE if ambiguous else Reason.NO_LANE)
+    if held is None:
+        # No lane held, or the held one no longer matches at all: take the best at once.
+        assert best is not None
+        return (best, _hold(state, best), Reason.OK)
+    if best is None or (best.prepared.key, best.lane.lane_id) == (
+        held.prepared.key,
+        held.lane.lane_id,
+    ):
+        return (
+            held,
+            replace(state, candidate_lane=None, candidate_count=0, miss_count=0),
+            Reason.OK,
+        )
+    candidate = (best.prepared.key, best.lane.lane_id)
+    count = state.candidate_count + 1 if state.candidate_lane == candidate else 1
+    half_width = held.match.half_width_m if held.match.half_width_m is not None else 0.0
+    outside = abs(_lateral(held.match)) > half_width + config.lane_switch_margin_m
+    if count >= config.lane_switch_fixes and outside:
+        return (best, _hold(state, best), Reason.OK)
+    return (
+        held,
+        replace(state, candidate_lane=candidate, candidate_count=count, miss_count=0),
+        Reason.OK,
+    )
+
+
+def _hold(state: AppState, located: _Located) -> AppState:
+    key = located.prepared.key
+    if state.intersection == key and state.lane_id == located.lane.lane_id:
+        return replace(state, candidate_lane=None, candidate_count=0, miss_count=0)
+    same_intersection = state.intersection == key
+    return AppState(
+        intersection=key,
+        lane_id=located.lane.lane_id,
+        last_spat_message_unix_s=state.last_spat_message_unix_s if same_intersection else None,
+        last_fix_unix_s=state.last_fix_unix_s,
+    )
+
+
+def _lateral(m: LaneMatch) -> float:
+    return 0.0 if m.lateral_offset_m is None else m.lateral_offset_m
+
+
+def _find_spat(
+    key: tuple[int | None, int], spats: Sequence[ReceivedSpat]
+) -> tuple[IntersectionState, float, float] | None:
+    """The newest IntersectionState for the intersection: (state, receive, message time)."""
+    region, ident = key
+    best: tuple[IntersectionState, float, float] | None = None
+    for received in spats:
+        for ist in received.spat.intersections:
+            if ist.id.id != ident:
+                continue
+            if region is not None and ist.id.region is not None and ist.id.region != region:
+                continue
+            msg = message_time_unix(
+                moy=ist.moy if ist.moy is not None else received.spat.moy,
+                timestamp_ms=ist.timestamp_ms,
+                receive_unix_s=received.receive_unix_s,
+            )
+            t = received.receive_unix_s if msg is None else msg
+            if best is None or t > best[2]:
+                best = (ist, received.receive_unix_s, t)
+    return best
+
+
+def _speed_limit(geometry: IntersectionGeometry, config: AppConfig) -> float:
+    if config.speed_limit_mps is not None:
+        return config.speed_limit_mps
+    limit = geometry.vehicle_max_speed_mps()
+    return config.default_speed_limit_mps if limit is None or limit <= 0.0 else limit
+
+
+def evaluate(
+    fix: Fix,
+    maps: Sequence[PreparedMap],
+    spats: Sequence[ReceivedSpat],
+    state: AppState,
+    config: AppConfig,
+) -> tuple[Evaluation, AppState]:
+    """One application step for one GPS fix.
+
+    Parameters
+    ----------
+    fix : Fix
+        The vehicle's fix (its time is "now").
+    maps : sequence of PreparedMap
+        The MAP intersections held (from :func:`prepare_map`); stale ones are skipped.
+    spats : sequence of ReceivedSpat
+        The SPaTs held; for the matched intersection the newest by message time is used.
+    state : AppState
+        The previous step's state (``AppState()`` at start).
+    config : AppConfig
+        Parameters.
+
+    Returns
+    -------
+    (Evaluation, AppState)
+        What to display, and the state for the next fix.
+
+    Raises
+    ------
+    InvalidInputError
+        Only for arguments of the wrong type or range; data problems are reasons.
+    """
+    if not isinstance(fix, Fix):
+        raise InvalidInputError("fix", "a Fix", fix)
+    if not isinstance(state, AppState):
+        raise InvalidInputError("state", "an AppState", state)
+    if not isinstance(config, AppConfig):
+        raise InvalidInputError("config", "an AppConfig", config)
+    now = fix.time_unix_s
+    ev = Evaluation(time_unix_s=now, reason=Reason.OK, speed_mps=fix.speed_mps)
+    fresh = [m for m in maps if now - m.receive_unix_s <= config.max_map_age_s]
+    if not fresh:
+        reason = Reason.MAP_STALE if maps else Reason.NO_MAP
+        return (replace(ev, reason=reason), replace(state, last_fix_unix_s=now))
+    located, state, reason = _locate(fix, fresh, state, config)
+    if located is None:
+        return (replace(ev, reason=reason), replace(state, last_fix_unix_s=now))
+    state, ev = _approach(fix, located, spats, state, config, ev)
+    return (ev, replace(state, last_fix_unix_s=now))
+
+
+def _approach(
+    fix: Fix,
+    located: _Located,
+    spats: Sequence[ReceivedSpat],
+    state: AppState,
+    config: AppConfig,
+    ev: Evaluation,
+) -> tuple[AppState, Evaluation]:
+    """From a located lane to the Evaluation: signal group, SPaT, timing, algorithms."""
+    now = fix.time_unix_s
+    prepared, lane, match = located.prepared, located.lane, located.match
+    ev = replace(
+        ev,
+        intersection=prepared.geometry.id,
+        lane_id=lane.lane_id,
+        distance_m=match.distance_to_stop_m,
+        straight_distance_m=match.straight_to_stop_m,
+        lateral_offset_m=match.lateral_offset_m,
+        map_age_s=now - prepared.receive_unix_s,
+    )
+    group = signal_group_for(lane, config.maneuver).signal_group
+    if group is None:
+        return (state, replace(ev, reason=Reason.NO_SIGNAL_GROUP))
+    ev = replace(ev, signal_group=group)
+    found = _find_spat(prepared.key, spats)
+    if found is None:
+        return (state, replace(ev, reason=Reason.NO_SPAT))
+    ist, receive, message_t = found
+    ev = replace(ev, spat_age_s=now - message_t)
+    if now - message_t > config.max_spat_age_s:
+        return (state, replace(ev, reason=Reason.SPAT_STALE))
+    if now - message_t < -config.max_clock_skew_s:
+        return (state, replace(ev, reason=Reason.SPAT_FROM_FUTURE))
+    if state.last_spat_message_unix_s is not None and message_t < state.last_spat_message_unix_s:
+        return (state, replace(ev, reason=Reason.SPAT_OUT_OF_ORDER))
+    timing = movement_timing(
+        ist,
+        group,
+        at_unix_s=now,
+        receive_unix_s=receive,
+        edition=config.edition,
+        past_tolerance_s=config.past_tolerance_s,
+    )
+    state = replace(state, last_spat_message_unix_s=message_t)
+    if timing is None:
+        return (replace(state, timing_memory=None), replace(ev, reason=Reason.SIGNAL_GROUP_ABSENT))
+    ev = replace(
+        ev,
+        phase_state=timing.state,
+        color=timing.color,
+        remaining_s=timing.remaining_min_s,
+        remaining_max_s=timing.remaining_max_s,
+    )
+    memory = state.timing_memory if state.signal_group == group else None
+    issue = timing.issue
+    if issue is TimingIssue.NONE:
+        issue = check_timing_consistency(memory, timing, slack_s=config.monotonic_slack_s)
+    new_memory = TimingMemory(
+        state=timing.state,
+        message_unix_s=message_t,
+        min_end_unix_s=timing.min_end_unix_s,
+        max_end_unix_s=timing.max_end_unix_s,
+    )
+    state = replace(state, signal_group=group, timing_memory=new_memory)
+    if issue is not TimingIssue.NONE:
+        return (replace(state, band=None, band_cause=None), replace(ev, reason=_FROM_ISSUE[issue]))
+    state = _learn_yellow(state, timing, config)
+    return _run_algorithms(fix, prepared, match, timing, state, config, ev)
+
+
+def _learn_yellow(state: AppState, timing: MovementTiming, config: AppConfig) -> AppState:
+    """Remember the longest yellow seen on the movement ("previously encountered")."""
+    if config.yellow_s is not None:
+        return state
+    is_yellow = timing.color is SignalColor.YELLOW
+    if is_yellow and not state.yellow_seen_state and timing.remaining_min_s is not None:
+        seen = timing.remaining_min_s + max(0.0, timing.at_unix_s - timing.message_unix_s)
+        learned = seen if state.yellow_s is None else max(state.yellow_s, seen)
+        return replace(state, yellow_s=learned, yellow_seen_state=True)
+    return replace(state, yellow_seen_state=is_yellow)
+
+
+def _run_algorithms(
+    fix: Fix,
+    prepared: PreparedMap,
+    match: LaneMatch,
+    timing: MovementTiming,
+    state: AppState,
+    config: AppConfig,
+    ev: Evaluation,
+) -> tuple[AppState, Evaluation]:
+    distance = 0.0 if match.distance_to_stop_m is None else match.distance_to_stop_m
+    yellow = config.yellow_s if config.yellow_s is not None else (state.yellow_s or 0.0)
+    remaining = timing.remaining_min_s
+    warning = rlvw_warning(timing.color, distance, fix.speed_mps, remaining, yellow)
+    next_green = timing.time_to_green_s if timing.color is SignalColor.YELLOW else None
+    advice = glosa_advice(
+        timing.color,
+        distance,
+        fix.speed_mps,
+        speed_limit_mps=_speed_limit(prepared.geometry, config),
+        min_end_s=remaining,
+        max_end_s=timing.remaining_max_s,
+        likely_end_s=timing.remaining_likely_s,
+        likely_confidence=_confidence(timing),
+        next_green_s=next_green,
+        yellow_s=yellow,
+        options=config.glosa,
+    )
+    band, state = _smooth_band(advice, timing, state, fix, config)
+    ev = replace(
+        ev,
+        warning=warning,
+        approach_state=advice.state,
+        min_speed_mps=None if band is None else band[0],
+        max_speed_mps=None if band is None else band[1],
+        time_to_green_s=advice.time_to_green_s,
+        advice=advice,
+    )
+    return (state, ev)
+
+
+def _confidence(timing: MovementTiming) -> float | None:
+    if timing.confidence is None or timing.likely_end_unix_s is None:
+        return None
+    return time_interval_confidence_probability(timing.confidence)
+
+
+def _smooth_band(
+    advice: SpeedAdvice,
+    timing: MovementTiming,
+    state: AppState,
+    fix: Fix,
+    config: AppConfig,
+) -> tuple[tuple[float, float] | None, AppState]:
+    if advice.min_speed_mps is None or advice.max_speed_mps is None:
+        return (None, replace(state, band=None, band_cause=None))
+    lo, hi = advice.min_speed_mps, advice.max_speed_mps
+    cause = (
+        state.intersection,
+        state.lane_id,
+        timing.signal_group,
+        timing.state,
+        advice.state,
+        advice.reason,
+        None if timing.min_end_unix_s is None else round(timing.min_end_unix_s, 1),
+        None if timing.max_end_unix_s is None else round(timing.max_end_unix_s, 1),
+    )
+    if state.band is not None and state.band_cause == cause and state.last_fix_unix_s is not None:
+        dt = max(0.0, fix.time_unix_s - state.last_fix_unix_s)
+        step = config.band_widen_rate_mps_per_s * dt
+        prev_lo, prev_hi = state.band
+        # Inside this fix's band always; outwards from the previous band by `step` at most.
+        new_lo = max(lo, prev_lo - step)
+        new_hi = min(hi, prev_hi + step)
+        if new_lo <= new_hi:
+            lo, hi = new_lo, new_hi
+    return ((lo, hi), replace(state, band=(lo, hi), band_cause=cause))
