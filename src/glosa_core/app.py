@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Final, final
 
 from glosa_core._check import check_finite, check_nonnegative, check_range
@@ -340,24 +340,90 @@ class Evaluation:
 # ---------------------------------------------------------------------------------------
 
 
-@final
-@dataclass(frozen=True, slots=True)
-class _Located:
-    prepared: PreparedMap
-    lane: Lane
-    match: LaneMatch
+class _Work:
+    """The mutable working copy of AppState inside one :func:`evaluate` call (private;
+    a firmware port updates its struct in place the same way)."""
+
+    __slots__ = (
+        "band",
+        "band_cause",
+        "candidate_count",
+        "candidate_lane",
+        "intersection",
+        "lane_id",
+        "last_fix_unix_s",
+        "last_spat_message_unix_s",
+        "miss_count",
+        "signal_group",
+        "timing_memory",
+        "yellow_s",
+        "yellow_seen_state",
+    )
+
+    def __init__(self, s: AppState) -> None:
+        self.intersection = s.intersection
+        self.lane_id = s.lane_id
+        self.candidate_lane = s.candidate_lane
+        self.candidate_count = s.candidate_count
+        self.miss_count = s.miss_count
+        self.signal_group = s.signal_group
+        self.timing_memory = s.timing_memory
+        self.last_spat_message_unix_s = s.last_spat_message_unix_s
+        self.yellow_s = s.yellow_s
+        self.yellow_seen_state = s.yellow_seen_state
+        self.band = s.band
+        self.band_cause = s.band_cause
+        self.last_fix_unix_s = s.last_fix_unix_s
+
+    def reset_approach(self, key: tuple[int | None, int] | None, lane_id: int | None) -> None:
+        """A new lane (or none): forget everything tied to the previous approach."""
+        if key != self.intersection:
+            self.last_spat_message_unix_s = None
+        self.intersection = key
+        self.lane_id = lane_id
+        self.candidate_lane = None
+        self.candidate_count = 0
+        self.miss_count = 0
+        self.signal_group = None
+        self.timing_memory = None
+        self.yellow_s = None
+        self.yellow_seen_state = False
+        self.band = None
+        self.band_cause = None
+
+    def freeze(self, now: float) -> AppState:
+        return AppState(
+            intersection=self.intersection,
+            lane_id=self.lane_id,
+            candidate_lane=self.candidate_lane,
+            candidate_count=self.candidate_count,
+            miss_count=self.miss_count,
+            signal_group=self.signal_group,
+            timing_memory=self.timing_memory,
+            last_spat_message_unix_s=self.last_spat_message_unix_s,
+            yellow_s=self.yellow_s,
+            yellow_seen_state=self.yellow_seen_state,
+            last_fix_unix_s=now,
+            band=self.band,
+            band_cause=self.band_cause,
+        )
+
+
+def _lateral(m: LaneMatch) -> float:
+    return 0.0 if m.lateral_offset_m is None else m.lateral_offset_m
 
 
 def _locate(
-    fix: Fix, maps: Sequence[PreparedMap], state: AppState, config: AppConfig
-) -> tuple[_Located | None, AppState, Reason]:
-    """Match the fix against every fresh MAP and apply the lane hysteresis."""
-    best: _Located | None = None
-    held: _Located | None = None
+    fix: Fix, maps: Sequence[PreparedMap], w: _Work, config: AppConfig
+) -> tuple[PreparedMap | None, Lane | None, LaneMatch | None, Reason]:
+    """Match the fix against every fresh MAP and apply the lane hysteresis to ``w``."""
+    best_map: PreparedMap | None = None
+    best: LaneMatch | None = None
+    held_map: PreparedMap | None = None
+    held: LaneMatch | None = None
     ambiguous = False
     for prepared in maps:
-        frame = prepared.compiled.frame
-        p = frame.to_enu_fast(fix.lat_deg, fix.lon_deg, fix.elevation_m)
+        p = prepared.compiled.frame.to_enu_fast(fix.lat_deg, fix.lon_deg, fix.elevation_m)
         m = match_lane(
             prepared.compiled,
             p.east_m,
@@ -366,74 +432,53 @@ def _locate(
             heading_tolerance_deg=config.heading_tolerance_deg,
             width_factor=config.width_factor,
         )
-        if m.matched and m.lane_id is not None:
-            lane = prepared.geometry.lane(m.lane_id)
-            assert lane is not None
-            if best is None or abs(_lateral(m)) < abs(_lateral(best.match)):
-                best = _Located(prepared, lane, m)
+        if m.status is MatchStatus.MATCHED:
+            if best is None or abs(_lateral(m)) < abs(_lateral(best)):
+                best, best_map = m, prepared
         elif m.status is MatchStatus.AMBIGUOUS:
             ambiguous = True
-        if prepared.key == state.intersection and state.lane_id is not None:
-            h = match_on_lane(
-                prepared.compiled,
-                state.lane_id,
-                p.east_m,
-                p.north_m,
-                fix.heading_deg,
-                heading_tolerance_deg=config.heading_tolerance_deg,
-                width_factor=config.width_factor,
-            )
-            lane = prepared.geometry.lane(state.lane_id)
-            if h.matched and lane is not None:
-                held = _Located(prepared, lane, h)
-    if best is None and held is None:
-        misses = state.miss_count + 1
-        if misses >= config.lane_drop_fixes or state.lane_id is None:
-            state = AppState(last_spat_message_unix_s=state.last_spat_message_unix_s)
-        else:
-            state = replace(state, miss_count=misses)
-        return (None, state, Reason.AMBIGUOUS_LANE if ambiguous else Reason.NO_LANE)
-    if held is None:
+        if w.lane_id is not None and prepared.key == w.intersection:
+            if m.lane_id == w.lane_id and m.status is MatchStatus.MATCHED:
+                held, held_map = m, prepared  # the best match is the held lane: no rework
+            else:
+                h = match_on_lane(
+                    prepared.compiled,
+                    w.lane_id,
+                    p.east_m,
+                    p.north_m,
+                    fix.heading_deg,
+                    heading_tolerance_deg=config.heading_tolerance_deg,
+                    width_factor=config.width_factor,
+                )
+                if h.status is MatchStatus.MATCHED:
+                    held, held_map = h, prepared
+    if held is None or held_map is None:
+        if best is None or best_map is None:
+            w.miss_count += 1
+            if w.lane_id is None or w.miss_count >= config.lane_drop_fixes:
+                w.reset_approach(None, None)
+            return (None, None, None, Reason.AMBIGUOUS_LANE if ambiguous else Reason.NO_LANE)
         # No lane held, or the held one no longer matches at all: take the best at once.
-        assert best is not None
-        return (best, _hold(state, best), Reason.OK)
-    if best is None or (best.prepared.key, best.lane.lane_id) == (
-        held.prepared.key,
-        held.lane.lane_id,
+        w.reset_approach(best_map.key, best.lane_id)
+        return (best_map, best_map.geometry.lane(best.lane_id or 0), best, Reason.OK)
+    w.miss_count = 0
+    if (
+        best is None
+        or best_map is None
+        or (best_map.key, best.lane_id) == (held_map.key, w.lane_id)
     ):
-        return (
-            held,
-            replace(state, candidate_lane=None, candidate_count=0, miss_count=0),
-            Reason.OK,
-        )
-    candidate = (best.prepared.key, best.lane.lane_id)
-    count = state.candidate_count + 1 if state.candidate_lane == candidate else 1
-    half_width = held.match.half_width_m if held.match.half_width_m is not None else 0.0
-    outside = abs(_lateral(held.match)) > half_width + config.lane_switch_margin_m
-    if count >= config.lane_switch_fixes and outside:
-        return (best, _hold(state, best), Reason.OK)
-    return (
-        held,
-        replace(state, candidate_lane=candidate, candidate_count=count, miss_count=0),
-        Reason.OK,
-    )
-
-
-def _hold(state: AppState, located: _Located) -> AppState:
-    key = located.prepared.key
-    if state.intersection == key and state.lane_id == located.lane.lane_id:
-        return replace(state, candidate_lane=None, candidate_count=0, miss_count=0)
-    same_intersection = state.intersection == key
-    return AppState(
-        intersection=key,
-        lane_id=located.lane.lane_id,
-        last_spat_message_unix_s=state.last_spat_message_unix_s if same_intersection else None,
-        last_fix_unix_s=state.last_fix_unix_s,
-    )
-
-
-def _lateral(m: LaneMatch) -> float:
-    return 0.0 if m.lateral_offset_m is None else m.lateral_offset_m
+        w.candidate_lane = None
+        w.candidate_count = 0
+        return (held_map, held_map.geometry.lane(w.lane_id or 0), held, Reason.OK)
+    candidate = (best_map.key, best.lane_id or 0)
+    w.candidate_count = w.candidate_count + 1 if w.candidate_lane == candidate else 1
+    w.candidate_lane = candidate
+    half_width = held.half_width_m if held.half_width_m is not None else 0.0
+    outside = abs(_lateral(held)) > half_width + config.lane_switch_margin_m
+    if w.candidate_count >= config.lane_switch_fixes and outside:
+        w.reset_approach(best_map.key, best.lane_id)
+        return (best_map, best_map.geometry.lane(best.lane_id or 0), best, Reason.OK)
+    return (held_map, held_map.geometry.lane(w.lane_id or 0), held, Reason.OK)
 
 
 def _find_spat(
@@ -496,7 +541,7 @@ def evaluate(
     Raises
     ------
     InvalidInputError
-        Only for arguments of the wrong type or range; data problems are reasons.
+        Only for arguments of the wrong type; data problems are reasons.
     """
     if not isinstance(fix, Fix):
         raise InvalidInputError("fix", "a Fix", fix)
@@ -505,138 +550,141 @@ def evaluate(
     if not isinstance(config, AppConfig):
         raise InvalidInputError("config", "an AppConfig", config)
     now = fix.time_unix_s
-    ev = Evaluation(time_unix_s=now, reason=Reason.OK, speed_mps=fix.speed_mps)
+    w = _Work(state)
     fresh = [m for m in maps if now - m.receive_unix_s <= config.max_map_age_s]
     if not fresh:
         reason = Reason.MAP_STALE if maps else Reason.NO_MAP
-        return (replace(ev, reason=reason), replace(state, last_fix_unix_s=now))
-    located, state, reason = _locate(fix, fresh, state, config)
-    if located is None:
-        return (replace(ev, reason=reason), replace(state, last_fix_unix_s=now))
-    state, ev = _approach(fix, located, spats, state, config, ev)
-    return (ev, replace(state, last_fix_unix_s=now))
+        w.reset_approach(None, None)
+        return (Evaluation(time_unix_s=now, reason=reason, speed_mps=fix.speed_mps), w.freeze(now))
+    prepared, lane, match, reason = _locate(fix, fresh, w, config)
+    if prepared is None or lane is None or match is None:
+        return (Evaluation(time_unix_s=now, reason=reason, speed_mps=fix.speed_mps), w.freeze(now))
+    return (_approach(fix, prepared, lane, match, spats, w, config), w.freeze(now))
 
 
 def _approach(
     fix: Fix,
-    located: _Located,
+    prepared: PreparedMap,
+    lane: Lane,
+    match: LaneMatch,
     spats: Sequence[ReceivedSpat],
-    state: AppState,
+    w: _Work,
     config: AppConfig,
-    ev: Evaluation,
-) -> tuple[AppState, Evaluation]:
+) -> Evaluation:
     """From a located lane to the Evaluation: signal group, SPaT, timing, algorithms."""
     now = fix.time_unix_s
-    prepared, lane, match = located.prepared, located.lane, located.match
-    ev = replace(
-        ev,
+    map_age = now - prepared.receive_unix_s
+    group = signal_group_for(lane, config.maneuver).signal_group
+    spat_age: float | None = None
+    timing: MovementTiming | None = None
+    reason = Reason.OK
+    found = None if group is None else _find_spat(prepared.key, spats)
+    if group is None:
+        reason = Reason.NO_SIGNAL_GROUP
+    elif found is None:
+        reason = Reason.NO_SPAT
+    else:
+        ist, receive, message_t = found
+        spat_age = now - message_t
+        if spat_age > config.max_spat_age_s:
+            reason = Reason.SPAT_STALE
+        elif spat_age < -config.max_clock_skew_s:
+            reason = Reason.SPAT_FROM_FUTURE
+        elif w.last_spat_message_unix_s is not None and message_t < w.last_spat_message_unix_s:
+            reason = Reason.SPAT_OUT_OF_ORDER
+        else:
+            w.last_spat_message_unix_s = message_t
+            timing = movement_timing(
+                ist,
+                group,
+                at_unix_s=now,
+                receive_unix_s=receive,
+                edition=config.edition,
+                past_tolerance_s=config.past_tolerance_s,
+            )
+            reason = _check_timing(timing, group, message_t, w, config)
+    warning = False
+    advice: SpeedAdvice | None = None
+    band: tuple[float, float] | None = None
+    if timing is not None and reason is Reason.OK:
+        _learn_yellow(w, timing, config)
+        distance = 0.0 if match.distance_to_stop_m is None else match.distance_to_stop_m
+        yellow = config.yellow_s if config.yellow_s is not None else (w.yellow_s or 0.0)
+        warning = rlvw_warning(
+            timing.color, distance, fix.speed_mps, timing.remaining_min_s, yellow
+        )
+        advice = glosa_advice(
+            timing.color,
+            distance,
+            fix.speed_mps,
+            speed_limit_mps=_speed_limit(prepared.geometry, config),
+            min_end_s=timing.remaining_min_s,
+            max_end_s=timing.remaining_max_s,
+            likely_end_s=timing.remaining_likely_s,
+            likely_confidence=_confidence(timing),
+            next_green_s=timing.time_to_green_s if timing.color is SignalColor.YELLOW else None,
+            yellow_s=yellow,
+            options=config.glosa,
+        )
+        band = _smooth_band(advice, timing, w, fix, config)
+    else:
+        w.band = None
+        w.band_cause = None
+    return Evaluation(
+        time_unix_s=now,
+        reason=reason,
+        speed_mps=fix.speed_mps,
         intersection=prepared.geometry.id,
         lane_id=lane.lane_id,
+        signal_group=group,
+        phase_state=None if timing is None else timing.state,
+        color=None if timing is None else timing.color,
+        remaining_s=None if timing is None else timing.remaining_min_s,
+        remaining_max_s=None if timing is None else timing.remaining_max_s,
         distance_m=match.distance_to_stop_m,
         straight_distance_m=match.straight_to_stop_m,
         lateral_offset_m=match.lateral_offset_m,
-        map_age_s=now - prepared.receive_unix_s,
+        warning=warning,
+        approach_state=ApproachState.NO_RECOMMENDATION if advice is None else advice.state,
+        min_speed_mps=None if band is None else band[0],
+        max_speed_mps=None if band is None else band[1],
+        time_to_green_s=None if advice is None else advice.time_to_green_s,
+        advice=advice,
+        spat_age_s=spat_age,
+        map_age_s=map_age,
     )
-    group = signal_group_for(lane, config.maneuver).signal_group
-    if group is None:
-        return (state, replace(ev, reason=Reason.NO_SIGNAL_GROUP))
-    ev = replace(ev, signal_group=group)
-    found = _find_spat(prepared.key, spats)
-    if found is None:
-        return (state, replace(ev, reason=Reason.NO_SPAT))
-    ist, receive, message_t = found
-    ev = replace(ev, spat_age_s=now - message_t)
-    if now - message_t > config.max_spat_age_s:
-        return (state, replace(ev, reason=Reason.SPAT_STALE))
-    if now - message_t < -config.max_clock_skew_s:
-        return (state, replace(ev, reason=Reason.SPAT_FROM_FUTURE))
-    if state.last_spat_message_unix_s is not None and message_t < state.last_spat_message_unix_s:
-        return (state, replace(ev, reason=Reason.SPAT_OUT_OF_ORDER))
-    timing = movement_timing(
-        ist,
-        group,
-        at_unix_s=now,
-        receive_unix_s=receive,
-        edition=config.edition,
-        past_tolerance_s=config.past_tolerance_s,
-    )
-    state = replace(state, last_spat_message_unix_s=message_t)
+
+
+def _check_timing(
+    timing: MovementTiming | None, group: int, message_t: float, w: _Work, config: AppConfig
+) -> Reason:
+    """The trust checks on a decoded movement; updates the consistency memory."""
     if timing is None:
-        return (replace(state, timing_memory=None), replace(ev, reason=Reason.SIGNAL_GROUP_ABSENT))
-    ev = replace(
-        ev,
-        phase_state=timing.state,
-        color=timing.color,
-        remaining_s=timing.remaining_min_s,
-        remaining_max_s=timing.remaining_max_s,
-    )
-    memory = state.timing_memory if state.signal_group == group else None
+        w.timing_memory = None
+        return Reason.SIGNAL_GROUP_ABSENT
+    memory = w.timing_memory if w.signal_group == group else None
     issue = timing.issue
     if issue is TimingIssue.NONE:
         issue = check_timing_consistency(memory, timing, slack_s=config.monotonic_slack_s)
-    new_memory = TimingMemory(
+    w.signal_group = group
+    w.timing_memory = TimingMemory(
         state=timing.state,
         message_unix_s=message_t,
         min_end_unix_s=timing.min_end_unix_s,
         max_end_unix_s=timing.max_end_unix_s,
     )
-    state = replace(state, signal_group=group, timing_memory=new_memory)
-    if issue is not TimingIssue.NONE:
-        return (replace(state, band=None, band_cause=None), replace(ev, reason=_FROM_ISSUE[issue]))
-    state = _learn_yellow(state, timing, config)
-    return _run_algorithms(fix, prepared, match, timing, state, config, ev)
+    return Reason.OK if issue is TimingIssue.NONE else _FROM_ISSUE[issue]
 
 
-def _learn_yellow(state: AppState, timing: MovementTiming, config: AppConfig) -> AppState:
+def _learn_yellow(w: _Work, timing: MovementTiming, config: AppConfig) -> None:
     """Remember the longest yellow seen on the movement ("previously encountered")."""
     if config.yellow_s is not None:
-        return state
+        return
     is_yellow = timing.color is SignalColor.YELLOW
-    if is_yellow and not state.yellow_seen_state and timing.remaining_min_s is not None:
+    if is_yellow and not w.yellow_seen_state and timing.remaining_min_s is not None:
         seen = timing.remaining_min_s + max(0.0, timing.at_unix_s - timing.message_unix_s)
-        learned = seen if state.yellow_s is None else max(state.yellow_s, seen)
-        return replace(state, yellow_s=learned, yellow_seen_state=True)
-    return replace(state, yellow_seen_state=is_yellow)
-
-
-def _run_algorithms(
-    fix: Fix,
-    prepared: PreparedMap,
-    match: LaneMatch,
-    timing: MovementTiming,
-    state: AppState,
-    config: AppConfig,
-    ev: Evaluation,
-) -> tuple[AppState, Evaluation]:
-    distance = 0.0 if match.distance_to_stop_m is None else match.distance_to_stop_m
-    yellow = config.yellow_s if config.yellow_s is not None else (state.yellow_s or 0.0)
-    remaining = timing.remaining_min_s
-    warning = rlvw_warning(timing.color, distance, fix.speed_mps, remaining, yellow)
-    next_green = timing.time_to_green_s if timing.color is SignalColor.YELLOW else None
-    advice = glosa_advice(
-        timing.color,
-        distance,
-        fix.speed_mps,
-        speed_limit_mps=_speed_limit(prepared.geometry, config),
-        min_end_s=remaining,
-        max_end_s=timing.remaining_max_s,
-        likely_end_s=timing.remaining_likely_s,
-        likely_confidence=_confidence(timing),
-        next_green_s=next_green,
-        yellow_s=yellow,
-        options=config.glosa,
-    )
-    band, state = _smooth_band(advice, timing, state, fix, config)
-    ev = replace(
-        ev,
-        warning=warning,
-        approach_state=advice.state,
-        min_speed_mps=None if band is None else band[0],
-        max_speed_mps=None if band is None else band[1],
-        time_to_green_s=advice.time_to_green_s,
-        advice=advice,
-    )
-    return (state, ev)
+        w.yellow_s = seen if w.yellow_s is None else max(w.yellow_s, seen)
+    w.yellow_seen_state = is_yellow
 
 
 def _confidence(timing: MovementTiming) -> float | None:
@@ -648,16 +696,18 @@ def _confidence(timing: MovementTiming) -> float | None:
 def _smooth_band(
     advice: SpeedAdvice,
     timing: MovementTiming,
-    state: AppState,
+    w: _Work,
     fix: Fix,
     config: AppConfig,
-) -> tuple[tuple[float, float] | None, AppState]:
+) -> tuple[float, float] | None:
     if advice.min_speed_mps is None or advice.max_speed_mps is None:
-        return (None, replace(state, band=None, band_cause=None))
+        w.band = None
+        w.band_cause = None
+        return None
     lo, hi = advice.min_speed_mps, advice.max_speed_mps
     cause = (
-        state.intersection,
-        state.lane_id,
+        w.intersection,
+        w.lane_id,
         timing.signal_group,
         timing.state,
         advice.state,
@@ -665,13 +715,14 @@ def _smooth_band(
         None if timing.min_end_unix_s is None else round(timing.min_end_unix_s, 1),
         None if timing.max_end_unix_s is None else round(timing.max_end_unix_s, 1),
     )
-    if state.band is not None and state.band_cause == cause and state.last_fix_unix_s is not None:
-        dt = max(0.0, fix.time_unix_s - state.last_fix_unix_s)
-        step = config.band_widen_rate_mps_per_s * dt
-        prev_lo, prev_hi = state.band
+    if w.band is not None and w.band_cause == cause and w.last_fix_unix_s is not None:
+        step = config.band_widen_rate_mps_per_s * max(0.0, fix.time_unix_s - w.last_fix_unix_s)
+        prev_lo, prev_hi = w.band
         # Inside this fix's band always; outwards from the previous band by `step` at most.
         new_lo = max(lo, prev_lo - step)
         new_hi = min(hi, prev_hi + step)
         if new_lo <= new_hi:
             lo, hi = new_lo, new_hi
-    return ((lo, hi), replace(state, band=(lo, hi), band_cause=cause))
+    w.band = (lo, hi)
+    w.band_cause = cause
+    return (lo, hi)
