@@ -383,3 +383,12 @@ def test_real_12111_spat_message_time_and_min_end_time() -> None:
     assert t is not None
     remaining = seconds_until(int(min_end.group(1)), seconds_of_hour(t), edition=E16)
     assert remaining == pytest.approx(136.824, abs=1e-6)
+
+
+def test_regression_encode_huge_negative_offset_overflowed() -> None:
+    """encode_time_mark(-1.8e307, 0) raised OverflowError ((now + offset) * 10 is -inf); it
+    now gives the mark of the offset reduced modulo the hour, like any other offset."""
+    offset = -1.797693134862316e307
+    expected = math.floor(math.fmod(offset, 3600.0) * 10.0 + 0.5) % 36000
+    assert encode_time_mark(offset, 0.0, edition=E16) == expected
+    assert 0 <= encode_time_mark(-1e308, 1800.0, edition=E23) <= 35999

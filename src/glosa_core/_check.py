@@ -70,6 +70,11 @@ def check_positive(name: str, value: object) -> float:
 
 def check_range(name: str, value: object, lo: float, hi: float, *, hi_open: bool = False) -> float:
     """Return ``value`` as a float if it lies in ``[lo, hi]`` (or ``[lo, hi)``)."""
+    # The hot path builds no message: the allowed range is only formatted on failure.
+    if type(value) is float or (type(value) is int):
+        x = float(value)
+        if (lo <= x < hi if hi_open else lo <= x <= hi) and math.isfinite(x):
+            return x
     bracket = ")" if hi_open else "]"
     allowed = f"a finite number in [{lo}, {hi}{bracket}"
     x = _as_float(name, value, allowed)

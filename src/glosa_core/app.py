@@ -36,7 +36,7 @@ from glosa_core._check import check_finite, check_nonnegative, check_range
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import InvalidInputError
 from glosa_core.geometry import CompiledIntersection, compile_intersection
-from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice, glosa_advice
+from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice, _advice
 from glosa_core.lanematch import (
     DEFAULT_HEADING_TOLERANCE_DEG,
     DEFAULT_WIDTH_FACTOR,
@@ -53,21 +53,24 @@ from glosa_core.mapdata import (
     Lane,
     MapData,
 )
-from glosa_core.rlvw import rlvw_warning
 from glosa_core.signal import (
     MovementPhaseState,
     SignalColor,
     time_interval_confidence_probability,
 )
 from glosa_core.spat import IntersectionState, Spat
-from glosa_core.timemark import DEFAULT_PAST_TOLERANCE_S, message_time_unix
+from glosa_core.timemark import (
+    DEFAULT_PAST_TOLERANCE_S,
+    DSECOND_UNAVAILABLE,
+    message_time_unix,
+)
 from glosa_core.timing import (
     DEFAULT_MONOTONIC_SLACK_S,
     MovementTiming,
     TimingIssue,
     TimingMemory,
+    _movement_timing,
     check_timing_consistency,
-    movement_timing,
 )
 
 __all__ = [
@@ -483,10 +486,11 @@ def _locate(
 
 def _find_spat(
     key: tuple[int | None, int], spats: Sequence[ReceivedSpat]
-) -> tuple[IntersectionState, float, float] | None:
-    """The newest IntersectionState for the intersection: (state, receive, message time)."""
+) -> tuple[IntersectionState, float, float, ReceivedSpat] | None:
+    """The newest IntersectionState for the intersection: (state, receive, message time,
+    the message it came in)."""
     region, ident = key
-    best: tuple[IntersectionState, float, float] | None = None
+    best: tuple[IntersectionState, float, float, ReceivedSpat] | None = None
     for received in spats:
         for ist in received.spat.intersections:
             if ist.id.id != ident:
@@ -500,8 +504,20 @@ def _find_spat(
             )
             t = received.receive_unix_s if msg is None else msg
             if best is None or t > best[2]:
-                best = (ist, received.receive_unix_s, t)
+                best = (ist, received.receive_unix_s, t, received)
     return best
+
+
+def _timing_message_time(ist: IntersectionState, received: ReceivedSpat, t: float) -> float | None:
+    """The message time movement_timing resolves the marks against: from the
+    IntersectionState's own moy (not the SPaT's). Where that is the moy ``_find_spat``
+    used, it is the time ``t`` already computed (``None`` if it came from the receive
+    time); else it is computed here, exactly as movement_timing would."""
+    if ist.moy is not None or received.spat.moy is None:
+        return None if ist.timestamp_ms is None or ist.timestamp_ms == DSECOND_UNAVAILABLE else t
+    return message_time_unix(
+        moy=None, timestamp_ms=ist.timestamp_ms, receive_unix_s=received.receive_unix_s
+    )
 
 
 def _speed_limit(geometry: IntersectionGeometry, config: AppConfig) -> float:
@@ -584,7 +600,7 @@ def _approach(
     elif found is None:
         reason = Reason.NO_SPAT
     else:
-        ist, receive, message_t = found
+        ist, receive, message_t, received = found
         spat_age = now - message_t
         if spat_age > config.max_spat_age_s:
             reason = Reason.SPAT_STALE
@@ -594,13 +610,16 @@ def _approach(
             reason = Reason.SPAT_OUT_OF_ORDER
         else:
             w.last_spat_message_unix_s = message_t
-            timing = movement_timing(
+            # movement_timing without re-checking its arguments (the fix, the ReceivedSpat
+            # and the AppConfig are validated) or recomputing the message time.
+            timing = _movement_timing(
                 ist,
                 group,
-                at_unix_s=now,
-                receive_unix_s=receive,
-                edition=config.edition,
-                past_tolerance_s=config.past_tolerance_s,
+                float(now),
+                float(receive),
+                _timing_message_time(ist, received, message_t),
+                config.edition,
+                float(config.past_tolerance_s),
             )
             reason = _check_timing(timing, group, message_t, w, config)
     warning = False
@@ -610,22 +629,28 @@ def _approach(
         _learn_yellow(w, timing, config)
         distance = 0.0 if match.distance_to_stop_m is None else match.distance_to_stop_m
         yellow = config.yellow_s if config.yellow_s is not None else (w.yellow_s or 0.0)
-        warning = rlvw_warning(
-            timing.color, distance, fix.speed_mps, timing.remaining_min_s, yellow
-        )
-        advice = glosa_advice(
+        confidence = _confidence(timing)
+        # glosa_advice's decision table without re-checking its arguments: the Fix, the
+        # AppConfig and the MAP's speed limit are validated, the match gives a finite
+        # distance, and a timing with Reason.OK has its end times in order
+        # (_own_issue). The advice's own rlvw_warning is equations (1)-(3) on the same
+        # colour, distance, speed, minEndTime and yellow: the layer's warning.
+        advice = _advice(
             timing.color,
-            distance,
-            fix.speed_mps,
-            speed_limit_mps=_speed_limit(prepared.geometry, config),
-            min_end_s=timing.remaining_min_s,
-            max_end_s=timing.remaining_max_s,
-            likely_end_s=timing.remaining_likely_s,
-            likely_confidence=_confidence(timing),
-            next_green_s=timing.time_to_green_s if timing.color is SignalColor.YELLOW else None,
-            yellow_s=yellow,
-            options=config.glosa,
+            float(distance),
+            float(fix.speed_mps),
+            float(_speed_limit(prepared.geometry, config)),
+            timing.remaining_min_s,
+            timing.remaining_max_s,
+            timing.remaining_likely_s,
+            timing.time_to_green_s if timing.color is SignalColor.YELLOW else None,
+            None if confidence is None else float(confidence),
+            float(yellow),
+            None,
+            None,
+            config.glosa,
         )
+        warning = advice.rlvw_warning
         band = _smooth_band(advice, timing, w, fix, config)
     else:
         w.band = None

@@ -597,7 +597,27 @@ def glosa_advice(
         raise InvalidInputError("likely_end_s", f">= min_end_s ({t_min!r})", t_likely)
     if t_max is not None and t_likely is not None and t_likely > t_max:
         raise InvalidInputError("likely_end_s", f"<= max_end_s ({t_max!r})", t_likely)
+    return _advice(c, d, v, v_limit, t_min, t_max, t_likely, t_next, conf, t_y, t_red, t_green, opt)
 
+
+def _advice(
+    c: SignalColor,
+    d: float,
+    v: float,
+    v_limit: float,
+    t_min: float | None,
+    t_max: float | None,
+    t_likely: float | None,
+    t_next: float | None,
+    conf: float | None,
+    t_y: float | None,
+    t_red: float | None,
+    t_green: float | None,
+    opt: GlosaOptions,
+) -> SpeedAdvice:
+    # The decision table of glosa_advice on arguments already checked as it checks them
+    # (floats, not ints; the end times in order). Private: the application layer calls it
+    # with values its own validated inputs guarantee.
     warning = _warning(c, d, v, t_min, 0.0 if t_y is None else t_y)
     nr = ApproachState.NO_RECOMMENDATION
     if not c.is_timed:

@@ -42,8 +42,6 @@ time; see :func:`message_time_unix`.
 
 from __future__ import annotations
 
-import calendar
-import datetime as _dt
 import math
 from typing import Final
 
@@ -232,12 +230,36 @@ def seconds_until(
     t = time_mark_seconds(mark_ds, edition=edition)
     now = _check_now(now_s)
     tol = check_range("past_tolerance_s", past_tolerance_s, 0.0, 1800.0)
+    return _until(t, now, tol)
+
+
+def _until(t: float | None, now: float, tol: float) -> float | None:
+    # seconds_until after its checks: t from time_mark_seconds, now in [0, 3601).
     if t is None or t == math.inf:
         return t
     if t >= HOUR_S:  # 2023 leap-second mark: the end of the current hour
         return _round_ds(t - now)
     hour = _LEAP_HOUR_S if now >= HOUR_S else HOUR_S
     return _round_ds(_wrap(t - now, tol, hour))
+
+
+def _seconds_until_checked_now(
+    mark_ds: int, now_s: float, edition: J2735Edition, past_tolerance_s: float
+) -> float | None:
+    """:func:`seconds_until` for a caller that has already checked ``now_s`` (in
+    ``[0, 3601)``) and ``past_tolerance_s`` (in ``[0, 1800]``) once for many
+    marks (private; :mod:`glosa_core.timing`). The mark and the edition are still
+    checked: an ordinary mark 0..35999 of a valid edition directly, anything else through
+    :func:`time_mark_seconds`, so an invalid one raises the same error."""
+    if (
+        type(mark_ds) is int
+        and 0 <= mark_ds <= _MARK_HOUR_END
+        and isinstance(edition, J2735Edition)
+    ):
+        t: float | None = mark_ds / 10.0
+    else:
+        t = time_mark_seconds(mark_ds, edition=edition)
+    return _until(t, now_s, past_tolerance_s)
 
 
 def seconds_since(
@@ -346,7 +368,10 @@ def encode_time_mark(seconds_from_now: float, now_s: float, *, edition: J2735Edi
         raise InvalidInputError(
             "seconds_from_now", "< 3600 s (J2735-2023 has no 'over an hour' mark)", offset
         )
-    tenths = math.floor((now + offset) * 10.0 + 0.5)
+    scaled = (now + offset) * 10.0 + 0.5
+    if not math.isfinite(scaled):  # an offset near -1.8e308 s: reduce it modulo the hour
+        scaled = (now + math.fmod(offset, HOUR_S)) * 10.0 + 0.5
+    tenths = math.floor(scaled)
     return int(tenths % 36000)
 
 
@@ -362,8 +387,27 @@ def seconds_of_hour(unix_s: float) -> float:
     return round(t - math.floor(t / HOUR_S) * HOUR_S, 6)
 
 
+_DAY_S: Final = 86400.0
+_LEAPS_BEFORE_1970: Final = 1969 // 4 - 1969 // 100 + 1969 // 400  # Gregorian leap years
+_MEAN_YEAR_S: Final = 31556952.0  # 365.2425 days, the mean Gregorian year
+
+
 def _year_start_unix(year: int) -> float:
-    return float(calendar.timegm((year, 1, 1, 0, 0, 0, 0, 0, 0)))
+    # UNIX time of 1 January 00:00 UTC (proleptic Gregorian): 365 days a year plus one per
+    # leap year before it. Plain integer arithmetic (ports to C); tested against calendar.
+    y = year - 1
+    leaps = y // 4 - y // 100 + y // 400 - _LEAPS_BEFORE_1970
+    return (365 * (year - 1970) + leaps) * _DAY_S
+
+
+def _year_of(unix_s: float) -> int:
+    # The UTC calendar year of a UNIX time >= 0: estimate from the mean year, then correct.
+    year = 1970 + int(unix_s // _MEAN_YEAR_S)
+    while _year_start_unix(year) > unix_s:
+        year -= 1
+    while _year_start_unix(year + 1) <= unix_s:
+        year += 1
+    return year
 
 
 def message_time_unix(
@@ -410,7 +454,8 @@ def message_time_unix(
     The 12111 sample: timeStamp 35176 ms, no moy, received 2024-12-10T17:34:40.359Z.
 
     >>> t = message_time_unix(moy=None, timestamp_ms=35176, receive_unix_s=1733852080.359)
-    >>> _dt.datetime.fromtimestamp(t, _dt.UTC).isoformat(timespec="milliseconds")
+    >>> import datetime as dt
+    >>> dt.datetime.fromtimestamp(t, dt.UTC).isoformat(timespec="milliseconds")
     '2024-12-10T17:34:35.176+00:00'
     """
     mo = check_int("moy", moy, 0, MOY_MAX) if moy is not None else None
@@ -427,13 +472,12 @@ def message_time_unix(
         raise InvalidInputError("timestamp_ms", "0..60999 or 65535 (61000..65534 reserved)", ms)
     second_in_minute = 60.0 if ms >= DSECOND_LEAP_FIRST else ms / 1000.0
     if mo is not None and mo != MOY_INVALID:
-        year = _dt.datetime.fromtimestamp(receive, _dt.UTC).year
-        best: float | None = None
-        for y in (year - 1, year, year + 1):
+        year = _year_of(receive)
+        best = _year_start_unix(year - 1) + mo * 60.0 + second_in_minute
+        for y in (year, year + 1):
             cand = _year_start_unix(y) + mo * 60.0 + second_in_minute
-            if best is None or abs(cand - receive) < abs(best - receive):
+            if abs(cand - receive) < abs(best - receive):
                 best = cand
-        assert best is not None
         return best
     minute_start = math.floor(receive / 60.0) * 60.0
     cand = minute_start + second_in_minute

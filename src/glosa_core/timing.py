@@ -30,9 +30,9 @@ from glosa_core.signal import MovementPhaseState, SignalColor, signal_color
 from glosa_core.spat import IntersectionState, IntersectionStatus, MovementEvent
 from glosa_core.timemark import (
     DEFAULT_PAST_TOLERANCE_S,
+    _seconds_until_checked_now,
     message_time_unix,
     seconds_of_hour,
-    seconds_until,
 )
 
 __all__ = [
@@ -58,6 +58,11 @@ _OVERRIDDEN: Final = (
     | IntersectionStatus.PREEMPT_IS_ACTIVE
     | IntersectionStatus.STOP_TIME_IS_ACTIVATED
 )
+
+_SPAT_INVALID_BIT: Final = int(IntersectionStatus.NO_VALID_SPAT_IS_AVAILABLE_AT_THIS_TIME)
+_MAP_INVALID_BIT: Final = int(IntersectionStatus.NO_VALID_MAP_IS_AVAILABLE_AT_THIS_TIME)
+_NOT_NORMAL_BITS: Final = int(_NOT_NORMAL)
+_OVERRIDDEN_BITS: Final = int(_OVERRIDDEN)
 
 
 @enum.unique
@@ -147,13 +152,14 @@ def intersection_status_issue(status: IntersectionStatus) -> TimingIssue:
     >>> intersection_status_issue(IntersectionStatus.FIXED_TIME_OPERATION)
     <TimingIssue.NONE: 'none'>
     """
-    if status & IntersectionStatus.NO_VALID_SPAT_IS_AVAILABLE_AT_THIS_TIME:
+    bits = int(status)  # plain integer masks: no IntFlag objects built per test
+    if bits & _SPAT_INVALID_BIT:
         return TimingIssue.SPAT_INVALID
-    if status & IntersectionStatus.NO_VALID_MAP_IS_AVAILABLE_AT_THIS_TIME:
+    if bits & _MAP_INVALID_BIT:
         return TimingIssue.MAP_INVALID
-    if status & _NOT_NORMAL:
+    if bits & _NOT_NORMAL_BITS:
         return TimingIssue.SIGNAL_NOT_NORMAL
-    if status & _OVERRIDDEN:
+    if bits & _OVERRIDDEN_BITS:
         return TimingIssue.TIMING_OVERRIDDEN
     return TimingIssue.NONE
 
@@ -163,7 +169,8 @@ def _abs_time(
 ) -> float | None:
     if mark is None:
         return None
-    rem = seconds_until(mark, msg_hour_s, edition=edition, past_tolerance_s=tol)
+    # msg_hour_s, edition and tol were checked once by movement_timing; the mark is checked.
+    rem = _seconds_until_checked_now(mark, msg_hour_s, edition, tol)
     if rem is None:
         return None
     return msg_unix + rem
@@ -233,12 +240,30 @@ def movement_timing(
     at = check_finite("at_unix_s", at_unix_s)
     receive = check_finite("receive_unix_s", receive_unix_s)
     tol = check_range("past_tolerance_s", past_tolerance_s, 0.0, 1800.0)
-    movement = intersection.movement(signal_group)
-    if movement is None:
+    if intersection.movement(signal_group) is None:
         return None
     msg = message_time_unix(
         moy=intersection.moy, timestamp_ms=intersection.timestamp_ms, receive_unix_s=receive
     )
+    return _movement_timing(intersection, signal_group, at, receive, msg, edition, tol)
+
+
+def _movement_timing(
+    intersection: IntersectionState,
+    signal_group: int,
+    at: float,
+    receive: float,
+    msg: float | None,
+    edition: J2735Edition,
+    tol: float,
+) -> MovementTiming | None:
+    """:func:`movement_timing` after its checks, with the message time already computed
+    (``msg``: :func:`~glosa_core.timemark.message_time_unix` of the intersection's own
+    moy and timeStamp against ``receive``). Private: the application layer's entry, which
+    has computed it once for choosing the newest SPaT."""
+    movement = intersection.movement(signal_group)
+    if movement is None:
+        return None
     source = "message" if msg is not None else "receive"
     msg_unix = receive if msg is None else msg
     msg_hour_s = seconds_of_hour(msg_unix)
@@ -248,7 +273,7 @@ def movement_timing(
     try:
         mn, mx, likely = _event_end(current, msg_unix, msg_hour_s, edition, tol)
         green_start, green_end = _next_green(
-            movement.events, current, color, msg_unix, msg_hour_s, edition, tol
+            movement.events, current, color, mn, msg_unix, msg_hour_s, edition, tol
         )
     except ValueError:  # InvalidInputError: a mark not valid in this edition
         mn = mx = likely = green_start = green_end = None
@@ -303,15 +328,17 @@ def _next_green(
     events: tuple[MovementEvent, ...],
     current: MovementEvent,
     color: SignalColor,
+    current_min_end: float | None,
     msg_unix: float,
     msg_hour_s: float,
     edition: J2735Edition,
     tol: float,
 ) -> tuple[float | None, float | None]:
-    """(start, end) of the next green after the current event, absolute; None if unknown."""
+    """(start, end) of the next green after the current event, absolute; None if unknown.
+    ``current_min_end`` is the current event's minEndTime, already decoded."""
     if color is SignalColor.GREEN:
         return (None, None)
-    previous_end: float | None = _event_end(current, msg_unix, msg_hour_s, edition, tol)[0]
+    previous_end = current_min_end
     for event in events[1:]:
         mn, _mx, _likely = _event_end(event, msg_unix, msg_hour_s, edition, tol)
         if signal_color(event.state) is SignalColor.GREEN:

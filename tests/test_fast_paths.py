@@ -1,0 +1,219 @@
+"""Fast paths equal their reference paths (the speed work of issue 8).
+
+Each private hot-path core is checked against the public, validating function it was
+split from, or against the standard library it replaced, on the same inputs.
+"""
+
+from __future__ import annotations
+
+import calendar
+import datetime as dt
+import math
+from collections.abc import Callable
+from typing import Final
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from glosa_core._check import check_range
+from glosa_core.edition import J2735Edition
+from glosa_core.errors import InvalidInputError
+from glosa_core.glosa import GlosaOptions, _advice, glosa_advice
+from glosa_core.mapdata import IntersectionReferenceId
+from glosa_core.signal import MovementPhaseState, SignalColor
+from glosa_core.spat import (
+    IntersectionState,
+    IntersectionStatus,
+    MovementEvent,
+    MovementState,
+    TimeChangeDetails,
+)
+from glosa_core.timemark import (
+    _seconds_until_checked_now,
+    _year_of,
+    _year_start_unix,
+    message_time_unix,
+    seconds_until,
+)
+from glosa_core.timing import _movement_timing, movement_timing
+
+_MAX_MARK: Final = 36111
+_EDITIONS: Final = tuple(J2735Edition)
+
+
+@settings(max_examples=300, deadline=None)
+@given(year=st.integers(1970, 3000))
+def test_year_start_equals_calendar_timegm(year: int) -> None:
+    """The integer-arithmetic year start equals calendar.timegm of 1 January."""
+    assert _year_start_unix(year) == float(calendar.timegm((year, 1, 1, 0, 0, 0, 0, 0, 0)))
+
+
+@settings(max_examples=500, deadline=None)
+@given(t=st.one_of(st.floats(0.0, 32503679999.999), st.integers(0, 32503679999).map(float)))
+def test_year_of_equals_datetime_year(t: float) -> None:
+    """_year_of is the UTC year datetime gives, including at the first instant of a year."""
+    assert _year_of(t) == dt.datetime.fromtimestamp(t, dt.UTC).year
+
+
+@pytest.mark.parametrize("year", [1970, 1999, 2000, 2024, 2100, 2999])
+def test_year_of_at_year_boundaries(year: int) -> None:
+    start = _year_start_unix(year)
+    assert _year_of(start) == year
+    if year > 1970:
+        assert _year_of(math.nextafter(start, 0.0)) == year - 1
+
+
+@settings(max_examples=500, deadline=None)
+@given(
+    mark=st.integers(0, _MAX_MARK),
+    now=st.floats(0.0, 3600.999999),
+    tol=st.floats(0.0, 1800.0),
+    edition=st.sampled_from(_EDITIONS),
+)
+def test_seconds_until_fast_path_equals_seconds_until(
+    mark: int, now: float, tol: float, edition: J2735Edition
+) -> None:
+    """Same value, or the same error for a mark invalid in the edition."""
+    assert _outcome(lambda: _seconds_until_checked_now(mark, now, edition, tol)) == _outcome(
+        lambda: seconds_until(mark, now, edition=edition, past_tolerance_s=tol)
+    )
+
+
+def _outcome(call: Callable[[], float | None]) -> tuple[str, float | None]:
+    try:
+        return ("value", call())
+    except InvalidInputError as err:
+        return (f"error: {err}", None)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    value=st.one_of(st.floats(allow_nan=True), st.integers(-(10**6), 10**6), st.booleans()),
+    lo=st.floats(-100.0, 0.0),
+    hi=st.floats(0.0, 100.0),
+    hi_open=st.booleans(),
+)
+def test_check_range_fast_path_keeps_results_and_messages(
+    value: float, lo: float, hi: float, hi_open: bool
+) -> None:
+    """check_range returns the float inside the range and raises outside it, with the
+    message of the reference formulation."""
+    inside = (lo <= value < hi if hi_open else lo <= value <= hi) and math.isfinite(value)
+    if inside and not isinstance(value, bool):
+        got = check_range("x", value, lo, hi, hi_open=hi_open)
+        assert got == float(value)
+        assert type(got) is float
+    else:
+        bracket = ")" if hi_open else "]"
+        with pytest.raises(InvalidInputError, match=r"x") as err:
+            check_range("x", value, lo, hi, hi_open=hi_open)
+        assert f"a finite number in [{lo}, {hi}{bracket}" in str(err.value)
+
+
+_mark = st.integers(0, 36001)
+_state = st.sampled_from(tuple(MovementPhaseState))
+
+
+@st.composite
+def _events(draw: st.DrawFn) -> tuple[MovementEvent, ...]:
+    n = draw(st.integers(1, 4))
+    out: list[MovementEvent] = []
+    for _ in range(n):
+        timing = None
+        if draw(st.booleans()) or not out:
+            timing = TimeChangeDetails(
+                min_end_ds=draw(_mark),
+                max_end_ds=draw(st.one_of(st.none(), _mark)),
+                likely_ds=draw(st.one_of(st.none(), _mark)),
+                confidence=draw(st.one_of(st.none(), st.integers(0, 15))),
+                start_ds=draw(st.one_of(st.none(), _mark)),
+                next_ds=draw(st.one_of(st.none(), _mark)),
+            )
+        out.append(MovementEvent(state=draw(_state), timing=timing))
+    return tuple(out)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    events=_events(),
+    status=st.integers(0, (1 << 14) - 1),
+    moy=st.one_of(st.none(), st.integers(0, 527040)),
+    ts=st.one_of(st.none(), st.integers(0, 60999), st.just(65535)),
+    receive=st.floats(1.6e9, 1.8e9),
+    age=st.floats(-2.0, 5.0),
+    tol=st.floats(0.0, 1800.0),
+    edition=st.sampled_from(_EDITIONS),
+)
+def test_internal_movement_timing_equals_movement_timing(
+    events: tuple[MovementEvent, ...],
+    status: int,
+    moy: int | None,
+    ts: int | None,
+    receive: float,
+    age: float,
+    tol: float,
+    edition: J2735Edition,
+) -> None:
+    """The application layer's entry (message time passed in) gives movement_timing's
+    result, field for field."""
+    ist = IntersectionState(
+        id=IntersectionReferenceId(id=1),
+        revision=0,
+        status=IntersectionStatus(status),
+        states=(MovementState(signal_group=3, events=events),),
+        moy=moy,
+        timestamp_ms=ts,
+    )
+    at = receive + age
+    expected = movement_timing(
+        ist, 3, at_unix_s=at, receive_unix_s=receive, edition=edition, past_tolerance_s=tol
+    )
+    msg = message_time_unix(moy=moy, timestamp_ms=ts, receive_unix_s=receive)
+    assert _movement_timing(ist, 3, at, receive, msg, edition, tol) == expected
+    assert _movement_timing(ist, 4, at, receive, msg, edition, tol) is None
+
+
+_time = st.one_of(st.none(), st.floats(-5.0, 90.0), st.just(math.inf))
+
+
+@settings(max_examples=500, deadline=None)
+@given(
+    color=st.sampled_from(tuple(SignalColor)),
+    d=st.floats(-10.0, 400.0),
+    v=st.floats(0.0, 30.0),
+    limit=st.floats(0.5, 30.0),
+    t_min=_time,
+    extra_max=st.one_of(st.none(), st.floats(0.0, 30.0)),
+    likely_frac=st.one_of(st.none(), st.floats(0.0, 1.0)),
+    t_next=_time,
+    conf=st.one_of(st.none(), st.floats(0.0, 1.0)),
+    t_y=st.one_of(st.none(), st.floats(0.0, 6.0)),
+    paper=st.booleans(),
+)
+def test_advice_core_equals_glosa_advice(
+    color: SignalColor,
+    d: float,
+    v: float,
+    limit: float,
+    t_min: float | None,
+    extra_max: float | None,
+    likely_frac: float | None,
+    t_next: float | None,
+    conf: float | None,
+    t_y: float | None,
+    paper: bool,
+) -> None:
+    """On arguments glosa_advice accepts, its unchecked core gives the same advice."""
+    t_max = None if t_min is None or extra_max is None else t_min + extra_max
+    t_likely = None
+    if t_min is not None and t_max is not None and likely_frac is not None:
+        t_likely = min(t_max, t_min + likely_frac * (t_max - t_min))
+    opt = GlosaOptions.paper() if paper else GlosaOptions()
+    expected = glosa_advice(
+        color, d, v, speed_limit_mps=limit, min_end_s=t_min, max_end_s=t_max,
+        likely_end_s=t_likely, likely_confidence=conf, next_green_s=t_next, yellow_s=t_y,
+        options=opt,
+    )  # fmt: skip
+    got = _advice(color, d, v, limit, t_min, t_max, t_likely, t_next, conf, t_y, None, None, opt)
+    assert got == expected
