@@ -173,3 +173,39 @@ def test_benchmark_script_runs_in_quick_mode() -> None:
     ):
         assert heading in done.stdout
     assert "naive / evaluate" in done.stdout
+
+
+def test_batch_result_does_not_depend_on_blocking() -> None:
+    """Property at the block boundary (65536 positions per block): one call over N equals
+    the concatenation of calls over the two halves, element for element."""
+    c = _compiled_12110()
+    rng = np.random.default_rng(11)
+    n = 70_001
+    nodes = rng.integers(0, len(c.node_x_m) - 1, n)
+    e = np.asarray(c.node_x_m)[nodes] + rng.normal(0.0, 2.0, n)
+    nn = np.asarray(c.node_y_m)[nodes] + rng.normal(0.0, 2.0, n)
+    v = rng.uniform(0.0, 20.0, n)
+    sig = {
+        g: GroupSignal(phase_state=_PHASES[g % 3], remaining_s=12.0, window_start_s=0.0,
+                       window_end_s=12.0)
+        for g in range(1, 9)
+    }  # fmt: skip
+    whole = approach_array(c, e, nn, None, v, signals=sig, speed_limit_mps=13.9)
+    cut = 40_000
+    parts = [
+        approach_array(c, e[s], nn[s], None, v[s], signals=sig, speed_limit_mps=13.9)
+        for s in (slice(0, cut), slice(cut, n))
+    ]
+    for name in ("signal_group", "warning", "min_speed_mps", "max_speed_mps"):
+        joined = np.concatenate([getattr(p, name) for p in parts])
+        np.testing.assert_array_equal(getattr(whole, name), joined)
+    assert np.isfinite(whole.min_speed_mps).any()
+
+
+def test_batch_bad_speed_names_its_flat_index_beyond_the_first_block() -> None:
+    c = _compiled_12110()
+    v = np.full(70_000, 5.0)
+    v[69_999] = -1.0
+    with pytest.raises(InvalidInputError, match=r"speed_mps\[69999\]"):
+        approach_array(c, np.zeros(70_000), np.zeros(70_000), None, v, signals={},
+                       speed_limit_mps=10.0)  # fmt: skip

@@ -173,11 +173,33 @@ class PreparedMap:
     geometry: IntersectionGeometry
     compiled: CompiledIntersection
     receive_unix_s: float
+    # Per-lane constants looked up on every fix, computed once here (keyed by lane id, the
+    # first lane of an id as IntersectionGeometry.lane finds it).
+    _lanes: dict[int, Lane] = field(init=False, repr=False)
+    _default_groups: dict[int, int | None] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        lanes: dict[int, Lane] = {}
+        for lane in self.geometry.lanes:
+            lanes.setdefault(lane.lane_id, lane)
+        groups = {i: signal_group_for(lane, None).signal_group for i, lane in lanes.items()}
+        object.__setattr__(self, "_lanes", lanes)
+        object.__setattr__(self, "_default_groups", groups)
 
     @property
     def key(self) -> tuple[int | None, int]:
         """(region, id) of the intersection."""
         return (self.geometry.id.region, self.geometry.id.id)
+
+    def _lane(self, lane_id: int) -> Lane | None:
+        # IntersectionGeometry.lane, by dictionary.
+        return self._lanes.get(lane_id)
+
+    def _signal_group(self, lane: Lane, maneuver: AllowedManeuvers | None) -> int | None:
+        # signal_group_for(lane, maneuver).signal_group; precomputed for maneuver None.
+        if maneuver is None and self._lanes.get(lane.lane_id) is lane:
+            return self._default_groups[lane.lane_id]
+        return signal_group_for(lane, maneuver).signal_group
 
 
 def prepare_map(message: MapData, *, receive_unix_s: float) -> tuple[PreparedMap, ...]:
@@ -426,11 +448,13 @@ def _locate(
     held: LaneMatch | None = None
     ambiguous = False
     for prepared in maps:
-        p = prepared.compiled.frame.to_enu_fast(fix.lat_deg, fix.lon_deg, fix.elevation_m)
+        # to_enu_fast without its checks (the Fix has checked latitude, longitude and
+        # elevation) and without building an EnuPoint: only east and north are used.
+        east, north = prepared.compiled.frame._east_north_fast(fix.lat_deg, fix.lon_deg)
         m = match_lane(
             prepared.compiled,
-            p.east_m,
-            p.north_m,
+            east,
+            north,
             fix.heading_deg,
             heading_tolerance_deg=config.heading_tolerance_deg,
             width_factor=config.width_factor,
@@ -447,8 +471,8 @@ def _locate(
                 h = match_on_lane(
                     prepared.compiled,
                     w.lane_id,
-                    p.east_m,
-                    p.north_m,
+                    east,
+                    north,
                     fix.heading_deg,
                     heading_tolerance_deg=config.heading_tolerance_deg,
                     width_factor=config.width_factor,
@@ -463,7 +487,7 @@ def _locate(
             return (None, None, None, Reason.AMBIGUOUS_LANE if ambiguous else Reason.NO_LANE)
         # No lane held, or the held one no longer matches at all: take the best at once.
         w.reset_approach(best_map.key, best.lane_id)
-        return (best_map, best_map.geometry.lane(best.lane_id or 0), best, Reason.OK)
+        return (best_map, best_map._lane(best.lane_id or 0), best, Reason.OK)
     w.miss_count = 0
     if (
         best is None
@@ -472,7 +496,7 @@ def _locate(
     ):
         w.candidate_lane = None
         w.candidate_count = 0
-        return (held_map, held_map.geometry.lane(w.lane_id or 0), held, Reason.OK)
+        return (held_map, held_map._lane(w.lane_id or 0), held, Reason.OK)
     candidate = (best_map.key, best.lane_id or 0)
     w.candidate_count = w.candidate_count + 1 if w.candidate_lane == candidate else 1
     w.candidate_lane = candidate
@@ -480,8 +504,8 @@ def _locate(
     outside = abs(_lateral(held)) > half_width + config.lane_switch_margin_m
     if w.candidate_count >= config.lane_switch_fixes and outside:
         w.reset_approach(best_map.key, best.lane_id)
-        return (best_map, best_map.geometry.lane(best.lane_id or 0), best, Reason.OK)
-    return (held_map, held_map.geometry.lane(w.lane_id or 0), held, Reason.OK)
+        return (best_map, best_map._lane(best.lane_id or 0), best, Reason.OK)
+    return (held_map, held_map._lane(w.lane_id or 0), held, Reason.OK)
 
 
 def _find_spat(
@@ -590,7 +614,7 @@ def _approach(
     """From a located lane to the Evaluation: signal group, SPaT, timing, algorithms."""
     now = fix.time_unix_s
     map_age = now - prepared.receive_unix_s
-    group = signal_group_for(lane, config.maneuver).signal_group
+    group = prepared._signal_group(lane, config.maneuver)
     spat_age: float | None = None
     timing: MovementTiming | None = None
     reason = Reason.OK

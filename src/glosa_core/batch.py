@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from glosa_core._check import check_nonnegative, check_positive
-from glosa_core._kinematics import check_time_or_none
+from glosa_core._kinematics import check_array, check_time_or_none
 from glosa_core.errors import InvalidInputError
 from glosa_core.geometry import CompiledIntersection
 from glosa_core.glosa import GlosaOptions, glosa_band, glosa_band_array
@@ -59,6 +59,7 @@ _FloatArray = npt.NDArray[np.float64]
 _IntArray = npt.NDArray[np.int64]
 _SIGNAL_GROUP_MAX: Final = 255  # DE_SignalGroupID 0..255 (J2735)
 _DEFAULT_OPTIONS: Final = GlosaOptions()
+_BLOCK: Final = 65536  # positions per block after matching (bounds temporary memory)
 
 
 @final
@@ -309,23 +310,33 @@ def approach_array(
         remaining[g] = np.nan if s.remaining_s is None else s.remaining_s
         if s.window_start_s is not None and s.window_end_s is not None:
             w_start[g], w_end[g] = s.window_start_s, s.window_end_s
-    matched = m.status == MatchStatus.MATCHED.value
-    group = np.where(matched, lane_group[np.where(matched, m.lane_id, _SIGNAL_GROUP_MAX + 1)], -1)
-    g_idx = np.maximum(group, 0)
-    usable = (group >= 0) & known[g_idx]
-    d = np.where(usable, m.distance_to_stop_m, 0.0)
-    warning = rlvw_warning_array(phase[g_idx], d, v, remaining[g_idx], t_y) & usable
-    banded = usable & (d > 0.0) & ~np.isnan(w_start[g_idx])
-    sel = np.nonzero(banded)[0]
-    lo = np.full(v.shape, np.nan)
-    hi = np.full(v.shape, np.nan)
-    if sel.size:
-        gs = g_idx[sel]
-        band = glosa_band_array(
-            d[sel], v[sel], w_start[gs], w_end[gs], speed_limit_mps=v_limit, options=options
-        )
-        lo[sel] = band.min_speed_mps
-        hi[sel] = band.max_speed_mps
+    # The speeds are checked here, over the whole array, as rlvw_warning_array checks
+    # them (same message and flat index); the blocks below then never fail.
+    check_array("speed_mps", v, np.isfinite(v) & (v >= 0.0), "a finite number >= 0")
+    size = v.shape[0]
+    group = np.empty(size, dtype=np.int64)
+    warning = np.empty(size, dtype=np.bool_)
+    lo = np.full(size, np.nan)
+    hi = np.full(size, np.nan)
+    for start in range(0, size, _BLOCK):  # blocks bound the temporaries (memory)
+        sl = slice(start, start + _BLOCK)
+        matched = m.status[sl] == MatchStatus.MATCHED.value
+        lane = np.where(matched, m.lane_id[sl], _SIGNAL_GROUP_MAX + 1)
+        grp = np.where(matched, lane_group[lane], -1)
+        g_idx = np.maximum(grp, 0)
+        usable = (grp >= 0) & known[g_idx]
+        d = np.where(usable, m.distance_to_stop_m[sl], 0.0)
+        vb = v[sl]
+        group[sl] = grp
+        warning[sl] = rlvw_warning_array(phase[g_idx], d, vb, remaining[g_idx], t_y) & usable
+        sel = np.nonzero(usable & (d > 0.0) & ~np.isnan(w_start[g_idx]))[0]
+        if sel.size:
+            gs = g_idx[sel]
+            band = glosa_band_array(
+                d[sel], vb[sel], w_start[gs], w_end[gs], speed_limit_mps=v_limit, options=options
+            )
+            lo[start + sel] = band.min_speed_mps
+            hi[start + sel] = band.max_speed_mps
     return ApproachArrays(
         match=m, signal_group=group, warning=warning, min_speed_mps=lo, max_speed_mps=hi
     )

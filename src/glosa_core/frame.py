@@ -300,6 +300,13 @@ class LocalFrame:
             if not math.isfinite(h_m):
                 raise InvalidInputError("h_m", "a finite number", h_m)
             up = h_m - self.h_m
+        east, north = self._east_north_fast(lat_deg, lon_deg)
+        return EnuPoint(east_m=east, north_m=north, up_m=up)
+
+    def _east_north_fast(self, lat_deg: float, lon_deg: float) -> tuple[float, float]:
+        # The closed form of to_enu_fast on checked latitude and longitude (private: the
+        # application layer's hot path, whose Fix has checked them; finite for any
+        # latitude in [-90, 90], since 1 - e^2 sin^2(phi) > 0).
         phi = math.radians(lat_deg)
         dlam = math.radians(lon_deg - self.lon_deg)
         sin_phi = math.sin(phi)
@@ -310,7 +317,7 @@ class LocalFrame:
         dz = (n * (1.0 - _E2) + self._plane_h_m) * sin_phi - self._z0_m
         east = r * math.sin(dlam)
         north = self._cos_lat0 * dz - self._sin_lat0 * dx
-        return EnuPoint(east_m=east, north_m=north, up_m=up)
+        return (east, north)
 
     def to_enu_array(
         self,
