@@ -175,6 +175,123 @@ def _naive_times(a: scenes.Approach) -> list[int]:
     return times
 
 
+def _budget(a: scenes.Approach, rounds: int) -> list[Row]:
+    """The parts of one evaluate, each timed alone on the values the chain passes it
+    (private entry points: this is a profile, not API)."""
+    import dataclasses
+
+    from glosa_core import app as app_mod
+    from glosa_core.glosa import _advice
+    from glosa_core.timing import TimingMemory, _movement_timing
+
+    config = AppConfig()
+    c = a.compiled
+    frame = c.frame
+    prepared = a.prepared[0]
+    rows: list[Row] = []
+    state = AppState()
+    evs = []
+    states = []
+    for fix, maps, spat in zip(a.fixes, a.maps, a.spats, strict=True):
+        ev, state = evaluate(fix, maps, (spat,), state, config)
+        evs.append(ev)
+        states.append(state)
+    fixes = a.fixes
+    ens = [frame._east_north_fast(f.lat_deg, f.lon_deg) for f in fixes]
+    found = [app_mod._find_spat(prepared.key, (s,)) for s in a.spats]
+    timings = []
+    for f, fd in zip(fixes, found, strict=True):
+        assert fd is not None
+        ist, recv, msg_t, received = fd
+        timings.append(
+            (ist, 4, float(f.time_unix_s), recv, app_mod._timing_message_time(ist, received, msg_t))
+        )
+    mts = [_movement_timing(*t, DEFAULT_EDITION, 60.0) for t in timings]
+    ok = [(f, m) for f, m, e in zip(fixes, mts, evs, strict=True) if m and e.reason.value == "ok"]
+    rows.append(
+        _per_call(
+            "  geodetic to ENU (closed form, no checks)",
+            [lambda f=f: frame._east_north_fast(f.lat_deg, f.lon_deg) for f in fixes],
+            rounds,
+        )
+    )
+    rows.append(
+        _per_call(
+            "  match_lane (builds a LaneMatch)",
+            [
+                lambda f=f, p=p: match_lane(c, p[0], p[1], f.heading_deg)
+                for f, p in zip(fixes, ens, strict=True)
+            ],
+            rounds,
+        )
+    )
+    rows.append(
+        _per_call(
+            "  newest SPaT and its message time",
+            [lambda s=s: app_mod._find_spat(prepared.key, (s,)) for s in a.spats],
+            rounds,
+        )
+    )
+    rows.append(
+        _per_call(
+            "  movement timing (builds a MovementTiming)",
+            [lambda t=t: _movement_timing(*t, DEFAULT_EDITION, 60.0) for t in timings],
+            rounds,
+        )
+    )
+    rows.append(
+        _per_call(
+            "  GLOSA decision table (builds a SpeedAdvice)",
+            [
+                lambda f=f, m=m: _advice(
+                    m.color,
+                    50.0,
+                    float(f.speed_mps),
+                    13.89,
+                    m.remaining_min_s,
+                    m.remaining_max_s,
+                    None,
+                    None,
+                    None,
+                    0.0,
+                    None,
+                    None,
+                    config.glosa,
+                )
+                for f, m in ok
+            ],
+            rounds,
+        )
+    )
+    ev0, st0, tm0 = evs[-1], states[-1], states[-1].timing_memory
+    assert tm0 is not None
+    fields_ev = {f.name: getattr(ev0, f.name) for f in dataclasses.fields(ev0)}
+    fields_st = {f.name: getattr(st0, f.name) for f in dataclasses.fields(st0)}
+    fields_tm = {f.name: getattr(tm0, f.name) for f in dataclasses.fields(tm0)}
+    rows.append(
+        _per_call(
+            "  construct the Evaluation (21 fields)",
+            [lambda: Evaluation(**fields_ev)] * 500,
+            rounds,
+        )
+    )
+    rows.append(
+        _per_call(
+            "  construct the next AppState (13 fields)",
+            [lambda: AppState(**fields_st)] * 500,
+            rounds,
+        )
+    )
+    rows.append(
+        _per_call(
+            "  construct a TimingMemory (4 fields)",
+            [lambda: TimingMemory(**fields_tm)] * 500,
+            rounds,
+        )
+    )
+    return rows
+
+
 def _full_update(a: scenes.Approach, rounds: int) -> tuple[Row, Row, float, Counter[str]]:
     """evaluate and the naive update, interleaved round by round."""
     config = AppConfig()
@@ -485,6 +602,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         notes.append(f"- {a.name}: naive / evaluate = {ratio:.1f}x; outcomes per pass: {mix}")
     _table(full_rows)
     print("\n".join(notes))
+
+    print("\n## Where one evaluate's time goes, 12110 (its parts, each timed alone)")
+    _table(_budget(a12110, rounds))
 
     print("\n## Batch pipeline, 12110 (fixes per second; median of repeats)")
     rows, peak = _batch(a12110, sizes)

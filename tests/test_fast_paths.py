@@ -36,7 +36,7 @@ from glosa_core.timemark import (
     message_time_unix,
     seconds_until,
 )
-from glosa_core.timing import _movement_timing, movement_timing
+from glosa_core.timing import _event_end, _later_min_end, _movement_timing, movement_timing
 
 _MAX_MARK: Final = 36111
 _EDITIONS: Final = tuple(J2735Edition)
@@ -111,7 +111,7 @@ def test_check_range_fast_path_keeps_results_and_messages(
         assert f"a finite number in [{lo}, {hi}{bracket}" in str(err.value)
 
 
-_mark = st.integers(0, 36001)
+_mark = st.one_of(st.integers(0, 35999), st.integers(35990, _MAX_MARK))
 _state = st.sampled_from(tuple(MovementPhaseState))
 
 
@@ -217,3 +217,34 @@ def test_advice_core_equals_glosa_advice(
     )  # fmt: skip
     got = _advice(color, d, v, limit, t_min, t_max, t_likely, t_next, conf, t_y, None, None, opt)
     assert got == expected
+
+
+@settings(max_examples=400, deadline=None)
+@given(
+    events=_events(),
+    hour_s=st.floats(0.0, 3599.999),
+    tol=st.floats(0.0, 1800.0),
+    edition=st.sampled_from(_EDITIONS),
+)
+def test_later_event_min_end_equals_full_event_decode(
+    events: tuple[MovementEvent, ...], hour_s: float, tol: float, edition: J2735Edition
+) -> None:
+    """For a later event, decoding minEndTime and only checking maxEndTime and likelyTime
+    gives _event_end's minEndTime, or fails exactly when _event_end fails."""
+    msg_unix = 1.7e9 + hour_s
+    for event in events:
+
+        def full(event: MovementEvent = event) -> float | None:
+            return _event_end(event, msg_unix, hour_s, edition, tol)[0]
+
+        def later(event: MovementEvent = event) -> float | None:
+            return _later_min_end(event, msg_unix, hour_s, edition, tol)
+
+        assert _outcome_kind(later) == _outcome_kind(full)
+
+
+def _outcome_kind(call: Callable[[], float | None]) -> tuple[bool, float | None]:
+    try:
+        return (True, call())
+    except InvalidInputError:
+        return (False, None)

@@ -46,6 +46,7 @@ __all__ = [
 ]
 
 DEFAULT_MONOTONIC_SLACK_S: Final = 0.1  # end times may jitter by one tenth between messages
+_MARK_HOUR_END: Final = 35999  # the last ordinary TimeMark: valid in every edition
 
 _NOT_NORMAL: Final = (
     IntersectionStatus.FAILURE_FLASH
@@ -188,6 +189,22 @@ def _event_end(
         _abs_time(t.max_end_ds, msg_unix, msg_hour_s, edition, tol),
         _abs_time(t.likely_ds, msg_unix, msg_hour_s, edition, tol),
     )
+
+
+def _later_min_end(
+    event: MovementEvent, msg_unix: float, msg_hour_s: float, edition: J2735Edition, tol: float
+) -> float | None:
+    """The absolute minEndTime of a later event, as ``_event_end(...)[0]``; its maxEndTime
+    and likelyTime are not used, so they are only checked: a mark outside 0..35999 is
+    decoded (raising, as in ``_event_end``, if the edition does not allow it)."""
+    if event.timing is None:
+        return None
+    t = event.timing
+    mn = _abs_time(t.min_end_ds, msg_unix, msg_hour_s, edition, tol)
+    for mark in (t.max_end_ds, t.likely_ds):
+        if mark is not None and not (type(mark) is int and 0 <= mark <= _MARK_HOUR_END):
+            _abs_time(mark, msg_unix, msg_hour_s, edition, tol)
+    return mn
 
 
 def movement_timing(
@@ -340,7 +357,7 @@ def _next_green(
         return (None, None)
     previous_end = current_min_end
     for event in events[1:]:
-        mn, _mx, _likely = _event_end(event, msg_unix, msg_hour_s, edition, tol)
+        mn = _later_min_end(event, msg_unix, msg_hour_s, edition, tol)
         if signal_color(event.state) is SignalColor.GREEN:
             start = previous_end
             if event.timing is not None and event.timing.start_ds is not None:
