@@ -14,11 +14,13 @@ SPaT marked invalid, or a signal group the SPaT does not carry gives
 
 Hysteresis (documented parameters in :class:`AppConfig`):
 
-* Lane: once a lane is held, another lane replaces it only after it has been the best
-  match for ``lane_switch_fixes`` consecutive fixes *and* the held lane has stopped
-  matching or the vehicle lies outside the held lane's half width plus
+* Lane: a lane is first held once it has been the best match for ``lane_switch_fixes``
+  consecutive fixes (``lane-acquiring`` until then). A held lane keeps matching within
+  ``lane_hold_width_factor`` times the usual width gate (the heading gate unchanged);
+  another lane replaces it only after being the best match for ``lane_switch_fixes``
+  consecutive fixes while the vehicle lies outside the held lane's half width plus
   ``lane_switch_margin_m``. A held lane is dropped after ``lane_drop_fixes`` consecutive
-  fixes without a match for it.
+  fixes on which even the widened gate fails (``no-lane`` on those fixes).
 * Band: the advised band never contains a speed outside the band computed for this fix
   (so smoothing never makes advice unsafe); within it, each bound may move outwards by at
   most ``band_widen_rate_mps_per_s`` times the time since the previous fix. Narrowing is
@@ -89,6 +91,7 @@ DEFAULT_SPEED_LIMIT_MPS: Final = 13.89  # 50 km/h, where the MAP sends no vehicl
 DEFAULT_LANE_SWITCH_FIXES: Final = 5
 DEFAULT_LANE_SWITCH_MARGIN_M: Final = 0.5
 DEFAULT_LANE_DROP_FIXES: Final = 5
+DEFAULT_LANE_HOLD_WIDTH_FACTOR: Final = 2.0  # a held lane is kept within a full lane width
 DEFAULT_BAND_WIDEN_RATE_MPS_PER_S: Final = 1.0
 
 
@@ -101,6 +104,7 @@ class Reason(enum.Enum):
     NO_MAP = "no-map"
     MAP_STALE = "map-stale"
     NO_LANE = "no-lane"
+    LANE_ACQUIRING = "lane-acquiring"  # a lane matches, not yet for enough fixes in a row
     AMBIGUOUS_LANE = "ambiguous-lane"
     NO_SIGNAL_GROUP = "no-signal-group"  # the matched lane has no connection with one
     NO_SPAT = "no-spat"  # no SPaT for the matched intersection
@@ -225,8 +229,10 @@ class AppConfig:
     yellow_s : float or None
         Yellow duration for equation (1); ``None`` learns it from yellows seen on the
         movement (0 until one is seen, as the paper allows).
-    lane_switch_fixes, lane_switch_margin_m, lane_drop_fixes, band_widen_rate_mps_per_s
-        Hysteresis, see the module docstring.
+    lane_switch_fixes, lane_switch_margin_m, lane_drop_fixes, lane_hold_width_factor
+        Lane hysteresis, see the module docstring.
+    band_widen_rate_mps_per_s
+        Band hysteresis, see the module docstring.
     glosa : GlosaOptions
         Passed to :func:`~glosa_core.glosa.glosa_advice`.
     heading_tolerance_deg, width_factor : float
@@ -247,6 +253,7 @@ class AppConfig:
     lane_switch_fixes: int = DEFAULT_LANE_SWITCH_FIXES
     lane_switch_margin_m: float = DEFAULT_LANE_SWITCH_MARGIN_M
     lane_drop_fixes: int = DEFAULT_LANE_DROP_FIXES
+    lane_hold_width_factor: float = DEFAULT_LANE_HOLD_WIDTH_FACTOR
     band_widen_rate_mps_per_s: float = DEFAULT_BAND_WIDEN_RATE_MPS_PER_S
     glosa: GlosaOptions = field(default_factory=GlosaOptions)
     heading_tolerance_deg: float = DEFAULT_HEADING_TOLERANCE_DEG
@@ -270,6 +277,7 @@ class AppConfig:
             if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 1000:
                 raise InvalidInputError(name, "an integer in 1..1000", value)
         check_range("lane_switch_margin_m", self.lane_switch_margin_m, 0.0, 10.0)
+        check_range("lane_hold_width_factor", self.lane_hold_width_factor, 1.0, 10.0)
         check_nonnegative("band_widen_rate_mps_per_s", self.band_widen_rate_mps_per_s)
         check_range("heading_tolerance_deg", self.heading_tolerance_deg, 0.0, 180.0)
         check_range("width_factor", self.width_factor, 0.01, 100.0)
@@ -448,37 +456,42 @@ def _locate(
                     p.north_m,
                     fix.heading_deg,
                     heading_tolerance_deg=config.heading_tolerance_deg,
-                    width_factor=config.width_factor,
+                    width_factor=config.width_factor * config.lane_hold_width_factor,
                 )
                 if h.status is MatchStatus.MATCHED:
                     held, held_map = h, prepared
-    if held is None or held_map is None:
-        if best is None or best_map is None:
-            w.miss_count += 1
-            if w.lane_id is None or w.miss_count >= config.lane_drop_fixes:
-                w.reset_approach(None, None)
-            return (None, None, None, Reason.AMBIGUOUS_LANE if ambiguous else Reason.NO_LANE)
-        # No lane held, or the held one no longer matches at all: take the best at once.
-        w.reset_approach(best_map.key, best.lane_id)
-        return (best_map, best_map.geometry.lane(best.lane_id or 0), best, Reason.OK)
-    w.miss_count = 0
-    if (
-        best is None
-        or best_map is None
-        or (best_map.key, best.lane_id) == (held_map.key, w.lane_id)
-    ):
+    if held is not None and held_map is not None:
+        w.miss_count = 0
+        if best is None or best_map is None or (best_map, best.lane_id) == (held_map, w.lane_id):
+            w.candidate_lane = None
+            w.candidate_count = 0
+            return (held_map, held_map.geometry.lane(w.lane_id or 0), held, Reason.OK)
+        candidate = (best_map.key, best.lane_id or 0)
+        w.candidate_count = w.candidate_count + 1 if w.candidate_lane == candidate else 1
+        w.candidate_lane = candidate
+        half_width = held.half_width_m if held.half_width_m is not None else 0.0
+        outside = abs(_lateral(held)) > half_width + config.lane_switch_margin_m
+        if w.candidate_count >= config.lane_switch_fixes and outside:
+            w.reset_approach(best_map.key, best.lane_id)
+            return (best_map, best_map.geometry.lane(best.lane_id or 0), best, Reason.OK)
+        return (held_map, held_map.geometry.lane(w.lane_id or 0), held, Reason.OK)
+    if w.lane_id is not None:
+        w.miss_count += 1
+        if w.miss_count < config.lane_drop_fixes:
+            return (None, None, None, Reason.NO_LANE)  # the held lane may come back
+        w.reset_approach(None, None)
+    # Acquisition: a lane is first held after lane_switch_fixes consecutive best matches.
+    if best is None or best_map is None:
         w.candidate_lane = None
         w.candidate_count = 0
-        return (held_map, held_map.geometry.lane(w.lane_id or 0), held, Reason.OK)
+        return (None, None, None, Reason.AMBIGUOUS_LANE if ambiguous else Reason.NO_LANE)
     candidate = (best_map.key, best.lane_id or 0)
     w.candidate_count = w.candidate_count + 1 if w.candidate_lane == candidate else 1
     w.candidate_lane = candidate
-    half_width = held.half_width_m if held.half_width_m is not None else 0.0
-    outside = abs(_lateral(held)) > half_width + config.lane_switch_margin_m
-    if w.candidate_count >= config.lane_switch_fixes and outside:
+    if w.candidate_count >= config.lane_switch_fixes:
         w.reset_approach(best_map.key, best.lane_id)
         return (best_map, best_map.geometry.lane(best.lane_id or 0), best, Reason.OK)
-    return (held_map, held_map.geometry.lane(w.lane_id or 0), held, Reason.OK)
+    return (None, None, None, Reason.LANE_ACQUIRING)
 
 
 def _find_spat(
@@ -666,6 +679,10 @@ def _check_timing(
     issue = timing.issue
     if issue is TimingIssue.NONE:
         issue = check_timing_consistency(memory, timing, slack_s=config.monotonic_slack_s)
+    if issue is not TimingIssue.NONE:
+        # The memory keeps the last trusted promise: a contradicting message never becomes
+        # the reference, so the rest of that phase stays refused.
+        return _FROM_ISSUE[issue]
     w.signal_group = group
     w.timing_memory = TimingMemory(
         state=timing.state,
@@ -673,7 +690,7 @@ def _check_timing(
         min_end_unix_s=timing.min_end_unix_s,
         max_end_unix_s=timing.max_end_unix_s,
     )
-    return Reason.OK if issue is TimingIssue.NONE else _FROM_ISSUE[issue]
+    return Reason.OK
 
 
 def _learn_yellow(w: _Work, timing: MovementTiming, config: AppConfig) -> None:
