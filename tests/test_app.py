@@ -576,3 +576,29 @@ def _abs_stamp(s: Spat, near: float) -> float:
 
 TestApproachMachine = ApproachMachine.TestCase
 TestApproachMachine.settings = settings(max_examples=40, stateful_step_count=30, deadline=None)
+
+
+def test_a_new_map_revision_replaces_the_old_and_drops_the_held_lane() -> None:
+    old = example_prepared()
+    f = fix_on_lane1(60.0, T0 + 0.1, speed=10.0)
+    ev, state = run(f, [spat(T0, RED_FAST)])
+    assert ev.lane_id == 1
+    assert state.map_revision == 1
+    g = example_map().intersections[0]
+    from dataclasses import replace
+
+    newer = prepare_map(
+        MapData(msg_issue_revision=2, intersections=(replace(g, revision=2),)),
+        receive_unix_s=T0,
+    )
+    # both revisions held: only the newest received counts, and the lane is re-acquired
+    ev2, state2 = evaluate(
+        fix_on_lane1(59.0, T0 + 0.2, speed=10.0),
+        (*old, *newer),
+        [ReceivedSpat(spat=spat(T0 + 0.1, RED_FAST), receive_unix_s=T0 + 0.15)],
+        state,
+        CONFIG,
+    )
+    assert ev2.reason is Reason.OK
+    assert state2.map_revision == 2
+    assert state2.last_spat_message_unix_s is not None

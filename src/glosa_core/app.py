@@ -296,6 +296,7 @@ class AppState:
     """
 
     intersection: tuple[int | None, int] | None = None
+    map_revision: int | None = None
     lane_id: int | None = None
     candidate_lane: tuple[tuple[int | None, int], int] | None = None
     candidate_count: int = 0
@@ -361,6 +362,7 @@ class _Work:
         "lane_id",
         "last_fix_unix_s",
         "last_spat_message_unix_s",
+        "map_revision",
         "miss_count",
         "signal_group",
         "timing_memory",
@@ -370,6 +372,7 @@ class _Work:
 
     def __init__(self, s: AppState) -> None:
         self.intersection = s.intersection
+        self.map_revision = s.map_revision
         self.lane_id = s.lane_id
         self.candidate_lane = s.candidate_lane
         self.candidate_count = s.candidate_count
@@ -383,11 +386,17 @@ class _Work:
         self.band_cause = s.band_cause
         self.last_fix_unix_s = s.last_fix_unix_s
 
-    def reset_approach(self, key: tuple[int | None, int] | None, lane_id: int | None) -> None:
+    def reset_approach(
+        self,
+        key: tuple[int | None, int] | None,
+        lane_id: int | None,
+        map_revision: int | None = None,
+    ) -> None:
         """A new lane (or none): forget everything tied to the previous approach."""
         if key != self.intersection:
             self.last_spat_message_unix_s = None
         self.intersection = key
+        self.map_revision = map_revision
         self.lane_id = lane_id
         self.candidate_lane = None
         self.candidate_count = 0
@@ -402,6 +411,7 @@ class _Work:
     def freeze(self, now: float) -> AppState:
         return AppState(
             intersection=self.intersection,
+            map_revision=self.map_revision,
             lane_id=self.lane_id,
             candidate_lane=self.candidate_lane,
             candidate_count=self.candidate_count,
@@ -431,6 +441,8 @@ def _locate(
     held: LaneMatch | None = None
     ambiguous = False
     for prepared in maps:
+        if prepared.key == w.intersection and prepared.geometry.revision != w.map_revision:
+            w.reset_approach(None, None)  # a new MAP revision: lane ids may mean other lanes
         p = prepared.compiled.frame.to_enu_fast(fix.lat_deg, fix.lon_deg, fix.elevation_m)
         m = match_lane(
             prepared.compiled,
@@ -472,7 +484,7 @@ def _locate(
         half_width = held.half_width_m if held.half_width_m is not None else 0.0
         outside = abs(_lateral(held)) > half_width + config.lane_switch_margin_m
         if w.candidate_count >= config.lane_switch_fixes and outside:
-            w.reset_approach(best_map.key, best.lane_id)
+            w.reset_approach(best_map.key, best.lane_id, best_map.geometry.revision)
             return (best_map, best_map.geometry.lane(best.lane_id or 0), best, Reason.OK)
         return (held_map, held_map.geometry.lane(w.lane_id or 0), held, Reason.OK)
     if w.lane_id is not None:
@@ -489,9 +501,28 @@ def _locate(
     w.candidate_count = w.candidate_count + 1 if w.candidate_lane == candidate else 1
     w.candidate_lane = candidate
     if w.candidate_count >= config.lane_switch_fixes:
-        w.reset_approach(best_map.key, best.lane_id)
+        w.reset_approach(best_map.key, best.lane_id, best_map.geometry.revision)
         return (best_map, best_map.geometry.lane(best.lane_id or 0), best, Reason.OK)
     return (None, None, None, Reason.LANE_ACQUIRING)
+
+
+def _newest_per_intersection(
+    maps: Sequence[PreparedMap], now: float, max_age_s: float
+) -> list[PreparedMap]:
+    """The fresh MAPs, one per intersection: the newest received (a new revision replaces
+    the old one as soon as it arrives)."""
+    out: list[PreparedMap] = []
+    for m in maps:
+        if now - m.receive_unix_s > max_age_s:
+            continue
+        for i, other in enumerate(out):
+            if other.key == m.key:
+                if m.receive_unix_s > other.receive_unix_s:
+                    out[i] = m
+                break
+        else:
+            out.append(m)
+    return out
 
 
 def _find_spat(
@@ -564,7 +595,7 @@ def evaluate(
         raise InvalidInputError("config", "an AppConfig", config)
     now = fix.time_unix_s
     w = _Work(state)
-    fresh = [m for m in maps if now - m.receive_unix_s <= config.max_map_age_s]
+    fresh = _newest_per_intersection(maps, now, config.max_map_age_s)
     if not fresh:
         reason = Reason.MAP_STALE if maps else Reason.NO_MAP
         w.reset_approach(None, None)
