@@ -1,0 +1,53 @@
+"""Conformance vectors: what ports and certification labs check against.
+
+* :func:`build_vector_files` (pure) generates one :class:`VectorFile` per area
+  (timemark, geometry, lanematch, rlvw, glosa) from glosa_core itself;
+* :func:`run_reference` (pure) gives glosa_core's outputs for every case, as a results
+  mapping;
+* :func:`check_results` (pure) compares any results mapping with the vectors and returns
+  a :class:`CheckReport`; :func:`format_report` gives the lines ``vectors check`` prints;
+* :mod:`glosa_core.vectors.io` reads and writes the files (the only I/O here), and
+  ``glosa-core vectors export | run-reference | check`` is the command line.
+
+The formats, tolerances and sentinels are described in ``docs/porting.md``.
+"""
+
+from glosa_core.vectors.check import CheckReport, FieldFailure, check_results, format_report
+from glosa_core.vectors.generate import AREAS, build_vector_files
+from glosa_core.vectors.model import (
+    ERROR_INVALID_INPUT,
+    RESULTS_FORMAT,
+    VECTOR_FORMAT,
+    VECTOR_FORMAT_VERSION,
+    FieldSpec,
+    JsonObject,
+    JsonValue,
+    Provenance,
+    VectorCase,
+    VectorFile,
+    vector_file_from_json,
+)
+from glosa_core.vectors.reference import REFERENCE_FUNCTIONS, evaluate_case, run_reference
+
+__all__ = [
+    "AREAS",
+    "ERROR_INVALID_INPUT",
+    "REFERENCE_FUNCTIONS",
+    "RESULTS_FORMAT",
+    "VECTOR_FORMAT",
+    "VECTOR_FORMAT_VERSION",
+    "CheckReport",
+    "FieldFailure",
+    "FieldSpec",
+    "JsonObject",
+    "JsonValue",
+    "Provenance",
+    "VectorCase",
+    "VectorFile",
+    "build_vector_files",
+    "check_results",
+    "evaluate_case",
+    "format_report",
+    "run_reference",
+    "vector_file_from_json",
+]

@@ -1,0 +1,99 @@
+"""``glosa-core vectors export | run-reference | check`` (outside the pure core: files,
+the date, printing)."""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import sys
+from typing import TextIO
+
+from glosa_core.errors import InvalidInputError
+from glosa_core.vectors.model import VectorFile
+
+__all__ = ["add_vectors_parser", "run_check", "run_export", "run_reference_command"]
+
+
+def _today() -> str:
+    return dt.datetime.now(dt.UTC).date().isoformat()
+
+
+def run_export(directory: str, *, generated_on: str, out: TextIO) -> int:
+    """Write the vector files into ``directory``; print one line per file."""
+    from glosa_core.vectors.generate import build_vector_files
+    from glosa_core.vectors.io import read_example_map, write_vector_files
+
+    files = build_vector_files(generated_on=generated_on, example_map=read_example_map())
+    for f, path in zip(files, write_vector_files(directory, files), strict=True):
+        out.write(f"{path}: {len(f.cases)} cases\n")
+    return 0
+
+
+def _vectors(directory: str | None, generated_on: str) -> tuple[VectorFile, ...]:
+    from glosa_core.vectors.generate import build_vector_files
+    from glosa_core.vectors.io import load_vector_files, read_example_map
+
+    if directory is None:
+        return build_vector_files(generated_on=generated_on, example_map=read_example_map())
+    return load_vector_files(directory)
+
+
+def run_reference_command(
+    results_path: str, *, vectors_dir: str | None, generated_on: str, out: TextIO
+) -> int:
+    """Write glosa_core's own outputs for every case as a results file."""
+    from glosa_core import __version__
+    from glosa_core.vectors.io import results_document, write_json
+    from glosa_core.vectors.reference import run_reference
+
+    results = run_reference(_vectors(vectors_dir, generated_on))
+    write_json(results_path, results_document(f"glosa_core {__version__}", results))
+    out.write(f"{results_path}: {len(results)} results\n")
+    return 0
+
+
+def run_check(results_path: str, *, vectors_dir: str | None, generated_on: str, out: TextIO) -> int:
+    """Check a results file; print failures and ``N passed, M failed``; 1 on any failure."""
+    from glosa_core.vectors.check import check_results, format_report
+    from glosa_core.vectors.io import load_results
+
+    report = check_results(_vectors(vectors_dir, generated_on), load_results(results_path))
+    for line in format_report(report):
+        out.write(line + "\n")
+    return 0 if report.ok else 1
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    date: str = args.date or _today()
+    try:
+        if args.vectors_command == "export":
+            return run_export(args.dir, generated_on=date, out=sys.stdout)
+        if args.vectors_command == "run-reference":
+            return run_reference_command(
+                args.out, vectors_dir=args.vectors, generated_on=date, out=sys.stdout
+            )
+        return run_check(args.results, vectors_dir=args.vectors, generated_on=date, out=sys.stdout)
+    except (InvalidInputError, OSError) as exc:
+        sys.stderr.write(f"glosa-core vectors: {exc}\n")
+        return 2
+
+
+def add_vectors_parser(
+    subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
+) -> None:
+    """Register ``vectors`` and its subcommands on the ``glosa-core`` parser."""
+    vec = subparsers.add_parser("vectors", help="conformance vectors: export, run, check")
+    vsub = vec.add_subparsers(dest="vectors_command", required=True)
+    date_help = "generation date for the provenance header (default: today, UTC)"
+    exp = vsub.add_parser("export", help="write the vector files (one per area) into DIR")
+    exp.add_argument("dir", metavar="DIR")
+    exp.add_argument("--date", help=date_help)
+    ref = vsub.add_parser("run-reference", help="write glosa_core's own outputs as a results file")
+    ref.add_argument("out", metavar="OUT")
+    ref.add_argument("--vectors", metavar="DIR", help="vector files (default: generate them)")
+    ref.add_argument("--date", help=date_help)
+    chk = vsub.add_parser("check", help="compare a results file with the vectors")
+    chk.add_argument("results", metavar="RESULTS")
+    chk.add_argument("--vectors", metavar="DIR", help="vector files (default: generate them)")
+    chk.add_argument("--date", help=argparse.SUPPRESS)
+    vec.set_defaults(func=_dispatch)

@@ -1,0 +1,111 @@
+"""Reading and writing vector and results files (outside the pure core: file I/O)."""
+
+from __future__ import annotations
+
+import json
+import os
+from importlib import resources
+from pathlib import Path
+
+from glosa_core.errors import InvalidInputError
+from glosa_core.mapdata import MapData
+from glosa_core.readers import read_map
+from glosa_core.vectors.model import (
+    RESULTS_FORMAT,
+    VECTOR_FORMAT_VERSION,
+    JsonObject,
+    JsonValue,
+    VectorFile,
+    vector_file_from_json,
+)
+
+__all__ = [
+    "load_results",
+    "load_vector_files",
+    "read_example_map",
+    "results_document",
+    "write_json",
+    "write_vector_files",
+]
+
+_MAX_FILE_BYTES = 64 << 20  # vector and results files are a few hundred kB
+
+
+def read_example_map() -> MapData:
+    """The built-in example MAP (``glosa_core/data/example_map.jer.json``)."""
+    text = resources.files("glosa_core").joinpath("data", "example_map.jer.json").read_bytes()
+    return read_map(text)
+
+
+def _read_json(path: str | os.PathLike[str]) -> JsonValue:
+    with open(path, "rb") as handle:
+        data = handle.read(_MAX_FILE_BYTES + 1)
+    if len(data) > _MAX_FILE_BYTES:
+        raise InvalidInputError(str(path), f"at most {_MAX_FILE_BYTES} bytes", "larger")
+    try:
+        doc: JsonValue = json.loads(data)
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InvalidInputError(str(path), "a JSON document", str(exc)) from None
+    return doc
+
+
+def write_json(path: str | os.PathLike[str], doc: JsonValue) -> None:
+    """Write ``doc`` as UTF-8 JSON, indented, keys in insertion order, no NaN/inf."""
+    text = json.dumps(doc, indent=1, ensure_ascii=False, allow_nan=False)
+    Path(path).write_text(text + "\n", encoding="utf-8")
+
+
+def write_vector_files(
+    directory: str | os.PathLike[str], files: tuple[VectorFile, ...]
+) -> list[Path]:
+    """Write each file as ``<area>.v<version>.json`` into ``directory`` (created)."""
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for f in files:
+        path = out / f.file_name
+        write_json(path, f.to_json())
+        paths.append(path)
+    return paths
+
+
+def load_vector_files(directory: str | os.PathLike[str]) -> tuple[VectorFile, ...]:
+    """Every ``*.v<version>.json`` vector file in ``directory``, sorted by name."""
+    paths = sorted(Path(directory).glob(f"*.v{VECTOR_FORMAT_VERSION}.json"))
+    if not paths:
+        raise InvalidInputError(
+            "vectors", f"a directory with *.v{VECTOR_FORMAT_VERSION}.json files", str(directory)
+        )
+    return tuple(vector_file_from_json(_read_json(p)) for p in paths)
+
+
+def results_document(implementation: str, results: dict[str, JsonObject]) -> JsonObject:
+    """A results file: ``{"format", "format_version", "implementation", "results"}``."""
+    return {
+        "format": RESULTS_FORMAT,
+        "format_version": VECTOR_FORMAT_VERSION,
+        "implementation": implementation,
+        "results": dict(results),
+    }
+
+
+def load_results(path: str | os.PathLike[str]) -> dict[str, JsonObject]:
+    """The ``results`` mapping (case id -> outputs) of a results file."""
+    doc = _read_json(path)
+    if not isinstance(doc, dict) or doc.get("format") != RESULTS_FORMAT:
+        raise InvalidInputError(
+            "results file", f'an object with "format": "{RESULTS_FORMAT}"', str(path)
+        )
+    if doc.get("format_version") != VECTOR_FORMAT_VERSION:
+        raise InvalidInputError(
+            "format_version", str(VECTOR_FORMAT_VERSION), doc.get("format_version")
+        )
+    raw = doc.get("results")
+    if not isinstance(raw, dict):
+        raise InvalidInputError("results", "an object: case id -> outputs", type(raw).__name__)
+    out: dict[str, JsonObject] = {}
+    for case_id, outputs in raw.items():
+        if not isinstance(outputs, dict):
+            raise InvalidInputError(f"results[{case_id}]", "an object of outputs", outputs)
+        out[case_id] = outputs
+    return out
