@@ -52,12 +52,28 @@ def run_reference_command(
     return 0
 
 
-def run_check(results_path: str, *, vectors_dir: str | None, generated_on: str, out: TextIO) -> int:
-    """Check a results file; print failures and ``N passed, M failed``; 1 on any failure."""
+def run_check(
+    results_path: str,
+    *,
+    vectors_dir: str | None,
+    generated_on: str,
+    out: TextIO,
+    areas: list[str] | None = None,
+) -> int:
+    """Check a results file; print failures and ``N passed, M failed``; 1 on any failure.
+
+    ``areas`` restricts the check to those vector files (a port in progress).
+    """
     from glosa_core.vectors.check import check_results, format_report
     from glosa_core.vectors.io import load_results
 
-    report = check_results(_vectors(vectors_dir, generated_on), load_results(results_path))
+    files = _vectors(vectors_dir, generated_on)
+    if areas:
+        unknown = sorted(set(areas) - {f.area for f in files})
+        if unknown:
+            raise InvalidInputError("--area", f"one of {[f.area for f in files]}", unknown)
+        files = tuple(f for f in files if f.area in areas)
+    report = check_results(files, load_results(results_path))
     for line in format_report(report):
         out.write(line + "\n")
     return 0 if report.ok else 1
@@ -72,7 +88,13 @@ def _dispatch(args: argparse.Namespace) -> int:
             return run_reference_command(
                 args.out, vectors_dir=args.vectors, generated_on=date, out=sys.stdout
             )
-        return run_check(args.results, vectors_dir=args.vectors, generated_on=date, out=sys.stdout)
+        return run_check(
+            args.results,
+            vectors_dir=args.vectors,
+            generated_on=date,
+            out=sys.stdout,
+            areas=args.area,
+        )
     except (InvalidInputError, OSError) as exc:
         sys.stderr.write(f"glosa-core vectors: {exc}\n")
         return 2
@@ -95,5 +117,11 @@ def add_vectors_parser(
     chk = vsub.add_parser("check", help="compare a results file with the vectors")
     chk.add_argument("results", metavar="RESULTS")
     chk.add_argument("--vectors", metavar="DIR", help="vector files (default: generate them)")
+    chk.add_argument(
+        "--area",
+        action="append",
+        metavar="AREA",
+        help="check only this area's cases (repeatable); default: every area",
+    )
     chk.add_argument("--date", help=argparse.SUPPRESS)
     vec.set_defaults(func=_dispatch)

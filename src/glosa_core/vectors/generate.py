@@ -1466,11 +1466,20 @@ def _glosa(b: _Builder) -> None:
     g("g14-green-unreachable", "G14 green, 300 m in 5 s: no band", _GREEN, 300.0, 10.0, min_end=5.0)
     g(
         "g14-limit-below-vmin",
-        "G14 red, speed limit 4 < v_min 5: no band",
+        "G14 paper, red, speed limit 4 < v_min 5: no band",
         _RED,
         200.0,
         5.0,
         limit=4.0,
+        min_end=30.0,
+        options=_PAPER,
+    )
+    g(
+        "g14-red-robust-no-max-end",
+        "G14 robust, red without maxEndTime or likelyTime: no window",
+        _RED,
+        200.0,
+        5.0,
         min_end=30.0,
     )
     g(
