@@ -86,6 +86,14 @@ from glosa_core.timemark import (
     time_mark_seconds_array,
     time_mark_unknown,
 )
+from glosa_core.vectors import (
+    CheckReport,
+    VectorCase,
+    VectorFile,
+    build_vector_files,
+    check_results,
+    run_reference,
+)
 
 __version__ = "0.1.0"
 
@@ -94,6 +102,7 @@ __all__ = [
     "DEFAULT_PAST_TOLERANCE_S",
     "AdviceReason",
     "ApproachState",
+    "CheckReport",
     "ClosestNodeMatch",
     "ClosestNodeMatchArray",
     "CompiledIntersection",
@@ -126,7 +135,11 @@ __all__ = [
     "SpeedBand",
     "SpeedBandArrays",
     "TimingPolicy",
+    "VectorCase",
+    "VectorFile",
     "__version__",
+    "build_vector_files",
+    "check_results",
     "compile_intersection",
     "encode_time_mark",
     "frame_for",
@@ -147,6 +160,7 @@ __all__ = [
     "rlvw_assessment",
     "rlvw_warning",
     "rlvw_warning_array",
+    "run_reference",
     "seconds_of_hour",
     "seconds_since",
     "seconds_since_array",
