@@ -6,6 +6,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from glosa_core.vectors.cli import add_vectors_parser
+
 __all__ = ["main"]
 
 
@@ -23,8 +25,6 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="run the demonstration on the built-in example data")
     demo.set_defaults(func=_demo)
-    from glosa_core.vectors.cli import add_vectors_parser
-
     add_vectors_parser(sub)
     return parser
 

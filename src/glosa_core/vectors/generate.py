@@ -47,15 +47,18 @@ from glosa_core.vectors.model import (
 from glosa_core.vectors.reference import CompiledMaps, evaluate_case, geometry_to_json
 
 __all__ = [
+    "ANGLE_ATOL_DEG",
     "AREAS",
     "ENU_ATOL_M",
     "LATLON_ATOL_DEG",
     "LENGTH_ATOL_M",
     "OFFSET_ATOL_M",
+    "PROBABILITY_ATOL",
     "SPEED_ATOL_MPS",
     "TIME_ATOL_S",
     "UNIX_TIME_ATOL_S",
     "build_vector_files",
+    "synthetic_geometry",
 ]
 
 AREAS: Final = ("timemark", "geometry", "lanematch", "rlvw", "glosa")
@@ -71,8 +74,6 @@ LENGTH_ATOL_M: Final = 1e-6  # distances along and across lanes, stopping distan
 ANGLE_ATOL_DEG: Final = 1e-6
 SPEED_ATOL_MPS: Final = 1e-6
 PROBABILITY_ATOL: Final = 1e-9
-
-_NA: Final = -1
 
 
 def _f(unit: str, description: str, *, minus_one: bool = True) -> FieldSpec:
@@ -115,7 +116,7 @@ _FIELDS: Final[dict[str, dict[str, FieldSpec]]] = {
         ),
         "node_index": _f("-", "node at the near end of the segment / the nearest node"),
         "node_distance_m": _f("m", "distance to the nearest node"),
-        "signal_groups": _f("-", "the lane's signal groups in message order"),
+        "signal_groups": _f("-", "the lane's signal groups in order ([]: none, or no match)"),
     },
     "rlvw": {
         "warning": _f("-", "the paper's warning, equations (1)-(3)"),
@@ -404,7 +405,13 @@ def _timemark(b: _Builder) -> None:
         59900,
         1733852160.2,
     )
-    mtime("with-moy", "moy 496654 of 2024 (2024-12-10T17:34)", 496654, 35176, recv)
+    mtime(
+        "with-moy",
+        "moy 496413 (2024-12-10T17:33) wins over the receive minute",
+        496413,
+        35176,
+        recv,
+    )
     mtime(
         "year-rollover",
         "moy of 2024-12-31T23:59 received 2025-01-01T00:00:10Z",
@@ -413,7 +420,7 @@ def _timemark(b: _Builder) -> None:
         1735689610.0,
     )
     mtime("timestamp-unavailable", "timeStamp 65535: -1 (use the receive time)", None, 65535, recv)
-    mtime("timestamp-absent", "no timeStamp: -1", 496654, None, recv)
+    mtime("timestamp-absent", "no timeStamp: -1", 496413, None, recv)
     mtime(
         "leap-second",
         "timeStamp 60500: first instant of the next minute",

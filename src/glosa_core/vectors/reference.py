@@ -82,11 +82,14 @@ def _opt_num(inputs: Mapping[str, JsonValue], name: str) -> float | None:
     return None if value is None else decode_float(name, value)
 
 
-def _int(inputs: Mapping[str, JsonValue], name: str) -> int:
-    value = inputs.get(name)
+def _as_int(name: str, value: JsonValue) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
         raise InvalidInputError(name, "an integer", value)
     return value
+
+
+def _int(inputs: Mapping[str, JsonValue], name: str) -> int:
+    return _as_int(name, inputs.get(name))
 
 
 def _opt_int(inputs: Mapping[str, JsonValue], name: str) -> int | None:
@@ -349,7 +352,7 @@ def _node_offsets(i: JsonObject, _m: Mapping[str, JsonValue], _c: CompiledMaps) 
     for row in rows:
         if not (isinstance(row, list) and len(row) == 2):
             raise InvalidInputError("offsets_cm[]", "[x_cm, y_cm]", row)
-        offsets.append([_int({"x": row[0]}, "x"), _int({"y": row[1]}, "y")])
+        offsets.append([_as_int("offsets_cm[][0]", row[0]), _as_int("offsets_cm[][1]", row[1])])
     return {"xy_m": _floats(node_offsets_to_enu(offsets).tolist())}
 
 
