@@ -184,6 +184,15 @@ def format_report(report: CheckReport) -> list[str]:
 
     Each failure line reads ``FAIL <case id> <field>: expected <e>, got <g>, tolerance
     <t>``.
+
+    Examples
+    --------
+    >>> r = CheckReport(passed=4, failed=1, unknown_ids=(), failures=(FieldFailure(
+    ...     case_id="rlvw.rlvw_warning.r3-red-warn", field="warning", expected=True,
+    ...     got=False, tolerance=0.0),))
+    >>> print("\\n".join(format_report(r)))
+    FAIL rlvw.rlvw_warning.r3-red-warn warning: expected true, got false, tolerance 0.0
+    4 passed, 1 failed
     """
     lines = [
         f"FAIL {f.case_id} {f.field}: expected {_show(f.expected)}, got {_show(f.got)}, "

@@ -453,6 +453,9 @@ def synthetic_geometry() -> IntersectionGeometry:
     node-LatLon egress lane 9; east leg: egress lane 5 (rises at node 1), computed egress
     lane 10 (lane 5 scaled, turned 90 degrees clockwise and moved); a crosswalk (lane 6)
     with the ingress bit; lane 8 with an unknown offset (not placeable).
+
+    >>> [lane.lane_id for lane in synthetic_geometry().lanes]
+    [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
     """
     s, left, right = AllowedManeuvers.STRAIGHT, AllowedManeuvers.LEFT, AllowedManeuvers.RIGHT
     xy = Node.xy

@@ -228,6 +228,15 @@ def vector_file_from_json(doc: JsonValue) -> VectorFile:
     ------
     InvalidInputError
         For a document that is not a vector file of this format version.
+
+    Examples
+    --------
+    >>> prov = Provenance(format_version=1, glosa_core_version="0.1.0", numpy_version="2",
+    ...     pyproj_version="3", proj_version="9", j2735_editions=("2016",),
+    ...     generated_on="2026-12-12")
+    >>> f = VectorFile(area="t", provenance=prov, fields={}, maps={}, cases=())
+    >>> vector_file_from_json(f.to_json()) == f
+    True
     """
     top = _obj("(document)", doc)
     prov = _obj("provenance", top.get("provenance"))

@@ -271,7 +271,13 @@ def _lane_from_json(raw: JsonValue) -> Lane:
 
 
 def geometry_from_json(raw: JsonObject) -> IntersectionGeometry:
-    """The inverse of :func:`geometry_to_json`."""
+    """The inverse of :func:`geometry_to_json` (for the fields it writes).
+
+    >>> from glosa_core.vectors.generate import synthetic_geometry
+    >>> g = synthetic_geometry()
+    >>> geometry_from_json(geometry_to_json(g)).lanes == g.lanes
+    True
+    """
     ref = _obj(raw, "ref_point")
     return IntersectionGeometry(
         id=IntersectionReferenceId(id=_int(raw, "intersection_id")),
@@ -592,8 +598,16 @@ def evaluate_case(
 
 
 def run_reference(files: tuple[VectorFile, ...]) -> dict[str, JsonObject]:
-    """glosa_core's outputs for every case of ``files``: a results mapping for
-    :func:`~glosa_core.vectors.check.check_results`."""
+    """glosa_core's outputs for every case of ``files``: a results mapping (case id ->
+    outputs) for :func:`~glosa_core.vectors.check.check_results`.
+
+    >>> from glosa_core.vectors.check import check_results
+    >>> from glosa_core.vectors.generate import build_vector_files
+    >>> from glosa_core.vectors.io import read_example_map
+    >>> files = build_vector_files(generated_on="2026-12-12", example_map=read_example_map())
+    >>> check_results(files, run_reference(files)).failed
+    0
+    """
     out: dict[str, JsonObject] = {}
     for f in files:
         cache: CompiledMaps = {}
