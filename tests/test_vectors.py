@@ -627,3 +627,15 @@ def test_porting_guide_worked_example_runs_and_passes(tmp_path: Path) -> None:
     assert (done.returncode, done.stdout.splitlines()) == (0, [f"{n} passed, 0 failed"])
     guide = (_REPO / "docs" / "porting.md").read_text(encoding="utf-8")
     assert script.read_text(encoding="utf-8").strip() in guide
+
+
+def test_porting_guide_case_counts_are_the_exported_counts() -> None:
+    guide = (_REPO / "docs" / "porting.md").read_text(encoding="utf-8")
+    for f in _files():
+        row = re.search(rf"^\| `{f.area}\.v1\.json` \|(.*)$", guide, flags=re.MULTILINE)
+        assert row is not None, f.area
+        refused = sum("error" in c.expected for c in f.cases)
+        assert row.group(1).rstrip().endswith(f"| {len(f.cases)} ({refused} refused) |"), f.area
+        for function in {c.function for c in f.cases}:
+            n = sum(c.function == function for c in f.cases)
+            assert f"`{function}` {n}" in row.group(1), (f.area, function)
