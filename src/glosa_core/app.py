@@ -14,11 +14,13 @@ SPaT marked invalid, or a signal group the SPaT does not carry gives
 
 Hysteresis (documented parameters in :class:`AppConfig`):
 
-* Lane: once a lane is held, another lane replaces it only after it has been the best
-  match for ``lane_switch_fixes`` consecutive fixes *and* the held lane has stopped
-  matching or the vehicle lies outside the held lane's half width plus
+* Lane: a lane is first held once it has been the best match for ``lane_switch_fixes``
+  consecutive fixes (``lane-acquiring`` until then). A held lane keeps matching within
+  ``lane_hold_width_factor`` times the usual width gate (the heading gate unchanged);
+  another lane replaces it only after being the best match for ``lane_switch_fixes``
+  consecutive fixes while the vehicle lies outside the held lane's half width plus
   ``lane_switch_margin_m``. A held lane is dropped after ``lane_drop_fixes`` consecutive
-  fixes without a match for it.
+  fixes on which even the widened gate fails (``no-lane`` on those fixes).
 * Band: the advised band never contains a speed outside the band computed for this fix
   (so smoothing never makes advice unsafe); within it, each bound may move outwards by at
   most ``band_widen_rate_mps_per_s`` times the time since the previous fix. Narrowing is
@@ -92,6 +94,7 @@ DEFAULT_SPEED_LIMIT_MPS: Final = 13.89  # 50 km/h, where the MAP sends no vehicl
 DEFAULT_LANE_SWITCH_FIXES: Final = 5
 DEFAULT_LANE_SWITCH_MARGIN_M: Final = 0.5
 DEFAULT_LANE_DROP_FIXES: Final = 5
+DEFAULT_LANE_HOLD_WIDTH_FACTOR: Final = 2.0  # a held lane is kept within a full lane width
 DEFAULT_BAND_WIDEN_RATE_MPS_PER_S: Final = 1.0
 
 
@@ -104,6 +107,7 @@ class Reason(enum.Enum):
     NO_MAP = "no-map"
     MAP_STALE = "map-stale"
     NO_LANE = "no-lane"
+    LANE_ACQUIRING = "lane-acquiring"  # a lane matches, not yet for enough fixes in a row
     AMBIGUOUS_LANE = "ambiguous-lane"
     NO_SIGNAL_GROUP = "no-signal-group"  # the matched lane has no connection with one
     NO_SPAT = "no-spat"  # no SPaT for the matched intersection
@@ -250,8 +254,10 @@ class AppConfig:
     yellow_s : float or None
         Yellow duration for equation (1); ``None`` learns it from yellows seen on the
         movement (0 until one is seen, as the paper allows).
-    lane_switch_fixes, lane_switch_margin_m, lane_drop_fixes, band_widen_rate_mps_per_s
-        Hysteresis, see the module docstring.
+    lane_switch_fixes, lane_switch_margin_m, lane_drop_fixes, lane_hold_width_factor
+        Lane hysteresis, see the module docstring.
+    band_widen_rate_mps_per_s
+        Band hysteresis, see the module docstring.
     glosa : GlosaOptions
         Passed to :func:`~glosa_core.glosa.glosa_advice`.
     heading_tolerance_deg, width_factor : float
@@ -272,6 +278,7 @@ class AppConfig:
     lane_switch_fixes: int = DEFAULT_LANE_SWITCH_FIXES
     lane_switch_margin_m: float = DEFAULT_LANE_SWITCH_MARGIN_M
     lane_drop_fixes: int = DEFAULT_LANE_DROP_FIXES
+    lane_hold_width_factor: float = DEFAULT_LANE_HOLD_WIDTH_FACTOR
     band_widen_rate_mps_per_s: float = DEFAULT_BAND_WIDEN_RATE_MPS_PER_S
     glosa: GlosaOptions = field(default_factory=GlosaOptions)
     heading_tolerance_deg: float = DEFAULT_HEADING_TOLERANCE_DEG
@@ -295,6 +302,7 @@ class AppConfig:
             if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 1000:
                 raise InvalidInputError(name, "an integer in 1..1000", value)
         check_range("lane_switch_margin_m", self.lane_switch_margin_m, 0.0, 10.0)
+        check_range("lane_hold_width_factor", self.lane_hold_width_factor, 1.0, 10.0)
         check_nonnegative("band_widen_rate_mps_per_s", self.band_widen_rate_mps_per_s)
         check_range("heading_tolerance_deg", self.heading_tolerance_deg, 0.0, 180.0)
         check_range("width_factor", self.width_factor, 0.01, 100.0)
@@ -313,6 +321,7 @@ class AppState:
     """
 
     intersection: tuple[int | None, int] | None = None
+    map_revision: int | None = None
     lane_id: int | None = None
     candidate_lane: tuple[tuple[int | None, int], int] | None = None
     candidate_count: int = 0
@@ -378,6 +387,7 @@ class _Work:
         "lane_id",
         "last_fix_unix_s",
         "last_spat_message_unix_s",
+        "map_revision",
         "miss_count",
         "signal_group",
         "timing_memory",
@@ -387,6 +397,7 @@ class _Work:
 
     def __init__(self, s: AppState) -> None:
         self.intersection = s.intersection
+        self.map_revision = s.map_revision
         self.lane_id = s.lane_id
         self.candidate_lane = s.candidate_lane
         self.candidate_count = s.candidate_count
@@ -400,11 +411,17 @@ class _Work:
         self.band_cause = s.band_cause
         self.last_fix_unix_s = s.last_fix_unix_s
 
-    def reset_approach(self, key: tuple[int | None, int] | None, lane_id: int | None) -> None:
+    def reset_approach(
+        self,
+        key: tuple[int | None, int] | None,
+        lane_id: int | None,
+        map_revision: int | None = None,
+    ) -> None:
         """A new lane (or none): forget everything tied to the previous approach."""
         if key != self.intersection:
             self.last_spat_message_unix_s = None
         self.intersection = key
+        self.map_revision = map_revision
         self.lane_id = lane_id
         self.candidate_lane = None
         self.candidate_count = 0
@@ -419,6 +436,7 @@ class _Work:
     def freeze(self, now: float) -> AppState:
         return AppState(
             intersection=self.intersection,
+            map_revision=self.map_revision,
             lane_id=self.lane_id,
             candidate_lane=self.candidate_lane,
             candidate_count=self.candidate_count,
@@ -448,6 +466,8 @@ def _locate(
     held: LaneMatch | None = None
     ambiguous = False
     for prepared in maps:
+        if prepared.key == w.intersection and prepared.geometry.revision != w.map_revision:
+            w.reset_approach(None, None)  # a new MAP revision: lane ids may mean other lanes
         # to_enu_fast without its checks (the Fix has checked latitude, longitude and
         # elevation) and without building an EnuPoint: only east and north are used.
         east, north = prepared.compiled.frame._east_north_fast(fix.lat_deg, fix.lon_deg)
@@ -475,37 +495,61 @@ def _locate(
                     north,
                     fix.heading_deg,
                     heading_tolerance_deg=config.heading_tolerance_deg,
-                    width_factor=config.width_factor,
+                    width_factor=config.width_factor * config.lane_hold_width_factor,
                 )
                 if h.status is MatchStatus.MATCHED:
                     held, held_map = h, prepared
-    if held is None or held_map is None:
-        if best is None or best_map is None:
-            w.miss_count += 1
-            if w.lane_id is None or w.miss_count >= config.lane_drop_fixes:
-                w.reset_approach(None, None)
-            return (None, None, None, Reason.AMBIGUOUS_LANE if ambiguous else Reason.NO_LANE)
-        # No lane held, or the held one no longer matches at all: take the best at once.
-        w.reset_approach(best_map.key, best.lane_id)
-        return (best_map, best_map._lane(best.lane_id or 0), best, Reason.OK)
-    w.miss_count = 0
-    if (
-        best is None
-        or best_map is None
-        or (best_map.key, best.lane_id) == (held_map.key, w.lane_id)
-    ):
+    if held is not None and held_map is not None:
+        w.miss_count = 0
+        if best is None or best_map is None or (best_map, best.lane_id) == (held_map, w.lane_id):
+            w.candidate_lane = None
+            w.candidate_count = 0
+            return (held_map, held_map._lane(w.lane_id or 0), held, Reason.OK)
+        candidate = (best_map.key, best.lane_id or 0)
+        w.candidate_count = w.candidate_count + 1 if w.candidate_lane == candidate else 1
+        w.candidate_lane = candidate
+        half_width = held.half_width_m if held.half_width_m is not None else 0.0
+        outside = abs(_lateral(held)) > half_width + config.lane_switch_margin_m
+        if w.candidate_count >= config.lane_switch_fixes and outside:
+            w.reset_approach(best_map.key, best.lane_id, best_map.geometry.revision)
+            return (best_map, best_map._lane(best.lane_id or 0), best, Reason.OK)
+        return (held_map, held_map._lane(w.lane_id or 0), held, Reason.OK)
+    if w.lane_id is not None:
+        w.miss_count += 1
+        if w.miss_count < config.lane_drop_fixes:
+            return (None, None, None, Reason.NO_LANE)  # the held lane may come back
+        w.reset_approach(None, None)
+    # Acquisition: a lane is first held after lane_switch_fixes consecutive best matches.
+    if best is None or best_map is None:
         w.candidate_lane = None
         w.candidate_count = 0
-        return (held_map, held_map._lane(w.lane_id or 0), held, Reason.OK)
+        return (None, None, None, Reason.AMBIGUOUS_LANE if ambiguous else Reason.NO_LANE)
     candidate = (best_map.key, best.lane_id or 0)
     w.candidate_count = w.candidate_count + 1 if w.candidate_lane == candidate else 1
     w.candidate_lane = candidate
-    half_width = held.half_width_m if held.half_width_m is not None else 0.0
-    outside = abs(_lateral(held)) > half_width + config.lane_switch_margin_m
-    if w.candidate_count >= config.lane_switch_fixes and outside:
-        w.reset_approach(best_map.key, best.lane_id)
+    if w.candidate_count >= config.lane_switch_fixes:
+        w.reset_approach(best_map.key, best.lane_id, best_map.geometry.revision)
         return (best_map, best_map._lane(best.lane_id or 0), best, Reason.OK)
-    return (held_map, held_map._lane(w.lane_id or 0), held, Reason.OK)
+    return (None, None, None, Reason.LANE_ACQUIRING)
+
+
+def _newest_per_intersection(
+    maps: Sequence[PreparedMap], now: float, max_age_s: float
+) -> list[PreparedMap]:
+    """The fresh MAPs, one per intersection: the newest received (a new revision replaces
+    the old one as soon as it arrives)."""
+    out: list[PreparedMap] = []
+    for m in maps:
+        if now - m.receive_unix_s > max_age_s:
+            continue
+        for i, other in enumerate(out):
+            if other.key == m.key:
+                if m.receive_unix_s > other.receive_unix_s:
+                    out[i] = m
+                break
+        else:
+            out.append(m)
+    return out
 
 
 def _find_spat(
@@ -591,7 +635,7 @@ def evaluate(
         raise InvalidInputError("config", "an AppConfig", config)
     now = fix.time_unix_s
     w = _Work(state)
-    fresh = [m for m in maps if now - m.receive_unix_s <= config.max_map_age_s]
+    fresh = _newest_per_intersection(maps, now, config.max_map_age_s)
     if not fresh:
         reason = Reason.MAP_STALE if maps else Reason.NO_MAP
         w.reset_approach(None, None)
@@ -715,6 +759,10 @@ def _check_timing(
     issue = timing.issue
     if issue is TimingIssue.NONE:
         issue = check_timing_consistency(memory, timing, slack_s=config.monotonic_slack_s)
+    if issue is not TimingIssue.NONE:
+        # The memory keeps the last trusted promise: a contradicting message never becomes
+        # the reference, so the rest of that phase stays refused.
+        return _FROM_ISSUE[issue]
     w.signal_group = group
     w.timing_memory = TimingMemory(
         state=timing.state,
@@ -722,7 +770,7 @@ def _check_timing(
         min_end_unix_s=timing.min_end_unix_s,
         max_end_unix_s=timing.max_end_unix_s,
     )
-    return Reason.OK if issue is TimingIssue.NONE else _FROM_ISSUE[issue]
+    return Reason.OK
 
 
 def _learn_yellow(w: _Work, timing: MovementTiming, config: AppConfig) -> None:

@@ -6,6 +6,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from glosa_core.vectors.cli import add_vectors_parser
+
 __all__ = ["main"]
 
 
@@ -23,6 +25,7 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="run the demonstration on the built-in example data")
     demo.set_defaults(func=_demo)
+    add_vectors_parser(sub)
     return parser
 
 
