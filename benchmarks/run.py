@@ -559,10 +559,10 @@ def _cpu_model() -> str:
 
 
 def _table(rows: Sequence[Row]) -> None:
-    print(f"| {'stage (one call)':<42} | {'median us':>9} | {'p90 us':>9} |")
-    print(f"|{'-' * 44}|{'-' * 11}|{'-' * 11}|")
+    print(f"| {'stage (one call)':<46} | {'median us':>9} | {'p90 us':>9} |")
+    print(f"|{'-' * 48}|{'-' * 11}|{'-' * 11}|")
     for name, med, p90 in rows:
-        print(f"| {name:<42} | {med:>9.2f} | {p90:>9.2f} |")
+        print(f"| {name:<46} | {med:>9.2f} | {p90:>9.2f} |")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

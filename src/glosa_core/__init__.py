@@ -17,6 +17,14 @@ from glosa_core.app import (
     evaluate,
     prepare_map,
 )
+from glosa_core.batch import (
+    ApproachArrays,
+    ApproachOne,
+    GroupSignal,
+    approach_array,
+    approach_geodetic_array,
+    approach_one,
+)
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, GlosaError, InvalidInputError
 from glosa_core.frame import (
@@ -115,6 +123,8 @@ __all__ = [
     "AdviceReason",
     "AppConfig",
     "AppState",
+    "ApproachArrays",
+    "ApproachOne",
     "ApproachState",
     "CheckReport",
     "ClosestNodeMatch",
@@ -130,6 +140,7 @@ __all__ = [
     "GeodeticPoint",
     "GlosaError",
     "GlosaOptions",
+    "GroupSignal",
     "HorizontalPlane",
     "InvalidInputError",
     "J2735Edition",
@@ -157,6 +168,9 @@ __all__ = [
     "VectorCase",
     "VectorFile",
     "__version__",
+    "approach_array",
+    "approach_geodetic_array",
+    "approach_one",
     "build_vector_files",
     "check_results",
     "compile_intersection",
