@@ -6,6 +6,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from glosa_core.demo import add_demo_arguments
+from glosa_core.replay import add_replay_arguments
+
 __all__ = ["main"]
 
 
@@ -13,6 +16,12 @@ def _demo(args: argparse.Namespace) -> int:
     from glosa_core.demo import run_demo
 
     return run_demo(args, out=sys.stdout)
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from glosa_core.replay import run_replay
+
+    return run_replay(args, out=sys.stdout)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -23,6 +32,12 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="run the demonstration on the built-in example data")
     demo.set_defaults(func=_demo)
+    add_demo_arguments(demo)
+    replay = sub.add_parser(
+        "replay", help="run a recorded drive (CSV) against a MAP and SPaT file, step by step"
+    )
+    add_replay_arguments(replay)
+    replay.set_defaults(func=_replay)
     return parser
 
 

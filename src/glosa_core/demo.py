@@ -1,35 +1,212 @@
-"""The demonstration (outside the pure core: it prints).
+"""The demonstration: the paper's five scenarios, its displays and its plots (it prints).
 
-Until the scenario demonstration lands, it decodes the real SPaT sample of intersection
-12111 (values embedded below, from the USDOT ODE test resources) through the library.
+``glosa-core demo`` runs RLVW 1-3 and GLOSA 1-2 (:mod:`glosa_core.sim`) on the built-in
+example intersection, shows the Figure 3 (RLVW) or Figure 5 (GLOSA) display step by step,
+and ends with a table of story checks (PASS/FAIL). The exit code is 0 when every check
+passes, 1 otherwise. See ``docs/demo.md``.
 """
 
 from __future__ import annotations
 
 import argparse
-import datetime as dt
+import json
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Final, TextIO
 
-from glosa_core.edition import J2735Edition
-from glosa_core.timemark import message_time_unix, seconds_of_hour, seconds_until
+from glosa_core.sim.gps import GpsNoise
+from glosa_core.sim.output import (
+    FIGURE3_HEADER,
+    FIGURE5_HEADER,
+    Row,
+    figure3_line,
+    figure5_line,
+    step_row,
+    table,
+    write_csv,
+)
+from glosa_core.sim.scenarios import (
+    SCENARIOS,
+    STEP_S,
+    Application,
+    Scenario,
+    ScenarioRun,
+    Step,
+    run_scenario,
+)
+from glosa_core.sim.story import StoryCheck, check_story
 
-__all__ = ["run_demo"]
+__all__ = ["add_demo_arguments", "run_demo"]
 
-# Intersection 12111, received 2024-12-10T17:34:40.359Z; timeStamp 35176 ms; no moy.
-_RECEIVED_UNIX_S: Final = 1733852080.359
-_TIMESTAMP_MS: Final = 35176
-_MOVEMENTS: Final = ((2, "protected-Movement-Allowed", 22120), (4, "stop-And-Remain", 22181))
+DEFAULT_EVERY_S: Final = 0.5  # the text display prints a line this often, and on changes
 
 
-def run_demo(args: argparse.Namespace, *, out: TextIO) -> int:
-    """Decode the sample's message time and its minEndTimes; print them."""
-    del args
-    t = message_time_unix(moy=None, timestamp_ms=_TIMESTAMP_MS, receive_unix_s=_RECEIVED_UNIX_S)
-    assert t is not None
-    now = seconds_of_hour(t)
-    stamp = dt.datetime.fromtimestamp(t, dt.UTC).isoformat(timespec="milliseconds")
-    out.write(f"SPaT 12111 message time {stamp} ({now:.3f} s into the hour)\n")
-    for group, state, mark in _MOVEMENTS:
-        rem = seconds_until(mark, now, edition=J2735Edition.J2735_2016)
-        out.write(f"  signal group {group}: {state}, minEndTime {mark} -> {rem:.1f} s remaining\n")
-    return 0
+def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``demo`` subcommand's options."""
+    parser.add_argument(
+        "--scenario",
+        choices=[s.name for s in SCENARIOS],
+        action="append",
+        help="run only this scenario (repeatable; default: all five)",
+    )
+    parser.add_argument(
+        "--realtime", action="store_true", help="pace the steps at 10 Hz (default: no delay)"
+    )
+    parser.add_argument(
+        "--format",
+        choices=["text", "csv", "json"],
+        default="text",
+        help="per-step output: the paper's displays (text), or every step as CSV or JSON",
+    )
+    parser.add_argument("--plot", metavar="DIR", help="write one PNG per scenario (needs [plot])")
+    parser.add_argument(
+        "--every-s",
+        type=float,
+        default=DEFAULT_EVERY_S,
+        metavar="S",
+        help=f"text display: a line every S seconds and on changes (default {DEFAULT_EVERY_S})",
+    )
+    parser.add_argument(
+        "--gps-noise-m",
+        type=float,
+        default=0.0,
+        metavar="M",
+        help="one-sigma GPS position noise, m (default 0: a perfect receiver)",
+    )
+    parser.add_argument("--seed", type=int, default=1, help="seed of the GPS noise (default 1)")
+
+
+def _key(step: Step) -> tuple[object, ...]:
+    e = step.evaluation
+    return (e.warning, e.approach_state, e.color, e.lane_id, e.reason, step.light)
+
+
+def _shown(steps: Sequence[Step], every_s: float) -> list[Step]:
+    """Steps the text display prints: every ``every_s`` and wherever a field changes."""
+    every = max(1, round(every_s / STEP_S))
+    out: list[Step] = []
+    prev: tuple[object, ...] | None = None
+    for k, s in enumerate(steps):
+        key = _key(s)
+        if k % every == 0 or key != prev:
+            out.append(s)
+        prev = key
+    return out
+
+
+def _describe(sc: Scenario) -> list[str]:
+    figure = "Figure 3" if sc.application is Application.RLVW else "Figure 5"
+    return [
+        f"=== {sc.title} ({figure} display) ===",
+        sc.story,
+        f"Start {sc.start_distance_m:.0f} m before the stop line at {sc.start_speed_mps:.1f} m/s;"
+        f" light {sc.start_color.value} with {sc.start_remaining_s:.1f} s left"
+        f" (green {sc.green_s:.0f} s, yellow {sc.yellow_s:.0f} s, red {sc.red_s:.0f} s).",
+        f"Driver: {sc.driver_summary}.",
+    ]
+
+
+def _print_run(run: ScenarioRun, every_s: float, realtime: bool, out: TextIO) -> None:
+    sc = run.scenario
+    out.write("\n".join(_describe(sc)) + "\n")
+    rlvw = sc.application is Application.RLVW
+    out.write((FIGURE3_HEADER if rlvw else FIGURE5_HEADER) + "\n")
+    shown = {id(s) for s in _shown(run.steps, every_s)}
+    for s in run.steps:
+        if realtime:
+            out.flush()
+            time.sleep(STEP_S)
+        if id(s) in shown:
+            line = figure3_line(s.t_s, s.evaluation) if rlvw else figure5_line(s.t_s, s.evaluation)
+            out.write(line + "\n")
+    out.write("\n")
+
+
+def _story_table(checks: Sequence[StoryCheck]) -> list[str]:
+    rows = [[c.scenario, "PASS" if c.passed else "FAIL", c.item, c.measured] for c in checks]
+    lines = ["Story checks (the paper's scenarios, measured on the runs above)"]
+    lines += table(["scenario", "result", "story item", "measured"], rows)
+    failed = sum(not c.passed for c in checks)
+    lines.append(
+        f"All {len(checks)} story checks passed."
+        if failed == 0
+        else f"{failed} of {len(checks)} story checks FAILED."
+    )
+    return lines
+
+
+def _check_row(c: StoryCheck) -> Row:
+    return {
+        "scenario": c.scenario,
+        "item": c.item,
+        "expected": c.expected,
+        "measured": c.measured,
+        "passed": c.passed,
+    }
+
+
+def _parameters(sc: Scenario) -> Row:
+    return {
+        "start_distance_m": sc.start_distance_m,
+        "start_speed_mps": sc.start_speed_mps,
+        "start_color": sc.start_color.value,
+        "start_remaining_s": sc.start_remaining_s,
+        "green_s": sc.green_s,
+        "yellow_s": sc.yellow_s,
+        "red_s": sc.red_s,
+        "driver": sc.driver_summary,
+    }
+
+
+def run_demo(args: argparse.Namespace, *, out: TextIO, err: TextIO | None = None) -> int:
+    """Run the selected scenarios and write their output; 0 if every story check passes."""
+    err = sys.stderr if err is None else err
+    names: list[str] | None = args.scenario
+    chosen = [s for s in SCENARIOS if names is None or s.name in names]
+    if args.every_s <= 0.0:
+        err.write("glosa-core demo: --every-s must be > 0\n")
+        return 2
+    noise = GpsNoise(position_m=args.gps_noise_m, seed=args.seed) if args.gps_noise_m else None
+    runs = [run_scenario(sc, noise=noise) for sc in chosen]
+    checks = [c for run in runs for c in check_story(run)]
+    if args.format == "text":
+        for run in runs:
+            _print_run(run, args.every_s, args.realtime, out)
+        out.write("\n".join(_story_table(checks)) + "\n")
+    elif args.format == "csv":
+        write_csv((step_row(r.scenario.name, s) for r in runs for s in r.steps), out)
+        err.write("\n".join(_story_table(checks)) + "\n")
+    else:
+        doc = {
+            "scenarios": [
+                {
+                    "name": r.scenario.name,
+                    "title": r.scenario.title,
+                    "application": r.scenario.application.value,
+                    "story": r.scenario.story,
+                    "parameters": _parameters(r.scenario),
+                    "steps": [step_row(r.scenario.name, s) for s in r.steps],
+                    "checks": [_check_row(c) for c in check_story(r)],
+                }
+                for r in runs
+            ],
+            "all_passed": all(c.passed for c in checks),
+        }
+        json.dump(doc, out, indent=1)
+        out.write("\n")
+    if args.plot is not None:
+        try:
+            from glosa_core.sim.plot import plot_run
+        except ModuleNotFoundError:  # pragma: no cover - depends on the environment
+            err.write("glosa-core demo: --plot needs matplotlib: pip install 'glosa-core[plot]'\n")
+            return 2
+        try:
+            for run in runs:
+                written = plot_run(run, Path(args.plot) / f"{run.scenario.name}.png")
+                err.write(f"wrote {written}\n")
+        except ModuleNotFoundError:
+            err.write("glosa-core demo: --plot needs matplotlib: pip install 'glosa-core[plot]'\n")
+            return 2
+    return 0 if all(c.passed for c in checks) else 1
