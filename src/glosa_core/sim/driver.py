@@ -67,7 +67,12 @@ class Driver(Protocol):
 
 
 class _Reactions:
-    """When each cue was first seen; a cue is acted on ``reaction_s`` later."""
+    """When each cue was first seen; a cue is acted on ``reaction_s`` later.
+
+    A flash is enough for a cue that appears (a warning that comes on is noticed even if
+    it flickers off again); a cue that is an absence ("the warning has gone off") must
+    hold for the whole reaction time (``sustained=True``).
+    """
 
     __slots__ = ("_seen", "reaction_s")
 
@@ -75,13 +80,16 @@ class _Reactions:
         self.reaction_s = reaction_s
         self._seen: dict[str, float] = {}
 
-    def noticed(self, cue: str, present: bool, t_s: float) -> bool:
-        """True once ``present`` has held continuously for the reaction time."""
-        if not present:
+    def noticed(self, cue: str, present: bool, t_s: float, *, sustained: bool = False) -> bool:
+        """True once the cue was seen ``reaction_s`` ago (and, if sustained, since)."""
+        if not present and (sustained or cue not in self._seen):
             self._seen.pop(cue, None)
             return False
         first = self._seen.setdefault(cue, t_s)
-        return t_s - first >= self.reaction_s - 1e-9
+        if t_s - first >= self.reaction_s - 1e-9:
+            del self._seen[cue]
+            return True
+        return False
 
 
 _MIN_BRAKE_MPS2: Final = 1.0  # once braking to a stop, never less than this
@@ -127,7 +135,9 @@ class SpeedUpOnRedDriver:
         warned = obs.evaluation.warning
         if self._mode is DriverMode.ACCELERATE and self._react.noticed("on", warned, obs.t_s):
             self._mode = DriverMode.SLOW_DOWN
-        elif self._mode is DriverMode.SLOW_DOWN and self._react.noticed("off", not warned, obs.t_s):
+        elif self._mode is DriverMode.SLOW_DOWN and self._react.noticed(
+            "off", not warned, obs.t_s, sustained=True
+        ):
             self._mode = DriverMode.CRUISE
         elif self._mode is DriverMode.CRUISE and self._react.noticed("again", warned, obs.t_s):
             self._mode = DriverMode.SLOW_DOWN
