@@ -197,11 +197,8 @@ def run_demo(args: argparse.Namespace, *, out: TextIO, err: TextIO | None = None
         json.dump(doc, out, indent=1)
         out.write("\n")
     if args.plot is not None:
-        try:
-            from glosa_core.sim.plot import plot_run
-        except ModuleNotFoundError:  # pragma: no cover - depends on the environment
-            err.write("glosa-core demo: --plot needs matplotlib: pip install 'glosa-core[plot]'\n")
-            return 2
+        from glosa_core.sim.plot import plot_run  # matplotlib is imported only when drawing
+
         try:
             for run in runs:
                 written = plot_run(run, Path(args.plot) / f"{run.scenario.name}.png")

@@ -95,7 +95,7 @@ def plot_run(run: ScenarioRun, path: str | Path) -> Path:
             label="advised max",
         )
     ax_v.set_ylabel("speed (km/h)")
-    ax_v.legend(loc="upper right", fontsize=8)
+    ax_v.legend(loc="best", fontsize=8)
     ax_v.grid(True, alpha=0.3)
 
     if sc.application is Application.RLVW:
@@ -106,7 +106,7 @@ def plot_run(run: ScenarioRun, path: str | Path) -> Path:
         )
         ax_s.scatter([s.t_s for s in on], [1] * len(on), s=10, color="#d62728", label="warning")
         ax_s.set_yticks([0, 1], ["off", "ON"])
-        ax_s.set_ylim(-0.5, 1.5)
+        ax_s.set_ylim(-0.5, 2.0)  # room above for the legend
         ax_s.set_ylabel("RLVW")
     else:
         for state, hex_color in _STATE_COLORS.items():
@@ -120,9 +120,9 @@ def plot_run(run: ScenarioRun, path: str | Path) -> Path:
                     label=state.name.replace("_", " ").lower(),
                 )
         ax_s.set_yticks([1, 2, 3, 4])
-        ax_s.set_ylim(0.5, 4.5)
+        ax_s.set_ylim(0.5, 5.5)  # room above for the legend
         ax_s.set_ylabel("approach\nstate")
-    ax_s.legend(loc="upper right", fontsize=7, ncol=2)
+    ax_s.legend(loc="upper left", fontsize=7, ncol=4)
     ax_s.grid(True, alpha=0.3)
     ax_s.set_xlabel("time (s)")
 
