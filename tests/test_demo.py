@@ -3,6 +3,7 @@ command line, the displays, the plots, and the replay of a drive on the real 121
 
 from __future__ import annotations
 
+import argparse
 import csv
 import io
 import itertools
@@ -17,10 +18,12 @@ from typing import Final
 import pytest
 
 from glosa_core.cli import main
+from glosa_core.demo import run_demo
 from glosa_core.files import read_message_file
 from glosa_core.geometry import compile_intersection
 from glosa_core.mapdata import MapData
 from glosa_core.replay import ReplayInputError, parse_time, read_drive
+from glosa_core.sim.scenarios import run_scenario, scenario
 from tests._samples import require_sample
 
 Row = dict[str, object]
@@ -388,3 +391,31 @@ def test_parse_time_accepts_unix_seconds_and_iso_8601() -> None:
     assert parse_time("2024-12-10T17:34:40.359") == pytest.approx(1733852080.359)
     with pytest.raises(ReplayInputError):
         parse_time("yesterday")
+
+
+def _demo_args(**kw: object) -> argparse.Namespace:
+    base: dict[str, object] = {
+        "scenario": ["glosa2"], "realtime": False, "format": "text", "plot": None,
+        "every_s": 0.5, "gps_noise_m": 0.0, "seed": 1,
+    }  # fmt: skip
+    base.update(kw)
+    return argparse.Namespace(**base)
+
+
+def test_demo_realtime_paces_every_step_at_10_hz(monkeypatch: pytest.MonkeyPatch) -> None:
+    slept: list[float] = []
+    monkeypatch.setattr("glosa_core.demo.time.sleep", slept.append)
+    out = io.StringIO()
+    assert run_demo(_demo_args(realtime=True), out=out, err=io.StringIO()) == 0
+    n_steps = len(run_scenario(scenario("glosa2")).steps)
+    assert slept == [0.1] * n_steps
+
+
+def test_demo_every_s_prints_fewer_lines_and_refuses_zero() -> None:
+    coarse, fine = io.StringIO(), io.StringIO()
+    run_demo(_demo_args(every_s=2.0), out=coarse, err=io.StringIO())
+    run_demo(_demo_args(every_s=0.1), out=fine, err=io.StringIO())
+    assert len(coarse.getvalue().splitlines()) < len(fine.getvalue().splitlines())
+    err = io.StringIO()
+    assert run_demo(_demo_args(every_s=0.0), out=io.StringIO(), err=err) == 2
+    assert "--every-s" in err.getvalue()
