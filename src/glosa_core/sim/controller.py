@@ -162,6 +162,13 @@ class FixedTimeController:
         The current MovementEvent carries startTime, minEndTime and maxEndTime (equal);
         the next phase follows as a second event with its own start and end, as many
         roadside units send.
+
+        >>> c = FixedTimeController(green_s=20.0, yellow_s=3.0, red_s=17.0, offset_s=0.0,
+        ...                         intersection_id=1001, signal_group=2)
+        >>> ist = c.spat_at(1_000_000_021.0).intersections[0]  # 2001-09-09T01:47:01Z, yellow
+        >>> ev = ist.states[0].current
+        >>> ev.state.name, ev.timing.min_end_ds, ev.timing.max_end_ds, ist.timestamp_ms
+        ('PROTECTED_CLEARANCE', 28230, 28230, 1000)
         """
         t = check_finite("unix_s", unix_s)
         moy, stamp_ms = spat_clock_fields(t)

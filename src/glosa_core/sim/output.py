@@ -91,7 +91,15 @@ def step_row(scenario: str, step: Step) -> Row:
 
 
 def write_csv(rows: Iterable[Mapping[str, Value]], out: TextIO) -> None:
-    """Rows as CSV with a header from the first row (``None`` -> empty, bools as 0/1)."""
+    """Rows as CSV with a header from the first row (``None`` -> empty, bools as 0/1).
+
+    >>> import io
+    >>> buf = io.StringIO()
+    >>> write_csv([{"lane_id": 1, "warning": True, "min_speed_mps": None}], buf)
+    >>> print(buf.getvalue(), end="")
+    lane_id,warning,min_speed_mps
+    1,1,
+    """
     writer: csv.DictWriter[str] | None = None
     for row in rows:
         if writer is None:
@@ -140,7 +148,13 @@ def figure3_line(t_s: float, e: Evaluation) -> str:
 
 
 def figure5_line(t_s: float, e: Evaluation) -> str:
-    """One line of the GLOSA display (the paper's Figure 5 fields), ``-1`` = n/a."""
+    """One line of the GLOSA display (the paper's Figure 5 fields), ``-1`` = n/a.
+
+    >>> from glosa_core.app import Evaluation, Reason
+    >>> line = figure5_line(0.5, Evaluation(time_unix_s=0.0, reason=Reason.NO_LANE, speed_mps=3))
+    >>> line.split()
+    ['0.5', '-1', '4', 'No', 'Recommendation', '-1', '-1', '-1', '-1', '[no-lane]']
+    """
     light = _NA if e.color is None else e.color.value
     return (
         f"{t_s:7.1f}  {_num(e.distance_m, 11)}  {_STATE_NAMES[int(e.approach_state)]:<24}"
