@@ -296,3 +296,16 @@ def test_lane_path_refuses_an_unplaced_lane() -> None:
 def test_math_of_the_example_heading() -> None:
     _, _, heading = LanePath(example_intersection(), lane_id=2).point(10.0)
     assert math.isclose(heading, 270.0)  # lane 2 runs west on the east leg
+
+
+def test_noisy_heading_near_north_stays_in_range() -> None:
+    """Regression: a heading just below 0 must wrap to [0, 360), never to 360.0."""
+    import random
+
+    path = LanePath(example_intersection(), lane_id=3)  # lane 3 runs north (0 deg)
+    noise = GpsNoise(heading_deg=1e-15, seed=1)
+    rng = random.Random(1)
+    for _ in range(200):
+        f = path.fix(time_unix_s=T0, distance_to_stop_m=20.0, speed_mps=5.0, noise=noise, rng=rng)
+        assert f.heading_deg is not None
+        assert 0.0 <= f.heading_deg < 360.0

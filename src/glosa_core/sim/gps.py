@@ -23,6 +23,16 @@ from glosa_core.geometry import CompiledIntersection
 __all__ = ["GpsNoise", "LanePath"]
 
 
+def _wrap_360(deg: float) -> float:
+    """Degrees into ``[0, 360)`` (``-1e-17 % 360.0`` is 360.0 in floating point).
+
+    >>> _wrap_360(-1e-17), _wrap_360(450.0)
+    (0.0, 90.0)
+    """
+    w = deg % 360.0
+    return 0.0 if w >= 360.0 else w
+
+
 @final
 @dataclass(frozen=True, slots=True, kw_only=True)
 class GpsNoise:
@@ -101,8 +111,7 @@ class LanePath:
         back = d - self._cum_m[i - 1]  # distance behind node i - 1, against travel
         east = self._xs[i - 1] - ux * back
         north = self._ys[i - 1] - uy * back
-        heading = math.degrees(math.atan2(ux, uy)) % 360.0
-        return east, north, heading
+        return east, north, _wrap_360(math.degrees(math.atan2(ux, uy)))
 
     def fix(
         self,
@@ -122,12 +131,12 @@ class LanePath:
             east += rng.gauss(0.0, noise.position_m)
             north += rng.gauss(0.0, noise.position_m)
             speed = max(0.0, speed + rng.gauss(0.0, noise.speed_mps))
-            heading = (heading + rng.gauss(0.0, noise.heading_deg)) % 360.0
+            heading = heading + rng.gauss(0.0, noise.heading_deg)
         geo = self._frame.from_enu(east, north)
         return Fix(
             time_unix_s=time_unix_s,
             lat_deg=geo.lat_deg,
             lon_deg=geo.lon_deg,
             speed_mps=speed,
-            heading_deg=heading % 360.0,
+            heading_deg=_wrap_360(heading),
         )
