@@ -53,7 +53,7 @@ S = MovementPhaseState
 T0: Final = 1733852075.0  # 2024-12-10T17:34:35Z
 NO_STATUS: Final = IntersectionStatus(0)
 EXAMPLE_ID: Final = 1001
-CONFIG: Final = AppConfig(lane_switch_fixes=1)  # single-fix tests: hold a lane at once
+CONFIG: Final = AppConfig(lane_acquire_fixes=1)  # single-fix tests: hold a lane at once
 
 
 @cache
@@ -428,7 +428,7 @@ def test_real_12111_spat_with_the_12110_map() -> None:
         speed_mps=8.0,
         heading_deg=heading,
     )
-    cfg = AppConfig(max_map_age_s=60.0, max_spat_age_s=10.0, lane_switch_fixes=1)
+    cfg = AppConfig(max_map_age_s=60.0, max_spat_age_s=10.0, lane_acquire_fixes=1)
     ev, _ = evaluate(
         f, prepared, [ReceivedSpat(spat=real, receive_unix_s=receive)], AppState(), cfg
     )

@@ -17,6 +17,7 @@ from typing import Final
 
 import pytest
 
+from glosa_core.app import AppConfig
 from glosa_core.cli import main
 from glosa_core.demo import run_demo
 from glosa_core.files import read_message_file
@@ -75,6 +76,15 @@ def _before_line(steps: list[Row]) -> list[Row]:
     return [s for s in steps if _f(s, "true_distance_m") > 0.0]
 
 
+def _held(steps: list[Row]) -> list[Row]:
+    """The steps from the first with a held lane: the layer acquires the lane over the
+    first ``lane_acquire_fixes`` fixes, which say ``lane-acquiring`` and nothing else."""
+    k = next(i for i, s in enumerate(steps) if s["reason"] != "lane-acquiring")
+    assert k <= AppConfig().lane_acquire_fixes
+    assert all(s["lane_id"] is None for s in steps[:k])
+    return steps[k:]
+
+
 def _crossing(steps: list[Row]) -> Row:
     return next(s for s in steps if _f(s, "true_distance_m") <= 0.0)
 
@@ -109,7 +119,7 @@ def test_demo_every_step_before_the_line_is_on_lane_1_signal_group_2(
     demo_json: dict[str, object],
 ) -> None:
     for name in ("rlvw1", "rlvw2", "rlvw3", "glosa1", "glosa2"):
-        steps = _before_line(_steps(demo_json, name))
+        steps = _before_line(_held(_steps(demo_json, name)))
         assert {(s["lane_id"], s["signal_group"], s["reason"]) for s in steps} == {(1, 2, "ok")}
         # the displayed distance is the true one (a perfect receiver), to 5 cm
         assert max(abs(_f(s, "distance_m") - _f(s, "true_distance_m")) for s in steps) < 0.05
@@ -178,8 +188,8 @@ def test_story_glosa1_state_2_then_1_then_4_and_crosses_on_green(
 ) -> None:
     steps = _steps(demo_json, "glosa1")
     before = _before_line(steps)
-    assert steps[0]["approach_state"] == 2
-    assert steps[0]["light"] == "red"
+    assert _held(steps)[0]["approach_state"] == 2
+    assert _held(steps)[0]["light"] == "red"
     waiting = next(s for s in before if s["approach_state"] == 1)
     assert 5.0 <= _f(waiting, "t_s") <= 7.0  # paper: about 6 s
     assert _f(waiting, "true_distance_m") <= 30.0
@@ -200,7 +210,7 @@ def test_story_glosa2_minimum_speed_advised_driver_goes_above_crosses_on_green_a
 ) -> None:
     steps = _steps(demo_json, "glosa2")
     before = _before_line(steps)
-    first = before[0]
+    first = _held(before)[0]
     assert first["light"] == "green"
     assert first["approach_state"] == 3
     assert _f(first, "min_speed_mps") > _f(first, "true_speed_mps")
@@ -231,7 +241,7 @@ def test_demo_one_scenario_as_csv() -> None:
     assert proc.returncode == 0, proc.stderr
     rows = list(csv.DictReader(io.StringIO(proc.stdout)))
     assert {r["scenario"] for r in rows} == {"rlvw2"}
-    assert rows[0]["warning"] == "1"
+    assert next(r for r in rows if r["reason"] == "ok")["warning"] == "1"
     assert "PASS" in proc.stderr
 
 
@@ -305,6 +315,7 @@ def test_replay_of_a_drive_on_the_12110_map_gives_lane_and_distances(tmp_path: P
     code = main([
         "replay", "--map", str(map_path), "--spat", str(spat), "--drive", str(drive),
         "--spat-time", str(START_12110), "--max-spat-age-s", "30", "--format", "json",
+        "--lane-acquire-fixes", "1",
         "--out", str(out),
     ])  # fmt: skip
     assert code == 0
@@ -339,7 +350,7 @@ def test_replay_csv_reports_stale_spat_but_still_lane_and_distance(tmp_path: Pat
     out = tmp_path / "out.csv"
     code = main([
         "replay", "--map", str(map_path), "--spat", str(spat), "--drive", str(drive),
-        "--spat-time", str(START_12110), "--out", str(out),
+        "--spat-time", str(START_12110), "--out", str(out), "--lane-acquire-fixes", "1",
     ])  # fmt: skip
     assert code == 0
     (row,) = list(csv.DictReader(io.StringIO(out.read_text())))

@@ -187,7 +187,7 @@ def test_fix_on_the_lane_is_matched_at_its_distance() -> None:
     assert back.north_m == pytest.approx(LANE1_NORTH_M, abs=ATOL_M)
     maps = (PreparedMap(geometry=compiled.geometry, compiled=compiled, receive_unix_s=T0),)
     spats = (ReceivedSpat(spat=CTRL.spat_at(T0), receive_unix_s=T0),)
-    e, _ = evaluate(fix, maps, spats, AppState(), AppConfig())
+    e, _ = evaluate(fix, maps, spats, AppState(), AppConfig(lane_acquire_fixes=1))
     assert (e.lane_id, e.signal_group) == (1, 2)
     assert e.distance_m == pytest.approx(35.0, abs=0.05)
 

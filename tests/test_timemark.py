@@ -383,3 +383,13 @@ def test_real_12111_spat_message_time_and_min_end_time() -> None:
     assert t is not None
     remaining = seconds_until(int(min_end.group(1)), seconds_of_hour(t), edition=E16)
     assert remaining == pytest.approx(136.824, abs=1e-6)
+
+
+def test_regression_huge_negative_offset_is_refused_not_overflow() -> None:
+    """Found by hypothesis: -1.8e307 s overflowed to -inf inside encode_time_mark and
+    escaped as OverflowError."""
+    with pytest.raises(InvalidInputError, match="seconds_from_now"):
+        encode_time_mark(-1.797693134862316e307, 0.0, edition=E16)
+    with pytest.raises(InvalidInputError, match="seconds_from_now"):
+        encode_time_mark(-3600.1, 0.0, edition=E16)
+    assert encode_time_mark(-3600.0, 0.0, edition=E16) == 0

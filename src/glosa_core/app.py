@@ -14,7 +14,7 @@ SPaT marked invalid, or a signal group the SPaT does not carry gives
 
 Hysteresis (documented parameters in :class:`AppConfig`):
 
-* Lane: a lane is first held once it has been the best match for ``lane_switch_fixes``
+* Lane: a lane is first held once it has been the best match for ``lane_acquire_fixes``
   consecutive fixes (``lane-acquiring`` until then). A held lane keeps matching within
   ``lane_hold_width_factor`` times the usual width gate (the heading gate unchanged);
   another lane replaces it only after being the best match for ``lane_switch_fixes``
@@ -89,6 +89,7 @@ DEFAULT_MAX_MAP_AGE_S: Final = 30.0  # thirty missed messages at the usual 1 Hz
 DEFAULT_MAX_CLOCK_SKEW_S: Final = 1.0  # a message this far "from the future" is accepted
 DEFAULT_SPEED_LIMIT_MPS: Final = 13.89  # 50 km/h, where the MAP sends no vehicleMaxSpeed
 DEFAULT_LANE_SWITCH_FIXES: Final = 5
+DEFAULT_LANE_ACQUIRE_FIXES: Final = 3
 DEFAULT_LANE_SWITCH_MARGIN_M: Final = 0.5
 DEFAULT_LANE_DROP_FIXES: Final = 5
 DEFAULT_LANE_HOLD_WIDTH_FACTOR: Final = 2.0  # a held lane is kept within a full lane width
@@ -229,7 +230,8 @@ class AppConfig:
     yellow_s : float or None
         Yellow duration for equation (1); ``None`` learns it from yellows seen on the
         movement (0 until one is seen, as the paper allows).
-    lane_switch_fixes, lane_switch_margin_m, lane_drop_fixes, lane_hold_width_factor
+    lane_acquire_fixes, lane_switch_fixes, lane_switch_margin_m, lane_drop_fixes,
+    lane_hold_width_factor
         Lane hysteresis, see the module docstring.
     band_widen_rate_mps_per_s
         Band hysteresis, see the module docstring.
@@ -250,6 +252,7 @@ class AppConfig:
     speed_limit_mps: float | None = None
     default_speed_limit_mps: float = DEFAULT_SPEED_LIMIT_MPS
     yellow_s: float | None = None
+    lane_acquire_fixes: int = DEFAULT_LANE_ACQUIRE_FIXES
     lane_switch_fixes: int = DEFAULT_LANE_SWITCH_FIXES
     lane_switch_margin_m: float = DEFAULT_LANE_SWITCH_MARGIN_M
     lane_drop_fixes: int = DEFAULT_LANE_DROP_FIXES
@@ -272,7 +275,7 @@ class AppConfig:
         check_range("default_speed_limit_mps", self.default_speed_limit_mps, 0.1, 100.0)
         if self.yellow_s is not None:
             check_range("yellow_s", self.yellow_s, 0.0, 60.0)
-        for name in ("lane_switch_fixes", "lane_drop_fixes"):
+        for name in ("lane_acquire_fixes", "lane_switch_fixes", "lane_drop_fixes"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 1000:
                 raise InvalidInputError(name, "an integer in 1..1000", value)
@@ -492,7 +495,7 @@ def _locate(
         if w.miss_count < config.lane_drop_fixes:
             return (None, None, None, Reason.NO_LANE)  # the held lane may come back
         w.reset_approach(None, None)
-    # Acquisition: a lane is first held after lane_switch_fixes consecutive best matches.
+    # Acquisition: a lane is first held after lane_acquire_fixes consecutive best matches.
     if best is None or best_map is None:
         w.candidate_lane = None
         w.candidate_count = 0
@@ -500,7 +503,7 @@ def _locate(
     candidate = (best_map.key, best.lane_id or 0)
     w.candidate_count = w.candidate_count + 1 if w.candidate_lane == candidate else 1
     w.candidate_lane = candidate
-    if w.candidate_count >= config.lane_switch_fixes:
+    if w.candidate_count >= config.lane_acquire_fixes:
         w.reset_approach(best_map.key, best.lane_id, best_map.geometry.revision)
         return (best_map, best_map.geometry.lane(best.lane_id or 0), best, Reason.OK)
     return (None, None, None, Reason.LANE_ACQUIRING)

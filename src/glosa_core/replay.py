@@ -225,6 +225,14 @@ def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
         help="oldest SPaT used, s (default 1, as AppConfig)",
     )
     parser.add_argument(
+        "--lane-acquire-fixes",
+        type=int,
+        default=AppConfig().lane_acquire_fixes,
+        metavar="N",
+        help="fixes in a row a lane must match before it is held (default 3, as AppConfig;"
+        " 1 for sparse logs)",
+    )
+    parser.add_argument(
         "--yellow-s",
         type=float,
         metavar="S",
@@ -262,7 +270,11 @@ def run_replay(args: argparse.Namespace, *, out: TextIO, err: TextIO | None = No
         spats = _spats(args.spat, args.spat_time)
         with open(args.drive, encoding="utf-8-sig") as handle:
             drive = read_drive(handle.read(), source=args.drive)
-        config = AppConfig(max_spat_age_s=args.max_spat_age_s, yellow_s=args.yellow_s)
+        config = AppConfig(
+            max_spat_age_s=args.max_spat_age_s,
+            yellow_s=args.yellow_s,
+            lane_acquire_fixes=args.lane_acquire_fixes,
+        )
         rows = replay(drive, decoded.message, spats, config=config, progress=err)
     except (GlosaError, OSError) as exc:
         err.write(f"glosa-core replay: {exc}\n")

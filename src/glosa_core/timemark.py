@@ -312,8 +312,9 @@ def encode_time_mark(seconds_from_now: float, now_s: float, *, edition: J2735Edi
     Parameters
     ----------
     seconds_from_now : float
-        Offset of the event from now, seconds; finite. At least an hour ahead gives the
-        2016 indefinite mark 36000; the 2023 edition has no such mark and refuses it.
+        Offset of the event from now, seconds; finite and ``>= -3600`` (a mark names the
+        past hour at most). At least an hour ahead gives the 2016 indefinite mark 36000;
+        the 2023 edition has no such mark and refuses it.
     now_s : float
         Now, seconds since the top of the UTC hour, ``[0, 3600)``.
     edition : J2735Edition
@@ -327,8 +328,8 @@ def encode_time_mark(seconds_from_now: float, now_s: float, *, edition: J2735Edi
     Raises
     ------
     InvalidInputError
-        For a non-finite offset, an offset of an hour or more in the 2023 edition, or
-        ``now_s`` outside ``[0, 3600)``.
+        For a non-finite offset, one more than an hour in the past, one of an hour or more
+        ahead in the 2023 edition, or ``now_s`` outside ``[0, 3600)``.
 
     Examples
     --------
@@ -340,6 +341,10 @@ def encode_time_mark(seconds_from_now: float, now_s: float, *, edition: J2735Edi
     ed = _check_edition(edition)
     offset = check_finite("seconds_from_now", seconds_from_now)
     now = check_range("now_s", now_s, 0.0, HOUR_S, hi_open=True)
+    if offset < -HOUR_S:
+        raise InvalidInputError(
+            "seconds_from_now", ">= -3600 s (a mark names the past hour at most)", offset
+        )
     if offset >= HOUR_S:
         if ed is J2735Edition.J2735_2016:
             return _MARK_2016_INDEFINITE

@@ -165,8 +165,9 @@ def run_scenario(
     Examples
     --------
     >>> run = run_scenario(scenario("glosa2"))
-    >>> run.steps[0].evaluation.lane_id, run.steps[0].evaluation.signal_group
-    (1, 2)
+    >>> held = next(s for s in run.steps if s.evaluation.lane_id is not None)
+    >>> held.t_s, held.evaluation.lane_id, held.evaluation.signal_group
+    (0.2, 1, 2)
     """
     if not isinstance(sc, Scenario):
         raise InvalidInputError("sc", "a Scenario", sc)

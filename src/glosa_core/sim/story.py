@@ -237,7 +237,8 @@ def _rlvw3(name: str, steps: Sequence[Step]) -> list[StoryCheck]:
 
 def _glosa1(name: str, steps: Sequence[Step]) -> list[StoryCheck]:
     before = _before(steps)
-    s0 = steps[0]
+    # "at start": the first fix with a held lane (the layer acquires a lane over 5 fixes)
+    s0 = _first(steps, lambda s: s.evaluation.lane_id is not None) or steps[0]
     waiting = _first(
         before, lambda s: s.evaluation.approach_state is ApproachState.WAITING_FOR_GREEN
     )
