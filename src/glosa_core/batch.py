@@ -220,7 +220,8 @@ def approach_one(
     )
     group = None
     if m.status is MatchStatus.MATCHED and m.lane_id is not None:
-        group = _group_of_lane(compiled).get(m.lane_id)
+        lane = compiled.geometry.lane(m.lane_id)  # lane ids are unique in a geometry
+        group = None if lane is None else signal_group_for(lane).signal_group
     signal = None if group is None else sigs.get(group)
     if group is None or signal is None or m.distance_to_stop_m is None:
         return ApproachOne(
@@ -357,7 +358,28 @@ def approach_geodetic_array(
     width_factor: float = DEFAULT_WIDTH_FACTOR,
 ) -> ApproachArrays:
     """:func:`approach_array` from WGS-84 positions (degrees), through
-    :meth:`~glosa_core.frame.LocalFrame.to_enu_fast_array` of the intersection's frame."""
+    :meth:`~glosa_core.frame.LocalFrame.to_enu_fast_array` of the intersection's frame.
+
+    Examples
+    --------
+    >>> from glosa_core.geometry import compile_intersection
+    >>> from glosa_core.mapdata import (IntersectionGeometry, IntersectionReferenceId,
+    ...     Lane, LaneDirection, Node, Position3D, Connection)
+    >>> lane = Lane(lane_id=5, direction=LaneDirection.INGRESS_PATH,
+    ...             nodes=(Node.xy(1000, 0), Node.xy(20000, 0)),
+    ...             connections=(Connection(connecting_lane_id=9, signal_group=2),))
+    >>> g = IntersectionGeometry(id=IntersectionReferenceId(id=1), revision=0,
+    ...     ref_point=Position3D(lat_e7=395952649, lon_e7=-1050914122), lanes=(lane,),
+    ...     lane_width_cm=366)
+    >>> c = compile_intersection(g)
+    >>> p = c.frame.from_enu(110.0, 0.0)
+    >>> green = GroupSignal(phase_state=MovementPhaseState.PROTECTED_MOVEMENT_ALLOWED,
+    ...                     remaining_s=5.0, window_start_s=0.0, window_end_s=5.0)
+    >>> r = approach_geodetic_array(c, [p.lat_deg], [p.lon_deg], [270.0], [12.0],
+    ...                             signals={2: green}, speed_limit_mps=13.9)
+    >>> r.match.lane_id.tolist(), r.warning.tolist()
+    ([5], [True])
+    """
     p = compiled.frame.to_enu_fast_array(lat_deg, lon_deg)
     return approach_array(
         compiled,
