@@ -1,0 +1,61 @@
+"""Software in the loop with Eclipse SUMO (optional extra ``sumo``).
+
+Outside the pure core: nothing in ``glosa_core`` imports this package, and this package
+imports SUMO (``libsumo``, in-process, no sockets; ``netconvert`` from ``eclipse-sumo``)
+only when a simulation is built or run, so importing it needs neither.
+
+* :mod:`glosa_core.sumo.scenario`: generated scenarios (a 1 km approach at 50 km/h into
+  one signalized intersection, fixed-time or actuated, seeded demand).
+* :mod:`glosa_core.sumo.timing`: SUMO's signal program as J2735 MovementStates with
+  TimeMarks (min, max and likely end times), and their decoding.
+* :mod:`glosa_core.sumo.geometry`: the approach as a MAP IntersectionGeometry, and the
+  distance to the stop line from it.
+* :mod:`glosa_core.sumo.advisors`: the advisor protocol and its implementations.
+* :mod:`glosa_core.sumo.run`: the loop and the metrics from SUMO's outputs.
+* :mod:`glosa_core.sumo.cli`: ``sumo_eval_main``, the ``glosa-core sumo-eval`` command.
+
+See ``docs/sumo.md`` for the scenario, the modes, the metric definitions and results.
+"""
+
+from glosa_core.sumo.advisors import (
+    Advisor,
+    BandTarget,
+    GlosaCoreAdvisor,
+    NoAdvice,
+    SpeedLimitAdvisor,
+    VehicleObservation,
+    glosa_core_advice,
+)
+from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, RunResult, VehicleResult, run_mode
+from glosa_core.sumo.scenario import (
+    PlanKind,
+    Scenario,
+    ScenarioFiles,
+    SignalPlan,
+    actuated_scenario,
+    fixed_time_scenario,
+    write_scenario,
+)
+
+__all__ = [
+    "Advisor",
+    "BandTarget",
+    "GlosaCoreAdvisor",
+    "Mode",
+    "NoAdvice",
+    "PlanKind",
+    "RunConfig",
+    "RunMetrics",
+    "RunResult",
+    "Scenario",
+    "ScenarioFiles",
+    "SignalPlan",
+    "SpeedLimitAdvisor",
+    "VehicleObservation",
+    "VehicleResult",
+    "actuated_scenario",
+    "fixed_time_scenario",
+    "glosa_core_advice",
+    "run_mode",
+    "write_scenario",
+]

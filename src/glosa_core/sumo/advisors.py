@@ -1,0 +1,299 @@
+"""Advisors for the SUMO loop: what an equipped vehicle is told to drive, each step.
+
+An :class:`Advisor` sees one :class:`VehicleObservation` (distance to the stop line from
+the MAP geometry, speed, the speed limit, and the signal timing decoded from the SPaT
+TimeMarks) and returns a target speed in m/s, or ``None`` for "no advice: the driver
+drives as SUMO's driver model would". The loop (``glosa_core.sumo.run``) applies the
+target at a comfortable rate and never above the speed limit.
+
+* :class:`NoAdvice`: always ``None`` (the baseline).
+* :class:`SpeedLimitAdvisor`: always the speed limit, whatever the signal shows (a
+  deliberately bad advisor: it drives into every red and stops there).
+* :class:`GlosaCoreAdvisor`: :func:`glosa_core.glosa.glosa_advice` on the decoded timing;
+  the target is the band speed closest to the current speed. On green with no band for
+  the current green, the adapter asks again for the next green (the red that follows
+  taken as the phase to wait out), so a vehicle that cannot make this green slows for the
+  next one instead of stopping; this fallback is the adapter's, not the library's.
+
+SUMO's own GLOSA device is not an advisor here: SUMO applies it inside the simulation
+(see ``glosa_core.sumo.run.Mode.SUMO_GLOSA``).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Final, Protocol, final
+
+from glosa_core._check import check_finite, check_nonnegative, check_positive
+from glosa_core.errors import InvalidInputError
+from glosa_core.glosa import GlosaOptions, SpeedAdvice, glosa_advice
+from glosa_core.signal import SignalColor
+from glosa_core.sumo.timing import DecodedEvent, SignalTiming
+
+__all__ = [
+    "DEFAULT_ARRIVAL_MARGIN_S",
+    "DEFAULT_RANGE_M",
+    "Advisor",
+    "BandTarget",
+    "GlosaCoreAdvisor",
+    "NoAdvice",
+    "SpeedLimitAdvisor",
+    "VehicleObservation",
+    "glosa_core_advice",
+]
+
+DEFAULT_RANGE_M: Final = 500.0  # advice from 500 m before the stop line (a DSRC/C-V2X range)
+# Arrive at least this long after green starts and before it ends: the advice is followed
+# by a driver model with reaction and rounding, not by an exact controller.
+DEFAULT_ARRIVAL_MARGIN_S: Final = 1.0
+
+
+@enum.unique
+class BandTarget(enum.Enum):
+    """Which speed of the advised band the driver is told to drive."""
+
+    CLOSEST_TO_CURRENT = "closest"
+    """The band speed closest to the current speed: the smallest change."""
+    HIGHEST = "highest"
+    """The band's maximum (never above the limit): the earliest arrival in green."""
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class VehicleObservation:
+    """What an equipped vehicle knows at one step.
+
+    ``distance_m`` is along the lane to the stop line (negative past it); ``timing`` is
+    ``None`` where no SPaT is received (out of range, or past the intersection).
+    """
+
+    vehicle_id: str
+    distance_m: float
+    speed_mps: float
+    speed_limit_mps: float
+    timing: SignalTiming | None
+
+    def __post_init__(self) -> None:
+        check_finite("distance_m", self.distance_m)
+        check_nonnegative("speed_mps", self.speed_mps)
+        check_positive("speed_limit_mps", self.speed_limit_mps)
+
+
+class Advisor(Protocol):
+    """Per vehicle and step: a target speed (m/s) or ``None`` (no advice)."""
+
+    @property
+    def name(self) -> str:
+        """Short name for tables and JSON."""
+        ...
+
+    def advise(self, observation: VehicleObservation) -> float | None:
+        """The target speed, m/s, or ``None``."""
+        ...
+
+
+@final
+@dataclass(frozen=True, slots=True)
+class NoAdvice:
+    """Never advises.
+
+    >>> NoAdvice().advise(VehicleObservation(vehicle_id="v", distance_m=100.0,
+    ...     speed_mps=10.0, speed_limit_mps=13.9, timing=None)) is None
+    True
+    """
+
+    name: str = "none"
+
+    def advise(self, observation: VehicleObservation) -> float | None:
+        """Always ``None``."""
+        return None
+
+
+@final
+@dataclass(frozen=True, slots=True)
+class SpeedLimitAdvisor:
+    """Always the speed limit, before the stop line: drives into every red.
+
+    >>> SpeedLimitAdvisor().advise(VehicleObservation(vehicle_id="v", distance_m=100.0,
+    ...     speed_mps=10.0, speed_limit_mps=13.9, timing=None))
+    13.9
+    """
+
+    name: str = "speed-limit"
+
+    def advise(self, observation: VehicleObservation) -> float | None:
+        """The speed limit while the stop line is ahead, else ``None``."""
+        return observation.speed_limit_mps if observation.distance_m > 0.0 else None
+
+
+def _spread(a: DecodedEvent) -> tuple[float, float, float] | None:
+    if a.end_min_s is None:
+        return None
+    lo = a.end_min_s
+    hi = a.end_max_s if a.end_max_s is not None else lo
+    likely = a.end_likely_s if a.end_likely_s is not None else lo
+    return lo, likely, hi
+
+
+def _waiting_advice(
+    red: DecodedEvent,
+    green: DecodedEvent,
+    obs: VehicleObservation,
+    margin_s: float,
+    options: GlosaOptions,
+) -> SpeedAdvice | None:
+    # glosa_advice for "wait out ``red``, arrive in ``green``" (current red, or the red that
+    # follows the current green in the fallback). Window start shifted later and end
+    # earlier by the margin.
+    r = _spread(red)
+    g_end = green.end_min_s
+    if r is None or g_end is None:
+        return None
+    lo, likely, hi = (t + margin_s for t in r)
+    green_s = g_end - margin_s - lo
+    if not green_s > 0.0:
+        return None
+    return glosa_advice(
+        SignalColor.RED,
+        obs.distance_m,
+        obs.speed_mps,
+        speed_limit_mps=obs.speed_limit_mps,
+        min_end_s=lo,
+        max_end_s=hi,
+        likely_end_s=likely,
+        likely_confidence=red.likely_confidence,
+        green_s=green_s,
+        options=options,
+    )
+
+
+def _yellow_after(events: tuple[DecodedEvent, ...], i: int) -> float:
+    # Duration of the yellow that follows green event i (0 when none is announced).
+    g, y = events[i].end_min_s, events[i + 1] if i + 1 < len(events) else None
+    if g is None or y is None or y.color is not SignalColor.YELLOW or y.end_min_s is None:
+        return 0.0
+    return max(0.0, y.end_min_s - g)
+
+
+def glosa_core_advice(
+    obs: VehicleObservation,
+    *,
+    margin_s: float = DEFAULT_ARRIVAL_MARGIN_S,
+    options: GlosaOptions | None = None,
+) -> SpeedAdvice | None:
+    """The :func:`~glosa_core.glosa.glosa_advice` result for one observation.
+
+    The greens announced in the timing are tried in order, each with the arrival margin
+    (window start ``margin_s`` later, end ``margin_s`` earlier):
+
+    * the current green, with :func:`~glosa_core.glosa.glosa_advice` on green;
+    * each later green, as "wait out the red before it": ``glosa_advice`` on red with the
+      red's ``[minEnd, maxEnd]`` (robust) and the green's shortest duration.
+
+    The first band wins; without one, the last advice tried (no band: the driver drives
+    as SUMO's driver would and stops at the red). Trying later greens is the adapter's,
+    not the library's. ``None`` without timing or past the line.
+
+    Examples
+    --------
+    >>> from glosa_core.signal import MovementPhaseState as S, signal_color
+    >>> ev = lambda s, t: DecodedEvent(state=s, color=signal_color(s), end_min_s=t,
+    ...                                end_max_s=t, end_likely_s=t)
+    >>> t = SignalTiming(signal_group=1, events=(ev(S.STOP_AND_REMAIN, 20.0),
+    ...                  ev(S.PROTECTED_MOVEMENT_ALLOWED, 50.0)))
+    >>> a = glosa_core_advice(VehicleObservation(vehicle_id="v", distance_m=210.0,
+    ...     speed_mps=13.9, speed_limit_mps=13.9, timing=t))
+    >>> a.window_start_s, a.max_speed_mps < 210.0 / 21.0  # slows to arrive after 21 s
+    (21.0, True)
+    """
+    opt = GlosaOptions() if options is None else options
+    timing = obs.timing
+    if timing is None or obs.distance_m <= 0.0:
+        return None
+    events = timing.events
+    last: SpeedAdvice | None = None
+    for i, event in enumerate(events):
+        if event.color is not SignalColor.GREEN:
+            continue
+        if i == 0:
+            advice = _green_advice(events, obs, margin_s, opt)
+        elif events[i - 1].color is SignalColor.RED:
+            advice = _waiting_advice(events[i - 1], event, obs, margin_s, opt)
+        else:
+            return last
+        if advice is None:
+            return last
+        if advice.has_band:
+            return advice
+        last = advice
+    return last
+
+
+def _green_advice(
+    events: tuple[DecodedEvent, ...],
+    obs: VehicleObservation,
+    margin_s: float,
+    options: GlosaOptions,
+) -> SpeedAdvice | None:
+    c = _spread(events[0])
+    if c is None:
+        return None
+    lo, likely, hi = (t - margin_s for t in c)
+    return glosa_advice(
+        SignalColor.GREEN,
+        obs.distance_m,
+        obs.speed_mps,
+        speed_limit_mps=obs.speed_limit_mps,
+        min_end_s=lo,
+        max_end_s=hi,
+        likely_end_s=likely,
+        likely_confidence=events[0].likely_confidence,
+        yellow_s=_yellow_after(events, 0),
+        options=options,
+    )
+
+
+def _closest(v: float, lo: float, hi: float) -> float:
+    return min(max(v, lo), hi)
+
+
+@final
+@dataclass(frozen=True, slots=True)
+class GlosaCoreAdvisor:
+    """glosa_core's GLOSA within ``range_m`` of the stop line: the band speed closest to
+    the current speed (so a vehicle inside the band keeps its speed).
+
+    Parameters
+    ----------
+    range_m : float
+        Advice starts this far before the stop line (the SPaT/MAP reception range).
+    margin_s : float
+        Arrival margin inside the green window, s.
+    options : GlosaOptions
+        Passed to :func:`~glosa_core.glosa.glosa_advice` (default: robust timing with
+        acceleration).
+    """
+
+    range_m: float = DEFAULT_RANGE_M
+    margin_s: float = DEFAULT_ARRIVAL_MARGIN_S
+    options: GlosaOptions = field(default_factory=GlosaOptions)
+    target: BandTarget = BandTarget.CLOSEST_TO_CURRENT
+    name: str = "glosa_core"
+
+    def __post_init__(self) -> None:
+        check_positive("range_m", self.range_m)
+        check_nonnegative("margin_s", self.margin_s)
+        if not isinstance(self.options, GlosaOptions):
+            raise InvalidInputError("options", "a GlosaOptions", self.options)
+
+    def advise(self, observation: VehicleObservation) -> float | None:
+        """The band speed closest to the current speed, or ``None`` without a band."""
+        if observation.distance_m > self.range_m:
+            return None
+        advice = glosa_core_advice(observation, margin_s=self.margin_s, options=self.options)
+        if advice is None or advice.min_speed_mps is None or advice.max_speed_mps is None:
+            return None
+        if self.target is BandTarget.HIGHEST:
+            return advice.max_speed_mps
+        return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)

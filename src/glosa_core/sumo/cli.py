@@ -1,0 +1,215 @@
+"""``glosa-core sumo-eval``: the three modes on the same scenario and seeds, as a table
+and as JSON.
+
+:func:`sumo_eval_main` is the command's body; the package's ``glosa-core`` entry point
+hooks it in as the ``sumo-eval`` sub-command. Exit status 0 on success, 2 on bad
+arguments (argparse), 3 when SUMO is not installed (the ``sumo`` extra).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import statistics
+import sys
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Final
+
+from glosa_core.sumo.advisors import DEFAULT_RANGE_M, BandTarget
+from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
+from glosa_core.sumo.scenario import (
+    Scenario,
+    actuated_scenario,
+    fixed_time_scenario,
+    write_scenario,
+)
+
+__all__ = ["format_table", "sumo_eval_main"]
+
+_DEFAULT_MODES: Final = (Mode.NONE, Mode.SUMO_GLOSA, Mode.GLOSA_CORE)
+_EXIT_NO_SUMO: Final = 3
+_MEAN_SEED: Final = -1  # the seed of a row that averages the seeds
+_COLUMNS: Final = (
+    ("scenario", "scenario", "{}"),
+    ("mode", "mode", "{}"),
+    ("seed", "seed", "{}"),
+    ("cars", "vehicles", "{}"),
+    ("fuel kg", "fuel_total_g", "{:.3f}"),
+    ("fuel g/car", "fuel_per_car_g", "{:.1f}"),
+    ("CO2 g/car", "co2_per_car_g", "{:.1f}"),
+    ("stops", "stops_total", "{}"),
+    ("cars stopped", "cars_stopped", "{}"),
+    ("travel s", "mean_travel_time_s", "{:.1f}"),
+    ("delay s", "mean_delay_s", "{:.1f}"),
+    ("delay vs limit s", "mean_delay_vs_limit_s", "{:.1f}"),
+    ("red viol.", "red_light_violations", "{}"),
+    ("cars > limit", "cars_above_limit", "{}"),
+)
+
+
+def _cell(metrics: RunMetrics, key: str, fmt: str) -> str:
+    value = getattr(metrics, key)
+    if key == "seed" and value == _MEAN_SEED:
+        return "mean"
+    if key == "fuel_total_g":
+        value = value / 1000.0
+    return fmt.format(value)
+
+
+def format_table(rows: Sequence[RunMetrics]) -> str:
+    """A plain-text table, one row per run (fuel total in kg, the rest as named).
+
+    >>> from glosa_core.sumo.run import summarize, VehicleResult
+    >>> v = VehicleResult(vehicle_id="m0", fuel_g=80.0, co2_g=250.0, stops=1,
+    ...     halts_counted=1, travel_time_s=100.0, delay_s=20.0, route_length_m=1250.0,
+    ...     red_light_violations=0, max_speed_mps=13.8, above_limit=False, advised_steps=0)
+    >>> m = summarize((v,), scenario="fixed", mode="none", seed=1, speed_limit_mps=12.5)
+    >>> print(format_table([m]).splitlines()[2])
+    fixed     none  1     1      0.080       80.0      250.0      1  ...
+    """
+    header = [name for name, _, _ in _COLUMNS]
+    body = [[_cell(m, key, fmt) for _, key, fmt in _COLUMNS] for m in rows]
+    widths = [max(len(h), *(len(r[i]) for r in body)) for i, h in enumerate(header)]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))]
+    lines.append("  ".join("-" * w for w in widths))
+    for r in body:
+        cells = [
+            c.ljust(w) if i < 2 else c.rjust(w)
+            for i, (c, w) in enumerate(zip(r, widths, strict=True))
+        ]
+        lines.append("  ".join(cells))
+    return "\n".join(lines)
+
+
+def _mean_rows(rows: Sequence[RunMetrics]) -> list[RunMetrics]:
+    # One "mean" row per scenario and mode over its seeds.
+    out: list[RunMetrics] = []
+    keys = list(dict.fromkeys((m.scenario, m.mode) for m in rows))
+    for scenario, mode in keys:
+        group = [m for m in rows if m.scenario == scenario and m.mode == mode]
+        if len(group) < 2:
+            continue
+        values: dict[str, object] = {}
+        for f in dataclasses.fields(RunMetrics):
+            xs = [getattr(m, f.name) for m in group]
+            if f.name in ("scenario", "mode"):
+                values[f.name] = xs[0]
+            elif f.name == "seed":
+                values[f.name] = _MEAN_SEED
+            elif all(isinstance(x, int) for x in xs):
+                values[f.name] = round(statistics.fmean(xs))
+            elif all(isinstance(x, int | float) for x in xs):
+                values[f.name] = round(statistics.fmean(xs), 3)
+            else:
+                values[f.name] = None
+        out.append(RunMetrics(**values))  # type: ignore[arg-type]
+    return out
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="glosa-core sumo-eval",
+        description="Run no advice, SUMO's GLOSA device and glosa_core on the same "
+        "generated SUMO scenario and seeds; print a table and write JSON.",
+    )
+    p.add_argument(
+        "--scenario", choices=("fixed", "actuated", "both"), default="both", help="default both"
+    )
+    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3], help="default 1 2 3")
+    p.add_argument("--vehicles", type=int, default=120, help="approach vehicles (default 120)")
+    p.add_argument(
+        "--range-m",
+        type=float,
+        default=DEFAULT_RANGE_M,
+        help=f"advice range for glosa_core and --device.glosa.range (default {DEFAULT_RANGE_M})",
+    )
+    p.add_argument("--step-length", type=float, default=0.5, help="SUMO step, s (default 0.5)")
+    p.add_argument(
+        "--modes",
+        nargs="+",
+        choices=[m.value for m in Mode],
+        default=[m.value for m in _DEFAULT_MODES],
+        help="default: none sumo-glosa glosa_core",
+    )
+    p.add_argument(
+        "--band-target",
+        choices=[t.value for t in BandTarget],
+        default=BandTarget.CLOSEST_TO_CURRENT.value,
+        help="which speed of glosa_core's band is driven (default closest)",
+    )
+    p.add_argument("--json", type=Path, default=None, help="write the figures here")
+    p.add_argument(
+        "--workdir", type=Path, default=None, help="keep SUMO's files here (default: a temp dir)"
+    )
+    return p
+
+
+def _scenarios(name: str, vehicles: int) -> list[Scenario]:
+    out = []
+    if name in ("fixed", "both"):
+        out.append(fixed_time_scenario(main_vehicles=vehicles))
+    if name in ("actuated", "both"):
+        out.append(actuated_scenario(main_vehicles=vehicles))
+    return out
+
+
+def sumo_eval_main(argv: Sequence[str] | None = None) -> int:
+    """Run the evaluation; returns the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name (``sys.argv[1:]`` when ``None``); ``--help``
+        lists them.
+
+    Returns
+    -------
+    int
+        0 on success, 3 when SUMO (the ``sumo`` extra) is missing.
+    """
+    args = _parser().parse_args(sys.argv[1:] if argv is None else list(argv))
+    try:
+        import libsumo  # noqa: F401  (only to fail early and clearly)
+    except ImportError:
+        print("sumo-eval needs the 'sumo' extra: pip install 'glosa-core[sumo]'", file=sys.stderr)
+        return _EXIT_NO_SUMO
+    config = RunConfig(
+        range_m=args.range_m,
+        step_length_s=args.step_length,
+        band_target=BandTarget(args.band_target),
+    )
+    modes = [Mode(m) for m in args.modes]
+    rows: list[RunMetrics] = []
+    with tempfile.TemporaryDirectory(prefix="glosa-sumo-") as tmp:
+        workdir = Path(tmp) if args.workdir is None else args.workdir
+        workdir.mkdir(parents=True, exist_ok=True)
+        for scenario in _scenarios(args.scenario, args.vehicles):
+            for seed in args.seeds:
+                files = write_scenario(scenario, seed, workdir)
+                rows.extend(run_mode(files, mode, config).metrics for mode in modes)
+    means = _mean_rows(rows)
+    print(format_table(rows + means))
+    if args.json is not None:
+        doc = {
+            "config": {
+                "range_m": config.range_m,
+                "step_length_s": config.step_length_s,
+                "margin_s": config.margin_s,
+                "band_target": config.band_target.value,
+                "start_unix_s": config.start_unix_s,
+                "edition": config.edition.name,
+                "vehicles": args.vehicles,
+                "seeds": list(args.seeds),
+                "sumo_glosa_options": {
+                    "device.glosa.probability": 1,
+                    "device.glosa.range": config.range_m,
+                },
+            },
+            "runs": [dataclasses.asdict(m) for m in rows],
+            "means": [dataclasses.asdict(m) for m in means],
+        }
+        args.json.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    return 0

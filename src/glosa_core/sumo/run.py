@@ -1,0 +1,584 @@
+"""The software-in-the-loop run: SUMO (libsumo, in-process), the SPaT and MAP adapters,
+an advisor per mode, and the metrics from SUMO's own outputs.
+
+Each step of SUMO:
+
+1. the signal program is turned into a J2735 MovementState with TimeMarks
+   (:mod:`glosa_core.sumo.timing`) for "now" (``start_unix_s`` plus simulation time, so
+   runs cross the top of an hour) and decoded back, as an OBU would;
+2. each approach vehicle's distance to the stop line is taken from the MAP-like geometry
+   (:mod:`glosa_core.sumo.geometry`), not from SUMO;
+3. the mode's advisor gives a target speed or ``None``; a target is applied with
+   ``vehicle.setSpeed`` stepwise at the comfortable rates of the options
+   (:data:`APPLY_ACCEL_MPS2`, :data:`APPLY_DECEL_MPS2`) and never above the MAP's speed
+   limit; ``None`` hands the vehicle back to SUMO's driver (``setSpeed(-1)``). SUMO's
+   safety checks stay on (speed mode 31): the simulated driver still brakes for a red
+   light and for the car ahead, whatever the advice;
+4. the stop-line crossing of every approach vehicle is checked against the signal state of
+   that step (red-light violations), and every speed against the limit.
+
+Modes: :attr:`Mode.NONE` (SUMO's drivers alone), :attr:`Mode.SUMO_GLOSA` (SUMO's GLOSA
+device, ``--device.glosa.probability 1 --device.glosa.range <range_m>``, its other options
+at their defaults: max-speedfactor 1.1, min-speed 5 m/s), :attr:`Mode.GLOSA_CORE`
+(:class:`~glosa_core.sumo.advisors.GlosaCoreAdvisor`) and :attr:`Mode.SPEED_LIMIT` (the
+deliberately bad advisor). In the two advised modes the equipped driver also keeps the
+speed limit when there is no advice (``vehicle.setMaxSpeed(limit)``), as the advisory's
+display of the limit asks; in the other two, SUMO's drivers keep their own speed factor
+(SUMO's default spread of 10 %), some of them above the limit.
+
+Metrics (:class:`RunMetrics`), for the approach vehicles only (the cross street is not
+measured): fuel and CO2 from the tripinfo ``emissions`` element (SUMO's emissions device,
+HBEFA 4.2 petrol Euro 4, mg converted to g); stops = tripinfo ``waitingCount`` (times the
+speed fell to 0.1 m/s or below); travel time = tripinfo ``duration``; delay = tripinfo
+``timeLoss``; red-light violations and cars above the limit from the loop's own checks.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import statistics
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Final, final
+from xml.etree import ElementTree as ET
+
+from glosa_core._check import check_nonnegative, check_positive, check_range
+from glosa_core.edition import J2735Edition
+from glosa_core.errors import InvalidInputError
+from glosa_core.glosa import GlosaOptions
+from glosa_core.mapdata import IntersectionGeometry, Position3D
+from glosa_core.signal import SignalColor, signal_color
+from glosa_core.sumo.advisors import (
+    DEFAULT_ARRIVAL_MARGIN_S,
+    DEFAULT_RANGE_M,
+    Advisor,
+    BandTarget,
+    GlosaCoreAdvisor,
+    NoAdvice,
+    SpeedLimitAdvisor,
+    VehicleObservation,
+)
+from glosa_core.sumo.geometry import (
+    LaneShape,
+    distance_to_stop_line_m,
+    intersection_geometry,
+    lane_points_m,
+)
+from glosa_core.sumo.scenario import APPROACH_LANE, PROGRAM_ID, TLS_ID, ScenarioFiles
+from glosa_core.sumo.timing import (
+    ProgramPhase,
+    SignalTiming,
+    decode_timing,
+    movement_state,
+    phase_state,
+    predict_runs,
+)
+from glosa_core.timemark import seconds_of_hour
+
+__all__ = [
+    "APPLY_ACCEL_MPS2",
+    "APPLY_DECEL_MPS2",
+    "DEFAULT_START_UNIX_S",
+    "HALT_SPEED_MPS",
+    "SPEEDING_TOLERANCE_MPS",
+    "Mode",
+    "RunConfig",
+    "RunMetrics",
+    "RunResult",
+    "VehicleResult",
+    "advisor_for",
+    "run_mode",
+    "summarize",
+]
+
+# 2026-06-01T07:55:00Z: the top of the hour comes 300 s into every run, so the TimeMarks
+# roll over while vehicles are being advised.
+DEFAULT_START_UNIX_S: Final = 1780300500.0
+APPROACH_SIGNAL_GROUP: Final = 1
+CROSS_SIGNAL_GROUP: Final = 2
+_LANE_IDS: Final = {"WC_0": 1, "CE_0": 2, "NC_0": 3, "CS_0": 4}
+# Where SUMO's origin lies (any point works; the MAP needs one).
+REF_POINT: Final = Position3D(lat_e7=481351000, lon_e7=115820000, elevation_dm=5200)
+APPLY_ACCEL_MPS2: Final = 1.0  # = glosa_core.glosa.DEFAULT_ACCEL_MPS2
+APPLY_DECEL_MPS2: Final = 1.5  # = glosa_core.glosa.DEFAULT_DECEL_MPS2
+HALT_SPEED_MPS: Final = 0.1  # SUMO's halting threshold (waitingCount, jam detectors)
+SPEEDING_TOLERANCE_MPS: Final = 0.01  # numerical slack only: 0.036 km/h
+_MG_PER_G: Final = 1000.0
+_SPEED_MODE_IGNORE_RED: Final = 7  # safe speed, max accel and decel; no junction checks
+
+
+@enum.unique
+class Mode(enum.Enum):
+    """Who advises the approach vehicles."""
+
+    NONE = "none"
+    SUMO_GLOSA = "sumo-glosa"
+    GLOSA_CORE = "glosa_core"
+    SPEED_LIMIT = "speed-limit"
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RunConfig:
+    """Settings of a run.
+
+    Attributes
+    ----------
+    step_length_s : float
+        SUMO step, s (``--step-length``).
+    range_m : float
+        Advice range before the stop line, m: glosa_core's and SUMO's device
+        (``--device.glosa.range``).
+    start_unix_s : float
+        UNIX time of simulation time 0 (the SPaT clock).
+    edition : J2735Edition
+        TimeMark semantics of the SPaT adapter.
+    max_time_s : float
+        The run stops here even if vehicles remain.
+    margin_s : float
+        glosa_core's arrival margin inside green.
+    glosa_options : GlosaOptions
+        glosa_core's algorithm options.
+    ignore_red_light : bool
+        Test hook: approach vehicles get a speed mode that does not stop for red lights
+        (checks that the violation count can count).
+    """
+
+    step_length_s: float = 0.5
+    range_m: float = DEFAULT_RANGE_M
+    start_unix_s: float = DEFAULT_START_UNIX_S
+    edition: J2735Edition = J2735Edition.J2735_2016
+    max_time_s: float = 7200.0
+    margin_s: float = DEFAULT_ARRIVAL_MARGIN_S
+    glosa_options: GlosaOptions = field(default_factory=GlosaOptions)
+    band_target: BandTarget = BandTarget.CLOSEST_TO_CURRENT
+    ignore_red_light: bool = False
+
+    def __post_init__(self) -> None:
+        check_range("step_length_s", self.step_length_s, 0.05, 1.0)
+        check_positive("range_m", self.range_m)
+        check_nonnegative("start_unix_s", self.start_unix_s)
+        check_positive("max_time_s", self.max_time_s)
+        check_nonnegative("margin_s", self.margin_s)
+        if not isinstance(self.edition, J2735Edition):
+            raise InvalidInputError("edition", "a J2735Edition", self.edition)
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class VehicleResult:
+    """One approach vehicle: SUMO's tripinfo figures and the loop's checks."""
+
+    vehicle_id: str
+    fuel_g: float
+    co2_g: float
+    stops: int  # tripinfo waitingCount
+    halts_counted: int  # the loop's own count of falls to <= HALT_SPEED_MPS
+    travel_time_s: float
+    delay_s: float  # tripinfo timeLoss
+    route_length_m: float
+    red_light_violations: int
+    max_speed_mps: float
+    above_limit: bool
+    advised_steps: int
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RunMetrics:
+    """The figures of one run (approach vehicles; g, s, counts)."""
+
+    scenario: str
+    mode: str
+    seed: int
+    vehicles: int
+    fuel_total_g: float
+    fuel_per_car_g: float
+    co2_total_g: float
+    co2_per_car_g: float
+    stops_total: int
+    stops_per_car: float
+    cars_stopped: int
+    mean_travel_time_s: float
+    mean_delay_s: float
+    mean_delay_vs_limit_s: float
+    red_light_violations: int
+    cars_above_limit: int
+    max_speed_mps: float
+    speed_limit_mps: float
+    mean_green_s: float | None = None
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class RunResult:
+    """A run's metrics, its vehicles and where SUMO wrote its tripinfo."""
+
+    metrics: RunMetrics
+    vehicles: tuple[VehicleResult, ...]
+    tripinfo_file: Path
+    geometry: IntersectionGeometry
+    timing_samples: int
+    uncertain_timing_samples: int
+    """Steps with a decoded SPaT, and those whose current minEnd and maxEnd differ."""
+
+
+def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
+    """The advisor of a mode (``None`` for the SUMO device, which SUMO applies itself).
+
+    >>> advisor_for(Mode.SPEED_LIMIT, RunConfig()).name
+    'speed-limit'
+    """
+    if mode is Mode.NONE:
+        return NoAdvice()
+    if mode is Mode.SPEED_LIMIT:
+        return SpeedLimitAdvisor()
+    if mode is Mode.GLOSA_CORE:
+        return GlosaCoreAdvisor(
+            range_m=config.range_m,
+            margin_s=config.margin_s,
+            options=config.glosa_options,
+            target=config.band_target,
+        )
+    return None
+
+
+def summarize(
+    vehicles: tuple[VehicleResult, ...],
+    *,
+    scenario: str,
+    mode: str,
+    seed: int,
+    speed_limit_mps: float,
+    green_durations_s: tuple[float, ...] = (),
+) -> RunMetrics:
+    """Aggregate per-vehicle results into :class:`RunMetrics`.
+
+    ``mean_delay_vs_limit_s`` is the mean of ``travel_time_s - route_length_m /
+    speed_limit_mps`` (the same reference for every driver, unlike SUMO's timeLoss, which
+    is measured against each driver's own desired speed).
+
+    >>> v = VehicleResult(vehicle_id="m0", fuel_g=80.0, co2_g=250.0, stops=1,
+    ...     halts_counted=1, travel_time_s=100.0, delay_s=20.0, route_length_m=1250.0,
+    ...     red_light_violations=0, max_speed_mps=13.8, above_limit=False, advised_steps=10)
+    >>> m = summarize((v, v), scenario="s", mode="none", seed=1, speed_limit_mps=12.5)
+    >>> (m.fuel_total_g, m.stops_per_car, m.cars_stopped, m.mean_delay_vs_limit_s)
+    (160.0, 1.0, 2, 0.0)
+    """
+    n = len(vehicles)
+    if n == 0:
+        raise InvalidInputError("vehicles", "at least one vehicle", 0)
+    fuel = math.fsum(v.fuel_g for v in vehicles)
+    co2 = math.fsum(v.co2_g for v in vehicles)
+    stops = sum(v.stops for v in vehicles)
+    return RunMetrics(
+        scenario=scenario,
+        mode=mode,
+        seed=seed,
+        vehicles=n,
+        fuel_total_g=round(fuel, 3),
+        fuel_per_car_g=round(fuel / n, 3),
+        co2_total_g=round(co2, 3),
+        co2_per_car_g=round(co2 / n, 3),
+        stops_total=stops,
+        stops_per_car=round(stops / n, 4),
+        cars_stopped=sum(1 for v in vehicles if v.stops > 0),
+        mean_travel_time_s=round(statistics.fmean(v.travel_time_s for v in vehicles), 3),
+        mean_delay_s=round(statistics.fmean(v.delay_s for v in vehicles), 3),
+        mean_delay_vs_limit_s=round(
+            statistics.fmean(
+                v.travel_time_s - v.route_length_m / speed_limit_mps for v in vehicles
+            ),
+            3,
+        ),
+        red_light_violations=sum(v.red_light_violations for v in vehicles),
+        cars_above_limit=sum(1 for v in vehicles if v.above_limit),
+        max_speed_mps=round(max(v.max_speed_mps for v in vehicles), 3),
+        speed_limit_mps=speed_limit_mps,
+        mean_green_s=round(statistics.fmean(green_durations_s), 3) if green_durations_s else None,
+    )
+
+
+@dataclass(slots=True)
+class _Track:
+    # Mutable per-vehicle bookkeeping of one run (private, never returned).
+    on_approach: bool = False
+    halted: bool = False
+    halts: int = 0
+    violations: int = 0
+    max_speed_mps: float = 0.0
+    controlled: bool = False
+    advised_steps: int = 0
+
+
+def _sumo_args(files: ScenarioFiles, mode: Mode, config: RunConfig, tripinfo: Path) -> list[str]:
+    args = [
+        "sumo",
+        "--net-file", str(files.net_file),
+        "--route-files", str(files.routes_file),
+        "--additional-files", str(files.program_file),
+        "--step-length", f"{config.step_length_s}",
+        "--seed", str(files.seed),
+        "--tripinfo-output", str(tripinfo),
+        "--device.emissions.probability", "1",
+        "--time-to-teleport", "-1",
+        "--no-step-log", "true",
+        "--no-warnings", "true",
+        "--duration-log.disable", "true",
+        "--xml-validation", "never",
+    ]  # fmt: skip
+    if mode is Mode.SUMO_GLOSA:
+        args += [
+            "--device.glosa.probability", "1",
+            "--device.glosa.range", f"{config.range_m}",
+        ]  # fmt: skip
+    return args
+
+
+def _program(sim: object, link_index: int) -> tuple[ProgramPhase, ...]:
+    # The active program's phases as the approach link sees them.
+    tls = sim.trafficlight  # type: ignore[attr-defined]
+    program = str(tls.getProgram(TLS_ID))
+    for logic in tls.getAllProgramLogics(TLS_ID):
+        if str(logic.programID) != program:
+            continue
+        static = int(logic.type) == 0
+        out = []
+        for p in logic.phases:
+            duration = float(p.duration)
+            lo = duration if static else min(float(p.minDur), duration)
+            hi = duration if static else max(float(p.maxDur), duration)
+            out.append(
+                ProgramPhase(
+                    link_state=str(p.state)[link_index],
+                    duration_s=duration,
+                    min_duration_s=lo,
+                    max_duration_s=hi,
+                )
+            )
+        return tuple(out)
+    raise RuntimeError(f"program {program!r} of {TLS_ID} not found")
+
+
+def _geometry(sim: object, speed_limit_mps: float) -> IntersectionGeometry:
+    lane_api = sim.lane  # type: ignore[attr-defined]
+    shapes = []
+    for sumo_lane, lane_id in _LANE_IDS.items():
+        pts = tuple((float(x), float(y)) for x, y in lane_api.getShape(sumo_lane))
+        ingress = sumo_lane in ("WC_0", "NC_0")
+        shapes.append(
+            LaneShape(
+                lane_id=lane_id,
+                points_m=pts,
+                ingress=ingress,
+                signal_group=(APPROACH_SIGNAL_GROUP if sumo_lane == "WC_0" else CROSS_SIGNAL_GROUP)
+                if ingress
+                else None,
+                connects_to=(2 if sumo_lane == "WC_0" else 4) if ingress else None,
+            )
+        )
+    return intersection_geometry(
+        tuple(shapes), ref_point=REF_POINT, speed_limit_mps=speed_limit_mps
+    )
+
+
+def _read_tripinfo(path: Path, wanted: frozenset[str]) -> dict[str, ET.Element]:
+    out: dict[str, ET.Element] = {}
+    for trip in ET.parse(path).getroot().iter("tripinfo"):
+        vid = trip.get("id", "")
+        if vid in wanted:
+            out[vid] = trip
+    return out
+
+
+def _approach_timing(
+    sim: object, phases: tuple[ProgramPhase, ...], now_sim_s: float, config: RunConfig
+) -> SignalTiming:
+    tls = sim.trafficlight  # type: ignore[attr-defined]
+    to_switch = max(0.0, float(tls.getNextSwitch(TLS_ID)) - now_sim_s)
+    runs = predict_runs(
+        phases,
+        int(tls.getPhase(TLS_ID)),
+        time_to_switch_s=to_switch,
+        spent_s=max(0.0, float(tls.getSpentDuration(TLS_ID))),
+        count=8,
+    )
+    now_s = seconds_of_hour(config.start_unix_s + now_sim_s)
+    movement = movement_state(
+        runs, now_s, signal_group=APPROACH_SIGNAL_GROUP, edition=config.edition
+    )
+    return decode_timing(movement, now_s, edition=config.edition)
+
+
+def run_mode(
+    files: ScenarioFiles,
+    mode: Mode,
+    config: RunConfig | None = None,
+    *,
+    advisor: Advisor | None = None,
+    output_dir: Path | None = None,
+) -> RunResult:
+    """Run one mode of one written scenario in libsumo and measure it.
+
+    Parameters
+    ----------
+    files : ScenarioFiles
+        From :func:`~glosa_core.sumo.scenario.write_scenario`.
+    mode : Mode
+    config : RunConfig, optional
+    advisor : Advisor, optional
+        Replaces the mode's advisor (for :attr:`Mode.SUMO_GLOSA` it is added on top of
+        SUMO's device; normally leave it ``None``).
+    output_dir : pathlib.Path, optional
+        Where SUMO writes its tripinfo; default the scenario's directory.
+
+    Returns
+    -------
+    RunResult
+
+    Raises
+    ------
+    ImportError
+        Without the ``sumo`` extra (libsumo).
+    """
+    import libsumo  # the optional extra: the core never imports it
+
+    cfg = RunConfig() if config is None else config
+    adv = advisor if advisor is not None else advisor_for(mode, cfg)
+    out_dir = files.directory if output_dir is None else output_dir
+    tripinfo = out_dir / f"{files.scenario.name}-{mode.value}-{files.seed}.tripinfo.xml"
+    main_ids = files.main_vehicle_ids
+    tracks: dict[str, _Track] = {}
+    dt = cfg.step_length_s
+    sim = libsumo
+    sim.start(_sumo_args(files, mode, cfg, tripinfo))
+    try:
+        sim.trafficlight.setProgram(TLS_ID, PROGRAM_ID)
+        link_index = next(
+            i
+            for i, links in enumerate(sim.trafficlight.getControlledLinks(TLS_ID))
+            if links and str(links[0][0]) == APPROACH_LANE
+        )
+        lane_limit_mps = float(sim.lane.getMaxSpeed(APPROACH_LANE))
+        geometry = _geometry(sim, lane_limit_mps)
+        approach = geometry.lane(_LANE_IDS[APPROACH_LANE])
+        assert approach is not None
+        approach_pts = lane_points_m(approach)
+        map_limit = geometry.vehicle_max_speed_mps()
+        limit_mps = lane_limit_mps if map_limit is None else map_limit
+        phases = _program(sim, link_index)
+        advised = mode in (Mode.GLOSA_CORE, Mode.SPEED_LIMIT) or advisor is not None
+        greens: list[float] = []
+        green_since: float | None = None
+        previous_color: SignalColor | None = None
+        samples = uncertain = 0
+        while sim.simulation.getMinExpectedNumber() > 0:
+            sim.simulationStep()
+            now = float(sim.simulation.getTime())
+            if now > cfg.max_time_s:
+                break
+            color = signal_color(
+                phase_state(str(sim.trafficlight.getRedYellowGreenState(TLS_ID))[link_index])
+            )
+            if color is not previous_color:
+                if color is SignalColor.GREEN:
+                    green_since = now
+                elif previous_color is SignalColor.GREEN and green_since is not None:
+                    greens.append(now - green_since)  # only greens seen from start to end
+                previous_color = color
+            for vid in sim.simulation.getDepartedIDList():
+                if vid in main_ids:
+                    tracks[vid] = _Track()
+                    if advised:
+                        sim.vehicle.setMaxSpeed(vid, limit_mps)
+                    if cfg.ignore_red_light:
+                        sim.vehicle.setSpeedMode(vid, _SPEED_MODE_IGNORE_RED)
+            timing: SignalTiming | None = None
+            for vid in sim.vehicle.getIDList():
+                track = tracks.get(vid)
+                if track is None:
+                    continue
+                speed = max(0.0, float(sim.vehicle.getSpeed(vid)))
+                track.max_speed_mps = max(track.max_speed_mps, speed)
+                halted = speed <= HALT_SPEED_MPS
+                if halted and not track.halted:
+                    track.halts += 1
+                track.halted = halted
+                on_approach = str(sim.vehicle.getLaneID(vid)) == APPROACH_LANE
+                if track.on_approach and not on_approach and color is SignalColor.RED:
+                    track.violations += 1  # crossed the stop line during this step, on red
+                track.on_approach = on_approach
+                if adv is None:
+                    continue
+                target: float | None = None
+                if on_approach:
+                    x, y = sim.vehicle.getPosition(vid)
+                    d = distance_to_stop_line_m(approach_pts, float(x), float(y))
+                    if d is not None:
+                        if timing is None and d <= cfg.range_m:
+                            timing = _approach_timing(sim, phases, now, cfg)
+                            samples += 1
+                            cur = timing.current
+                            uncertain += int(cur.end_min_s != cur.end_max_s)
+                        obs = VehicleObservation(
+                            vehicle_id=vid,
+                            distance_m=d,
+                            speed_mps=speed,
+                            speed_limit_mps=limit_mps,
+                            timing=timing if d <= cfg.range_m else None,
+                        )
+                        target = adv.advise(obs)
+                if target is None:
+                    if track.controlled:
+                        sim.vehicle.setSpeed(vid, -1.0)
+                        track.controlled = False
+                    continue
+                goal = min(max(target, 0.0), limit_mps)
+                step = min(max(goal - speed, -APPLY_DECEL_MPS2 * dt), APPLY_ACCEL_MPS2 * dt)
+                sim.vehicle.setSpeed(vid, speed + step)
+                track.controlled = True
+                track.advised_steps += 1
+    finally:
+        sim.close()
+    trips = _read_tripinfo(tripinfo, main_ids)
+    vehicles = []
+    for vid in sorted(trips):
+        trip = trips[vid]
+        em = trip.find("emissions")
+        if em is None:
+            raise RuntimeError(f"{tripinfo}: {vid} has no emissions (device missing)")
+        track = tracks.get(vid, _Track())
+        vehicles.append(
+            VehicleResult(
+                vehicle_id=vid,
+                fuel_g=float(em.get("fuel_abs", "nan")) / _MG_PER_G,
+                co2_g=float(em.get("CO2_abs", "nan")) / _MG_PER_G,
+                stops=int(trip.get("waitingCount", "0")),
+                halts_counted=track.halts,
+                travel_time_s=float(trip.get("duration", "nan")),
+                delay_s=float(trip.get("timeLoss", "nan")),
+                route_length_m=float(trip.get("routeLength", "nan")),
+                red_light_violations=track.violations,
+                max_speed_mps=track.max_speed_mps,
+                above_limit=track.max_speed_mps > lane_limit_mps + SPEEDING_TOLERANCE_MPS,
+                advised_steps=track.advised_steps,
+            )
+        )
+    result_vehicles = tuple(vehicles)
+    metrics = summarize(
+        result_vehicles,
+        scenario=files.scenario.name,
+        mode=mode.value if advisor is None else advisor.name,
+        seed=files.seed,
+        speed_limit_mps=lane_limit_mps,
+        green_durations_s=tuple(greens[1:]),  # the first green may have started before t=0
+    )
+    return RunResult(
+        metrics=metrics,
+        vehicles=result_vehicles,
+        tripinfo_file=tripinfo,
+        geometry=geometry,
+        timing_samples=samples,
+        uncertain_timing_samples=uncertain,
+    )

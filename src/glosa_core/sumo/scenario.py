@@ -1,0 +1,505 @@
+"""Generated SUMO scenarios: one signalized approach, its exit road and seeded demand.
+
+Everything here is written by code into a directory the caller chooses, from plain XML
+(nodes, edges and connections for ``netconvert``; the signal program, the vehicle type and
+the routes for ``sumo``). Nothing is downloaded or shipped.
+
+The layout, in metres of SUMO's plane (x east, y north; the intersection centre is the
+origin, which is also the reference point of the MAP-like geometry)::
+
+                      N (0, +cross_length_m)
+                      |
+    W (-approach_length_m, 0) ----> C (0, 0) ----> E (+exit_length_m, 0)
+                      |
+                      S (0, -cross_length_m)
+
+The measured traffic drives W -> C -> E (the approach lane ``WC_0`` is the one the
+advisors act on); the cross street N -> S only takes the signal's other half and, under an
+actuated program, makes the approach's red end time uncertain.
+
+Signal plans. A fixed-time plan shows the approach green ``green_s``, yellow ``yellow_s``
+and red ``red_s``; the red holds an all-red clearance of ``ALL_RED_S`` at each end and the
+cross street's green and yellow between them. An actuated plan gives each green a
+``[min_green_s, max_green_s]`` range around ``green_s`` (SUMO's gap-based actuation, with
+the induction loops SUMO places itself), so both the approach's green and red end times
+move from cycle to cycle.
+
+Demand. Arrivals on each road are a Poisson stream (exponential headways from a seeded
+:class:`random.Random`, never closer than ``MIN_HEADWAY_S``); the same seed gives the same
+vehicles in every mode.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import os
+import random
+import shutil
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Final, final
+from xml.etree import ElementTree as ET
+
+from glosa_core._check import check_int, check_positive, check_range
+from glosa_core.errors import InvalidInputError
+
+__all__ = [
+    "ALL_RED_S",
+    "APPROACH_EDGE",
+    "APPROACH_LANE",
+    "CROSS_ROUTE",
+    "EMISSION_CLASS",
+    "MAIN_ROUTE",
+    "MIN_HEADWAY_S",
+    "TLS_ID",
+    "Departure",
+    "PlanKind",
+    "Scenario",
+    "ScenarioFiles",
+    "SignalPlan",
+    "actuated_scenario",
+    "demand",
+    "fixed_time_scenario",
+    "netconvert_binary",
+    "program_xml",
+    "write_scenario",
+]
+
+TLS_ID: Final = "C"
+APPROACH_EDGE: Final = "WC"
+APPROACH_LANE: Final = "WC_0"
+EXIT_EDGE: Final = "CE"
+CROSS_EDGE: Final = "NC"
+MAIN_ROUTE: Final = "main"
+CROSS_ROUTE: Final = "cross"
+VTYPE_ID: Final = "car"
+PROGRAM_ID: Final = "glosa"
+ALL_RED_S: Final = 1.0  # all-red clearance at each end of the approach's red
+MIN_HEADWAY_S: Final = 2.0  # shortest gap between two departures on one road
+SPEED_LIMIT_50_KPH_MPS: Final = 50.0 / 3.6
+# SUMO >= 1.23 defaults to HBEFA 4.2; named here so results do not change with SUMO's default.
+EMISSION_CLASS: Final = "HBEFA4/PC_petrol_Euro-4"
+
+
+@enum.unique
+class PlanKind(enum.Enum):
+    """How the signal decides when a phase ends."""
+
+    FIXED = "static"  # SUMO tlLogic type
+    ACTUATED = "actuated"
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SignalPlan:
+    """The approach's signal program (seconds).
+
+    ``green_s``, ``yellow_s`` and ``red_s`` are the nominal durations the approach shows;
+    the cross street gets ``red_s - 2 * ALL_RED_S - yellow_s`` of green. For
+    :attr:`PlanKind.ACTUATED` each green (approach and cross street) may end anywhere in
+    ``[min_green_s, max_green_s]``.
+
+    >>> SignalPlan(kind=PlanKind.FIXED).cycle_s
+    70.0
+    """
+
+    kind: PlanKind
+    green_s: float = 30.0
+    yellow_s: float = 4.0
+    red_s: float = 36.0
+    min_green_s: float = 10.0
+    max_green_s: float = 50.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.kind, PlanKind):
+            raise InvalidInputError("kind", "a PlanKind", self.kind)
+        check_positive("green_s", self.green_s)
+        check_range("yellow_s", self.yellow_s, 1.0, 10.0)
+        cross_green = self.red_s - 2.0 * ALL_RED_S - self.yellow_s
+        if not (math.isfinite(cross_green) and cross_green > 0.0):
+            raise InvalidInputError(
+                "red_s",
+                f"> {2.0 * ALL_RED_S + self.yellow_s} s (room for a cross green)",
+                self.red_s,
+            )
+        check_positive("min_green_s", self.min_green_s)
+        if not self.min_green_s <= self.green_s <= self.max_green_s:
+            raise InvalidInputError(
+                "green_s", "within [min_green_s, max_green_s]", (self.min_green_s, self.green_s)
+            )
+
+    @property
+    def cycle_s(self) -> float:
+        """Nominal cycle length, seconds."""
+        return self.green_s + self.yellow_s + self.red_s
+
+    @property
+    def cross_green_s(self) -> float:
+        """Nominal cross-street green, seconds."""
+        return self.red_s - 2.0 * ALL_RED_S - self.yellow_s
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Scenario:
+    """One generated scenario: road lengths, speed limit, signal plan and demand.
+
+    Defaults: a 1 km approach at 50 km/h, 120 cars at 360 per hour on it, 60 per hour on
+    the cross street.
+
+    >>> fixed_time_scenario().main_vehicles
+    120
+    """
+
+    name: str
+    plan: SignalPlan
+    approach_length_m: float = 1000.0
+    exit_length_m: float = 300.0
+    cross_length_m: float = 300.0
+    speed_limit_mps: float = SPEED_LIMIT_50_KPH_MPS
+    main_vehicles: int = 120
+    main_flow_vph: float = 360.0
+    cross_vehicles: int = 20
+    cross_flow_vph: float = 60.0
+
+    def __post_init__(self) -> None:
+        if not self.name.isidentifier():
+            raise InvalidInputError("name", "an identifier (used in file names)", self.name)
+        if not isinstance(self.plan, SignalPlan):
+            raise InvalidInputError("plan", "a SignalPlan", self.plan)
+        check_range("approach_length_m", self.approach_length_m, 100.0, 5000.0)
+        check_range("exit_length_m", self.exit_length_m, 50.0, 5000.0)
+        check_range("cross_length_m", self.cross_length_m, 50.0, 5000.0)
+        check_range("speed_limit_mps", self.speed_limit_mps, 1.0, 40.0)
+        check_int("main_vehicles", self.main_vehicles, 1, 100000)
+        check_int("cross_vehicles", self.cross_vehicles, 0, 100000)
+        check_range("main_flow_vph", self.main_flow_vph, 1.0, 3600.0 / MIN_HEADWAY_S)
+        check_range("cross_flow_vph", self.cross_flow_vph, 1.0, 3600.0 / MIN_HEADWAY_S)
+
+
+def fixed_time_scenario(
+    *, main_vehicles: int = 120, cross_vehicles: int = 20, name: str = "fixed"
+) -> Scenario:
+    """The fixed-time scenario: green 30 s, yellow 4 s, red 36 s.
+
+    >>> fixed_time_scenario(main_vehicles=5).plan.kind
+    <PlanKind.FIXED: 'static'>
+    """
+    return Scenario(
+        name=name,
+        plan=SignalPlan(kind=PlanKind.FIXED),
+        main_vehicles=main_vehicles,
+        cross_vehicles=cross_vehicles,
+    )
+
+
+def actuated_scenario(
+    *, main_vehicles: int = 120, cross_vehicles: int = 40, name: str = "actuated"
+) -> Scenario:
+    """The actuated scenario: each green 10..50 s (nominal 30 s), yellow 4 s; the cross
+    street carries 120 cars per hour so that its green, and with it the approach's red,
+    varies.
+
+    >>> actuated_scenario().plan.max_green_s
+    50.0
+    """
+    return Scenario(
+        name=name,
+        plan=SignalPlan(kind=PlanKind.ACTUATED),
+        main_vehicles=main_vehicles,
+        cross_vehicles=cross_vehicles,
+        cross_flow_vph=120.0,
+    )
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Departure:
+    """One vehicle of the demand: its id, route and departure time (s)."""
+
+    vehicle_id: str
+    route: str
+    depart_s: float
+
+
+def _arrivals(
+    rng: random.Random, count: int, flow_vph: float, prefix: str, route: str
+) -> list[Departure]:
+    out: list[Departure] = []
+    t = 0.0
+    mean_gap_s = 3600.0 / flow_vph
+    for i in range(count):
+        if i > 0:
+            t += max(MIN_HEADWAY_S, rng.expovariate(1.0 / mean_gap_s))
+        out.append(Departure(vehicle_id=f"{prefix}{i:04d}", route=route, depart_s=round(t, 1)))
+    return out
+
+
+def demand(scenario: Scenario, seed: int) -> tuple[Departure, ...]:
+    """Seeded departures on both roads, sorted by time (SUMO needs them sorted).
+
+    Approach vehicles are named ``m0000``, ``m0001``, ...; cross-street ones ``x0000``, ...
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Counts and flows.
+    seed : int
+        Seed of the random stream, 0..2**31-1; the same seed gives the same demand.
+
+    Returns
+    -------
+    tuple of Departure
+
+    Examples
+    --------
+    >>> d = demand(fixed_time_scenario(main_vehicles=3, cross_vehicles=0), 1)
+    >>> [x.vehicle_id for x in d]
+    ['m0000', 'm0001', 'm0002']
+    >>> d == demand(fixed_time_scenario(main_vehicles=3, cross_vehicles=0), 1)
+    True
+    """
+    s = check_int("seed", seed, 0, 2**31 - 1)
+    main = _arrivals(
+        random.Random(s), scenario.main_vehicles, scenario.main_flow_vph, "m", MAIN_ROUTE
+    )
+    # A separate stream for the cross street: changing its count leaves the approach alone.
+    cross = _arrivals(
+        random.Random(s + 7919), scenario.cross_vehicles, scenario.cross_flow_vph, "x", CROSS_ROUTE
+    )
+    return tuple(sorted(main + cross, key=lambda d: (d.depart_s, d.vehicle_id)))
+
+
+def _pretty(root: ET.Element) -> str:
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _network_xml(scenario: Scenario) -> tuple[str, str, str]:
+    v = f"{scenario.speed_limit_mps:.4f}"
+    nodes = ET.Element("nodes")
+    for node_id, x, y in (
+        ("W", -scenario.approach_length_m, 0.0),
+        ("E", scenario.exit_length_m, 0.0),
+        ("N", 0.0, scenario.cross_length_m),
+        ("S", 0.0, -scenario.cross_length_m),
+    ):
+        ET.SubElement(nodes, "node", id=node_id, x=f"{x:.2f}", y=f"{y:.2f}")
+    ET.SubElement(nodes, "node", id=TLS_ID, x="0.00", y="0.00", type="traffic_light", tl=TLS_ID)
+    edges = ET.Element("edges")
+    for edge_id, a, b in (
+        ("WC", "W", TLS_ID),
+        ("CE", TLS_ID, "E"),
+        ("NC", "N", TLS_ID),
+        ("CS", TLS_ID, "S"),
+    ):
+        ET.SubElement(
+            edges, "edge", id=edge_id, attrib={"from": a, "to": b, "numLanes": "1", "speed": v}
+        )
+    cons = ET.Element("connections")
+    for a, b in (("WC", "CE"), ("NC", "CS")):
+        ET.SubElement(
+            cons, "connection", attrib={"from": a, "to": b, "fromLane": "0", "toLane": "0"}
+        )
+    return _pretty(nodes), _pretty(edges), _pretty(cons)
+
+
+def program_xml(plan: SignalPlan, approach_index: int, cross_index: int) -> str:
+    """The tlLogic (an additional file) for the plan, given the two link indices.
+
+    Parameters
+    ----------
+    plan : SignalPlan
+    approach_index, cross_index : int
+        The TLS link indices of the approach and of the cross street (0 and 1 in some order;
+        ``netconvert`` assigns them).
+
+    Returns
+    -------
+    str
+        An ``<additional>`` document with one ``<tlLogic>`` whose programID is ``glosa``.
+
+    Examples
+    --------
+    >>> xml = program_xml(SignalPlan(kind=PlanKind.FIXED), 1, 0)
+    >>> '<phase duration="30.0" state="rG" />' in xml
+    True
+    """
+    if {approach_index, cross_index} != {0, 1}:
+        raise InvalidInputError(
+            "approach_index/cross_index", "0 and 1", (approach_index, cross_index)
+        )
+
+    def state(approach: str, cross: str) -> str:
+        chars = ["", ""]
+        chars[approach_index] = approach
+        chars[cross_index] = cross
+        return "".join(chars)
+
+    actuated = plan.kind is PlanKind.ACTUATED
+    root = ET.Element("additional")
+    logic = ET.SubElement(
+        root, "tlLogic", id=TLS_ID, type=plan.kind.value, programID=PROGRAM_ID, offset="0"
+    )
+    rows: list[tuple[float, str, bool]] = [
+        (plan.green_s, state("G", "r"), actuated),
+        (plan.yellow_s, state("y", "r"), False),
+        (ALL_RED_S, state("r", "r"), False),
+        (plan.cross_green_s, state("r", "G"), actuated),
+        (plan.yellow_s, state("r", "y"), False),
+        (ALL_RED_S, state("r", "r"), False),
+    ]
+    for duration_s, st, variable in rows:
+        attrib = {"duration": f"{duration_s:.1f}", "state": st}
+        if variable:
+            attrib["minDur"] = f"{plan.min_green_s:.1f}"
+            attrib["maxDur"] = f"{plan.max_green_s:.1f}"
+        ET.SubElement(logic, "phase", attrib=attrib)
+    return _pretty(root)
+
+
+def _routes_xml(scenario: Scenario, departures: tuple[Departure, ...]) -> str:
+    root = ET.Element("routes")
+    # speedFactor/speedDev are SUMO's defaults (drivers differ, some exceed the limit),
+    # written out so that a change of SUMO default does not change the scenario.
+    ET.SubElement(
+        root,
+        "vType",
+        id=VTYPE_ID,
+        emissionClass=EMISSION_CLASS,
+        speedFactor="1.0",
+        speedDev="0.1",
+        accel="2.6",
+        decel="4.5",
+        sigma="0.5",
+    )
+    ET.SubElement(root, "route", id=MAIN_ROUTE, edges=f"{APPROACH_EDGE} {EXIT_EDGE}")
+    ET.SubElement(root, "route", id=CROSS_ROUTE, edges=f"{CROSS_EDGE} CS")
+    for d in departures:
+        ET.SubElement(
+            root,
+            "vehicle",
+            id=d.vehicle_id,
+            type=VTYPE_ID,
+            route=d.route,
+            depart=f"{d.depart_s:.1f}",
+            departSpeed="speedLimit",
+            departLane="best",
+        )
+    return _pretty(root)
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ScenarioFiles:
+    """Paths of a written scenario, and the demand it holds."""
+
+    scenario: Scenario
+    seed: int
+    directory: Path
+    net_file: Path
+    routes_file: Path
+    program_file: Path
+    departures: tuple[Departure, ...]
+
+    @property
+    def main_vehicle_ids(self) -> frozenset[str]:
+        """The ids of the vehicles on the approach (the measured ones)."""
+        return frozenset(d.vehicle_id for d in self.departures if d.route == MAIN_ROUTE)
+
+
+def netconvert_binary() -> str:
+    """Path of SUMO's ``netconvert``: ``$SUMO_HOME/bin``, then the ``eclipse-sumo`` package,
+    then ``PATH``. Raises :class:`FileNotFoundError` when none has it."""
+    candidates: list[str] = []
+    home = os.environ.get("SUMO_HOME")
+    if home:
+        candidates.append(os.path.join(home, "bin", "netconvert"))
+    try:
+        import sumo  # the eclipse-sumo wheel
+
+        candidates.append(os.path.join(str(sumo.SUMO_HOME), "bin", "netconvert"))
+    except ImportError:
+        pass
+    found = shutil.which("netconvert")
+    if found:
+        candidates.append(found)
+    for path in candidates:
+        if os.path.isfile(path) and os.access(path, os.X_OK):
+            return path
+    raise FileNotFoundError("netconvert not found: install the 'sumo' extra (eclipse-sumo)")
+
+
+def _link_indices(net_file: Path) -> tuple[int, int]:
+    approach = cross = -1
+    for con in ET.parse(net_file).getroot().iter("connection"):
+        if con.get("tl") != TLS_ID:
+            continue
+        index = int(con.get("linkIndex", "-1"))
+        if con.get("from") == APPROACH_EDGE:
+            approach = index
+        elif con.get("from") == CROSS_EDGE:
+            cross = index
+    if approach < 0 or cross < 0:
+        raise RuntimeError(f"{net_file}: netconvert did not signalize both links")
+    return approach, cross
+
+
+def write_scenario(scenario: Scenario, seed: int, directory: Path) -> ScenarioFiles:
+    """Write the scenario's files into ``directory`` and build the network.
+
+    Runs ``netconvert`` (see :func:`netconvert_binary`) on generated nodes, edges and
+    connections (coordinates kept as given: ``--offset.disable-normalization``), then writes
+    the signal program for the link indices it assigned, and the routes.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    seed : int
+        Demand seed (see :func:`demand`).
+    directory : pathlib.Path
+        An existing, writable directory.
+
+    Returns
+    -------
+    ScenarioFiles
+    """
+    departures = demand(scenario, seed)
+    stem = directory / scenario.name
+    nod, edg, con = _network_xml(scenario)
+    files = {".nod.xml": nod, ".edg.xml": edg, ".con.xml": con}
+    for suffix, text in files.items():
+        Path(f"{stem}{suffix}").write_text(text, encoding="utf-8")
+    net_file = Path(f"{stem}.net.xml")
+    subprocess.run(
+        [
+            netconvert_binary(),
+            "--node-files", f"{stem}.nod.xml",
+            "--edge-files", f"{stem}.edg.xml",
+            "--connection-files", f"{stem}.con.xml",
+            "--offset.disable-normalization", "true",
+            "--no-turnarounds", "true",
+            "--no-warnings", "true",
+            "--xml-validation", "never",
+            "--output-file", str(net_file),
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
+    )  # fmt: skip
+    approach, cross = _link_indices(net_file)
+    program_file = Path(f"{stem}.tll.xml")
+    program_file.write_text(program_xml(scenario.plan, approach, cross), encoding="utf-8")
+    routes_file = Path(f"{stem}.rou.xml")
+    routes_file.write_text(_routes_xml(scenario, departures), encoding="utf-8")
+    return ScenarioFiles(
+        scenario=scenario,
+        seed=seed,
+        directory=directory,
+        net_file=net_file,
+        routes_file=routes_file,
+        program_file=program_file,
+        departures=departures,
+    )
