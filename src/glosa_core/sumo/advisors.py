@@ -278,7 +278,7 @@ class GlosaCoreAdvisor:
     range_m: float = DEFAULT_RANGE_M
     margin_s: float = DEFAULT_ARRIVAL_MARGIN_S
     options: GlosaOptions = field(default_factory=GlosaOptions)
-    target: BandTarget = BandTarget.CLOSEST_TO_CURRENT
+    target: BandTarget = BandTarget.HIGHEST
     name: str = "glosa_core"
 
     def __post_init__(self) -> None:

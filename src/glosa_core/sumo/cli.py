@@ -137,8 +137,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--band-target",
         choices=[t.value for t in BandTarget],
-        default=BandTarget.CLOSEST_TO_CURRENT.value,
-        help="which speed of glosa_core's band is driven (default closest)",
+        default=BandTarget.HIGHEST.value,
+        help="which speed of glosa_core's band is driven (default highest)",
     )
     p.add_argument("--json", type=Path, default=None, help="write the figures here")
     p.add_argument(

@@ -11,7 +11,11 @@ Each step of SUMO:
 3. the mode's advisor gives a target speed or ``None``; a target is applied with
    ``vehicle.setSpeed`` stepwise at the comfortable rates of the options
    (:data:`APPLY_ACCEL_MPS2`, :data:`APPLY_DECEL_MPS2`) and never above the MAP's speed
-   limit; ``None`` hands the vehicle back to SUMO's driver (``setSpeed(-1)``). SUMO's
+   limit. SUMO never lets a vehicle exceed its driver's desired speed (speed factor times
+   the lane limit), even on command, so while advised a driver whose speed factor is
+   below 1 gets factor 1 (a driver who follows the advice; SUMO's own GLOSA device
+   raises the factor in the same way, up to its max-speedfactor). ``None`` hands the
+   vehicle back to SUMO's driver (``setSpeed(-1)``, its own speed factor again). SUMO's
    safety checks stay on (speed mode 31): the simulated driver still brakes for a red
    light and for the car ahead, whatever the advice;
 4. the stop-line crossing of every approach vehicle is checked against the signal state of
@@ -35,6 +39,7 @@ speed fell to 0.1 m/s or below); travel time = tripinfo ``duration``; delay = tr
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 import statistics
@@ -152,7 +157,7 @@ class RunConfig:
     max_time_s: float = 7200.0
     margin_s: float = DEFAULT_ARRIVAL_MARGIN_S
     glosa_options: GlosaOptions = field(default_factory=GlosaOptions)
-    band_target: BandTarget = BandTarget.CLOSEST_TO_CURRENT
+    band_target: BandTarget = BandTarget.HIGHEST
     ignore_red_light: bool = False
 
     def __post_init__(self) -> None:
@@ -310,6 +315,38 @@ class _Track:
     max_speed_mps: float = 0.0
     controlled: bool = False
     advised_steps: int = 0
+    speed_factor: float = 1.0
+
+
+class _PhaseHistory:
+    # The roadside's likelyTime predictor: the mean duration seen so far for each phase
+    # (the program's nominal duration until one has been seen), within [minDur, maxDur].
+    __slots__ = ("_current", "_phases", "_since", "_sums")
+
+    def __init__(self, phases: tuple[ProgramPhase, ...]) -> None:
+        self._phases = phases
+        self._sums = [(0.0, 0) for _ in phases]
+        self._current: int | None = None
+        self._since = 0.0
+
+    def observe(self, index: int, now_s: float) -> None:
+        if index == self._current:
+            return
+        if self._current is not None and now_s > self._since:
+            total, n = self._sums[self._current]
+            self._sums[self._current] = (total + (now_s - self._since), n + 1)
+        self._current = index
+        self._since = now_s
+
+    def likely_phases(self) -> tuple[ProgramPhase, ...]:
+        out = []
+        for p, (total, n) in zip(self._phases, self._sums, strict=True):
+            if n == 0 or p.min_duration_s == p.max_duration_s:
+                out.append(p)
+                continue
+            mean = min(max(total / n, p.min_duration_s), p.max_duration_s)
+            out.append(dataclasses.replace(p, duration_s=mean))
+        return tuple(out)
 
 
 def _sumo_args(files: ScenarioFiles, mode: Mode, config: RunConfig, tripinfo: Path) -> list[str]:
@@ -471,6 +508,7 @@ def run_mode(
         advised = mode in (Mode.GLOSA_CORE, Mode.SPEED_LIMIT) or advisor is not None
         greens: list[float] = []
         green_since: float | None = None
+        seen = _PhaseHistory(phases)
         previous_color: SignalColor | None = None
         samples = uncertain = 0
         while sim.simulation.getMinExpectedNumber() > 0:
@@ -478,6 +516,7 @@ def run_mode(
             now = float(sim.simulation.getTime())
             if now > cfg.max_time_s:
                 break
+            seen.observe(int(sim.trafficlight.getPhase(TLS_ID)), now)
             color = signal_color(
                 phase_state(str(sim.trafficlight.getRedYellowGreenState(TLS_ID))[link_index])
             )
@@ -489,7 +528,7 @@ def run_mode(
                 previous_color = color
             for vid in sim.simulation.getDepartedIDList():
                 if vid in main_ids:
-                    tracks[vid] = _Track()
+                    tracks[vid] = _Track(speed_factor=float(sim.vehicle.getSpeedFactor(vid)))
                     if advised:
                         sim.vehicle.setMaxSpeed(vid, limit_mps)
                     if cfg.ignore_red_light:
@@ -517,7 +556,7 @@ def run_mode(
                     d = distance_to_stop_line_m(approach_pts, float(x), float(y))
                     if d is not None:
                         if timing is None and d <= cfg.range_m:
-                            timing = _approach_timing(sim, phases, now, cfg)
+                            timing = _approach_timing(sim, seen.likely_phases(), now, cfg)
                             samples += 1
                             cur = timing.current
                             uncertain += int(cur.end_min_s != cur.end_max_s)
@@ -532,8 +571,14 @@ def run_mode(
                 if target is None:
                     if track.controlled:
                         sim.vehicle.setSpeed(vid, -1.0)
+                        sim.vehicle.setSpeedFactor(vid, track.speed_factor)
                         track.controlled = False
                     continue
+                if not track.controlled:
+                    # SUMO caps even a commanded speed at the driver's own desired speed
+                    # (speed factor x lane limit): a driver who follows the advice may
+                    # drive up to the limit while advised.
+                    sim.vehicle.setSpeedFactor(vid, max(track.speed_factor, 1.0))
                 goal = min(max(target, 0.0), limit_mps)
                 step = min(max(goal - speed, -APPLY_DECEL_MPS2 * dt), APPLY_ACCEL_MPS2 * dt)
                 sim.vehicle.setSpeed(vid, speed + step)

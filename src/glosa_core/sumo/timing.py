@@ -11,12 +11,17 @@ is computed from what the library decodes, not from SUMO's numbers.
 
 End times of a run, in seconds from now:
 
-* current phase: minEnd = likely = SUMO's next switch (for an actuated phase SUMO moves it
-  later while vehicles keep arriving, so it is the earliest end known now); maxEnd = phase
-  start + maxDur (never before minEnd);
-* each later phase adds its ``minDur`` to minEnd, its ``maxDur`` to maxEnd and its
-  ``duration`` to likely. A fixed-time phase has minDur = maxDur = duration, so its
-  three end times coincide.
+* current phase: minEnd = SUMO's next switch (for an actuated phase SUMO moves it later
+  while vehicles keep arriving, so it is the earliest end known now); maxEnd = phase
+  start + maxDur (never before minEnd); likely = phase start + the phase's likely
+  duration, kept within [minEnd, maxEnd];
+* each later phase adds its ``minDur`` to minEnd, its ``maxDur`` to maxEnd and its likely
+  duration to likely.
+
+A phase's likely duration is :attr:`ProgramPhase.duration_s`: the program's nominal
+duration, or what the caller has learned (the loop uses the mean of the durations it has
+seen for that phase, as a roadside SPaT predictor does from history). A fixed-time phase
+has minDur = maxDur = duration, so its three end times coincide.
 
 A run spans consecutive phases in which the signal group shows the same state (the
 approach's red spans all-red, cross green, cross yellow and all-red again).
@@ -85,7 +90,7 @@ def phase_state(link_state: str) -> MovementPhaseState:
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ProgramPhase:
     """One phase of a SUMO program as seen by one link: its state character and its
-    nominal, minimum and maximum durations (seconds)."""
+    likely (nominal or learned), minimum and maximum durations (seconds)."""
 
     link_state: str
     duration_s: float
@@ -176,8 +181,8 @@ def predict_runs(
         raise InvalidInputError("phases", "at least two states for the link", len(phases))
     current = phases[idx]
     end_min = to_switch
-    end_likely = to_switch
     end_max = max(to_switch, current.max_duration_s - spent)
+    end_likely = min(max(to_switch, current.duration_s - spent), end_max)
     state = phase_state(current.link_state)
     runs: list[SignalRun] = []
     i = idx
