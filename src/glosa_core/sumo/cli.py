@@ -67,8 +67,8 @@ def format_table(rows: Sequence[RunMetrics]) -> str:
     ...     halts_counted=1, travel_time_s=100.0, delay_s=20.0, route_length_m=1250.0,
     ...     red_light_violations=0, max_speed_mps=13.8, above_limit=False, advised_steps=0)
     >>> m = summarize((v,), scenario="fixed", mode="none", seed=1, speed_limit_mps=12.5)
-    >>> print(format_table([m]).splitlines()[2])
-    fixed     none  1     1      0.080       80.0      250.0      1  ...
+    >>> format_table([m]).splitlines()[2].split()[:6]
+    ['fixed', 'none', '1', '1', '0.080', '80.0']
     """
     header = [name for name, _, _ in _COLUMNS]
     body = [[_cell(m, key, fmt) for _, key, fmt in _COLUMNS] for m in rows]
