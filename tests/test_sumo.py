@@ -44,7 +44,7 @@ from glosa_core.sumo.scenario import (
     fixed_time_scenario,
     program_xml,
 )
-from glosa_core.sumo.timing import (
+from glosa_core.sumo.spat_adapter import (
     DecodedEvent,
     ProgramPhase,
     SignalRun,
@@ -166,6 +166,58 @@ def test_timemark_round_trip_through_spat(now_s: float, ends: list[float], sprea
         assert abs(event.end_min_s - run.end_min_s) <= DECODE_TOL_S + 1e-9
         assert abs(event.end_max_s - run.end_max_s) <= DECODE_TOL_S + 1e-9
         assert abs(event.end_likely_s - run.end_likely_s) <= DECODE_TOL_S + 1e-9
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    unix_s=st.floats(1780300500.0, 1780300500.0 + 7200.0),
+    end_s=st.floats(0.0, 120.0),
+    spread_s=st.floats(0.0, 40.0),
+)
+def test_library_movement_timing_reads_the_adapter_spat(
+    unix_s: float, end_s: float, spread_s: float
+) -> None:
+    """Property: the library's application-layer decode (movement_timing, with the message
+    time in moy and timeStamp) and the adapter's per-event decode agree on the current
+    phase's end times to a tenth, and the library trusts the message."""
+    from glosa_core.mapdata import IntersectionReferenceId
+    from glosa_core.spat import IntersectionState, IntersectionStatus
+    from glosa_core.sumo.run import _moy_and_dsecond
+    from glosa_core.timemark import seconds_of_hour
+    from glosa_core.timing import TimingIssue, movement_timing
+
+    now_s = seconds_of_hour(unix_s)
+    runs = (
+        SignalRun(state=R, end_min_s=end_s, end_likely_s=end_s, end_max_s=end_s + spread_s),
+        SignalRun(
+            state=G,
+            end_min_s=end_s + 10.0,
+            end_likely_s=end_s + 30.0 + spread_s,
+            end_max_s=end_s + 50.0 + spread_s,
+        ),
+    )
+    movement = movement_state(runs, now_s, signal_group=1, edition=ED)
+    moy, dsecond = _moy_and_dsecond(unix_s)
+    state = IntersectionState(
+        id=IntersectionReferenceId(id=1),
+        revision=1,
+        status=IntersectionStatus.TRAFFIC_DEPENDENT_OPERATION,
+        states=(movement,),
+        moy=moy,
+        timestamp_ms=dsecond,
+    )
+    mt = movement_timing(state, 1, at_unix_s=unix_s, receive_unix_s=unix_s, edition=ED)
+    assert mt is not None
+    mine = decode_timing(movement, now_s, edition=ED).current
+    assert mine.end_min_s is not None
+    assert mine.end_max_s is not None
+    assert mt.remaining_min_s is not None
+    assert mt.remaining_max_s is not None
+    # the message time is rounded to the millisecond, the marks to the tenth
+    assert abs(mt.remaining_min_s - mine.end_min_s) <= DECODE_TOL_S + 2e-3
+    assert abs(mt.remaining_max_s - mine.end_max_s) <= DECODE_TOL_S + 2e-3
+    if mt.remaining_min_s >= 0.0:
+        assert mt.issue is TimingIssue.NONE
 
 
 def test_spat_confidence_says_fixed_or_actuated() -> None:
@@ -441,6 +493,7 @@ def test_glosa_core_targets_in_the_short_run(short_runs: dict[str, object]) -> N
     assert bad.metrics.stops_total > gc.metrics.stops_total
     assert gc.timing_samples > 0
     assert gc.uncertain_timing_samples == 0  # fixed time
+    assert gc.timing_issues == ()  # the library trusted every message
 
 
 @needs_sumo
@@ -498,6 +551,7 @@ def test_actuated_scenario_sends_uncertain_end_times(tmp_path: Path) -> None:
     files = write_scenario(actuated_scenario(main_vehicles=8, cross_vehicles=6), 2, tmp_path)
     result = run_mode(files, Mode.GLOSA_CORE)
     assert result.uncertain_timing_samples > 0
+    assert result.timing_issues == ()
     assert result.metrics.red_light_violations == 0
     assert result.metrics.cars_above_limit == 0
 

@@ -6,7 +6,7 @@ only when a simulation is built or run, so importing it needs neither.
 
 * :mod:`glosa_core.sumo.scenario`: generated scenarios (a 1 km approach at 50 km/h into
   one signalized intersection, fixed-time or actuated, seeded demand).
-* :mod:`glosa_core.sumo.timing`: SUMO's signal program as J2735 MovementStates with
+* :mod:`glosa_core.sumo.spat_adapter`: SUMO's signal program as J2735 MovementStates with
   TimeMarks (min, max and likely end times), and their decoding.
 * :mod:`glosa_core.sumo.geometry`: the approach as a MAP IntersectionGeometry, and the
   distance to the stop line from it.

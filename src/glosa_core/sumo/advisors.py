@@ -29,7 +29,7 @@ from glosa_core._check import check_finite, check_nonnegative, check_positive
 from glosa_core.errors import InvalidInputError
 from glosa_core.glosa import GlosaOptions, SpeedAdvice, glosa_advice
 from glosa_core.signal import SignalColor
-from glosa_core.sumo.timing import DecodedEvent, SignalTiming
+from glosa_core.sumo.spat_adapter import DecodedEvent, SignalTiming
 
 __all__ = [
     "DEFAULT_ARRIVAL_MARGIN_S",

@@ -3,9 +3,14 @@ an advisor per mode, and the metrics from SUMO's own outputs.
 
 Each step of SUMO:
 
-1. the signal program is turned into a J2735 MovementState with TimeMarks
-   (:mod:`glosa_core.sumo.timing`) for "now" (``start_unix_s`` plus simulation time, so
-   runs cross the top of an hour) and decoded back, as an OBU would;
+1. the signal program is turned into a SPaT IntersectionState: the approach's
+   MovementState with TimeMarks (:mod:`glosa_core.sumo.spat_adapter`) for "now"
+   (``start_unix_s`` plus simulation time, so runs cross the top of an hour), and the
+   message time as ``moy`` and ``timeStamp``. The vehicle decodes it with the library:
+   :func:`glosa_core.timing.movement_timing` (message time, trust checks) and
+   :func:`glosa_core.timing.check_timing_consistency` against the previous message; only
+   trusted timing is advised on. The per-event end times the advisor uses come from the
+   same TimeMarks through :func:`glosa_core.timemark.seconds_until`;
 2. each approach vehicle's distance to the stop line is taken from the MAP-like geometry
    (:mod:`glosa_core.sumo.geometry`), not from SUMO;
 3. the mode's advisor gives a target speed or ``None``; a target is applied with
@@ -40,6 +45,7 @@ speed fell to 0.1 m/s or below); travel time = tripinfo ``duration``; delay = tr
 from __future__ import annotations
 
 import dataclasses
+import datetime as _dt
 import enum
 import math
 import statistics
@@ -52,8 +58,9 @@ from glosa_core._check import check_nonnegative, check_positive, check_range
 from glosa_core.edition import J2735Edition
 from glosa_core.errors import InvalidInputError
 from glosa_core.glosa import GlosaOptions
-from glosa_core.mapdata import IntersectionGeometry, Position3D
+from glosa_core.mapdata import IntersectionGeometry, IntersectionReferenceId, Position3D
 from glosa_core.signal import SignalColor, signal_color
+from glosa_core.spat import IntersectionState, IntersectionStatus
 from glosa_core.sumo.advisors import (
     DEFAULT_ARRIVAL_MARGIN_S,
     DEFAULT_RANGE_M,
@@ -70,8 +77,8 @@ from glosa_core.sumo.geometry import (
     intersection_geometry,
     lane_points_m,
 )
-from glosa_core.sumo.scenario import APPROACH_LANE, PROGRAM_ID, TLS_ID, ScenarioFiles
-from glosa_core.sumo.timing import (
+from glosa_core.sumo.scenario import APPROACH_LANE, PROGRAM_ID, TLS_ID, PlanKind, ScenarioFiles
+from glosa_core.sumo.spat_adapter import (
     ProgramPhase,
     SignalTiming,
     decode_timing,
@@ -80,6 +87,12 @@ from glosa_core.sumo.timing import (
     predict_runs,
 )
 from glosa_core.timemark import seconds_of_hour
+from glosa_core.timing import (
+    TimingIssue,
+    TimingMemory,
+    check_timing_consistency,
+    movement_timing,
+)
 
 __all__ = [
     "APPLY_ACCEL_MPS2",
@@ -101,6 +114,7 @@ __all__ = [
 # roll over while vehicles are being advised.
 DEFAULT_START_UNIX_S: Final = 1780300500.0
 APPROACH_SIGNAL_GROUP: Final = 1
+INTERSECTION_ID: Final = 1
 CROSS_SIGNAL_GROUP: Final = 2
 _LANE_IDS: Final = {"WC_0": 1, "CE_0": 2, "NC_0": 3, "CS_0": 4}
 # Where SUMO's origin lies (any point works; the MAP needs one).
@@ -226,7 +240,9 @@ class RunResult:
     geometry: IntersectionGeometry
     timing_samples: int
     uncertain_timing_samples: int
-    """Steps with a decoded SPaT, and those whose current minEnd and maxEnd differ."""
+    timing_issues: tuple[tuple[str, int], ...]
+    """Steps with a SPaT read; of them, those whose current minEnd and maxEnd differ; and
+    the steps the library's trust checks refused (no advice then), by TimingIssue value."""
 
 
 def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
@@ -429,9 +445,15 @@ def _read_tripinfo(path: Path, wanted: frozenset[str]) -> dict[str, ET.Element]:
     return out
 
 
-def _approach_timing(
-    sim: object, phases: tuple[ProgramPhase, ...], now_sim_s: float, config: RunConfig
-) -> SignalTiming:
+def _roadside_spat(
+    sim: object,
+    phases: tuple[ProgramPhase, ...],
+    now_sim_s: float,
+    config: RunConfig,
+    actuated: bool,
+) -> IntersectionState:
+    # What the roadside unit sends at this step: the approach's MovementState with
+    # TimeMarks, and the message time as moy and timeStamp.
     tls = sim.trafficlight  # type: ignore[attr-defined]
     to_switch = max(0.0, float(tls.getNextSwitch(TLS_ID)) - now_sim_s)
     runs = predict_runs(
@@ -441,11 +463,62 @@ def _approach_timing(
         spent_s=max(0.0, float(tls.getSpentDuration(TLS_ID))),
         count=8,
     )
-    now_s = seconds_of_hour(config.start_unix_s + now_sim_s)
+    unix_s = config.start_unix_s + now_sim_s
     movement = movement_state(
-        runs, now_s, signal_group=APPROACH_SIGNAL_GROUP, edition=config.edition
+        runs, seconds_of_hour(unix_s), signal_group=APPROACH_SIGNAL_GROUP, edition=config.edition
     )
-    return decode_timing(movement, now_s, edition=config.edition)
+    moy, timestamp_ms = _moy_and_dsecond(unix_s)
+    return IntersectionState(
+        id=IntersectionReferenceId(id=INTERSECTION_ID),
+        revision=1,
+        status=IntersectionStatus.TRAFFIC_DEPENDENT_OPERATION
+        if actuated
+        else IntersectionStatus.FIXED_TIME_OPERATION,
+        states=(movement,),
+        moy=moy,
+        timestamp_ms=timestamp_ms,
+    )
+
+
+def _moy_and_dsecond(unix_s: float) -> tuple[int, int]:
+    # DE_MinuteOfTheYear and DE_DSecond (ms in the minute) of a UNIX time (UTC).
+    t = _dt.datetime.fromtimestamp(unix_s, tz=_dt.UTC)
+    year_start = _dt.datetime(t.year, 1, 1, tzinfo=_dt.UTC)
+    since_s = unix_s - year_start.timestamp()
+    minute = int(since_s // 60.0)
+    return minute, min(59999, round((since_s - 60.0 * minute) * 1000.0))
+
+
+def _vehicle_timing(
+    spat: IntersectionState, now_unix_s: float, config: RunConfig, previous: TimingMemory | None
+) -> tuple[SignalTiming | None, TimingMemory | None, TimingIssue]:
+    # What the vehicle makes of it: the library's movement_timing (message time, trust
+    # checks) and its consistency check against the previous message; the per-event end
+    # times for the advisor from the same TimeMarks. None when the timing is not trusted.
+    mt = movement_timing(
+        spat,
+        APPROACH_SIGNAL_GROUP,
+        at_unix_s=now_unix_s,
+        receive_unix_s=now_unix_s,
+        edition=config.edition,
+    )
+    if mt is None:
+        return None, previous, TimingIssue.SIGNAL_GROUP_ABSENT
+    issue = mt.issue
+    if issue is TimingIssue.NONE:
+        issue = check_timing_consistency(previous, mt)
+    memory = TimingMemory(
+        state=mt.state,
+        message_unix_s=mt.message_unix_s,
+        min_end_unix_s=mt.min_end_unix_s,
+        max_end_unix_s=mt.max_end_unix_s,
+    )
+    if issue is not TimingIssue.NONE:
+        return None, memory, issue
+    movement = spat.movement(APPROACH_SIGNAL_GROUP)
+    assert movement is not None  # movement_timing found it
+    timing = decode_timing(movement, seconds_of_hour(mt.message_unix_s), edition=config.edition)
+    return timing, memory, issue
 
 
 def run_mode(
@@ -511,6 +584,9 @@ def run_mode(
         seen = _PhaseHistory(phases)
         previous_color: SignalColor | None = None
         samples = uncertain = 0
+        issues: dict[str, int] = {}
+        memory: TimingMemory | None = None
+        actuated = files.scenario.plan.kind is PlanKind.ACTUATED
         while sim.simulation.getMinExpectedNumber() > 0:
             sim.simulationStep()
             now = float(sim.simulation.getTime())
@@ -534,6 +610,17 @@ def run_mode(
                     if cfg.ignore_red_light:
                         sim.vehicle.setSpeedMode(vid, _SPEED_MODE_IGNORE_RED)
             timing: SignalTiming | None = None
+            if adv is not None:
+                # The SPaT is broadcast and received every step (10 Hz and more in the
+                # field), so the consistency check always compares consecutive messages.
+                spat = _roadside_spat(sim, seen.likely_phases(), now, cfg, actuated)
+                timing, memory, issue = _vehicle_timing(spat, cfg.start_unix_s + now, cfg, memory)
+                samples += 1
+                if timing is None:
+                    issues[issue.value] = issues.get(issue.value, 0) + 1
+                else:
+                    cur = timing.current
+                    uncertain += int(cur.end_min_s != cur.end_max_s)
             for vid in sim.vehicle.getIDList():
                 track = tracks.get(vid)
                 if track is None:
@@ -555,11 +642,6 @@ def run_mode(
                     x, y = sim.vehicle.getPosition(vid)
                     d = distance_to_stop_line_m(approach_pts, float(x), float(y))
                     if d is not None:
-                        if timing is None and d <= cfg.range_m:
-                            timing = _approach_timing(sim, seen.likely_phases(), now, cfg)
-                            samples += 1
-                            cur = timing.current
-                            uncertain += int(cur.end_min_s != cur.end_max_s)
                         obs = VehicleObservation(
                             vehicle_id=vid,
                             distance_m=d,
@@ -626,4 +708,5 @@ def run_mode(
         geometry=geometry,
         timing_samples=samples,
         uncertain_timing_samples=uncertain,
+        timing_issues=tuple(sorted(issues.items())),
     )
