@@ -27,7 +27,7 @@ from glosa_core.sumo.scenario import (
     write_scenario,
 )
 
-__all__ = ["format_table", "sumo_eval_main"]
+__all__ = ["Row", "format_table", "mean_rows", "sumo_eval_main"]
 
 _DEFAULT_MODES: Final = (Mode.NONE, Mode.SUMO_GLOSA, Mode.GLOSA_CORE)
 _EXIT_NO_SUMO: Final = 3
@@ -50,16 +50,24 @@ _COLUMNS: Final = (
 )
 
 
-def _cell(metrics: RunMetrics, key: str, fmt: str) -> str:
-    value = getattr(metrics, key)
+Row = dict[str, str | int | float | None]
+"""One table row: a run's :class:`RunMetrics` as a dict, or the mean over seeds."""
+
+
+def _cell(row: Row, key: str, fmt: str) -> str:
+    value = row[key]
+    if value is None:
+        return "-"
     if key == "seed" and value == _MEAN_SEED:
         return "mean"
-    if key == "fuel_total_g":
+    if key == "fuel_total_g" and isinstance(value, int | float):
         value = value / 1000.0
+    if isinstance(value, float) and fmt == "{}":
+        return f"{value:.1f}"  # a mean of counts
     return fmt.format(value)
 
 
-def format_table(rows: Sequence[RunMetrics]) -> str:
+def format_table(rows: Sequence[Row]) -> str:
     """A plain-text table, one row per run (fuel total in kg, the rest as named).
 
     >>> from glosa_core.sumo.run import summarize, VehicleResult
@@ -67,7 +75,7 @@ def format_table(rows: Sequence[RunMetrics]) -> str:
     ...     halts_counted=1, travel_time_s=100.0, delay_s=20.0, route_length_m=1250.0,
     ...     red_light_violations=0, max_speed_mps=13.8, above_limit=False, advised_steps=0)
     >>> m = summarize((v,), scenario="fixed", mode="none", seed=1, speed_limit_mps=12.5)
-    >>> format_table([m]).splitlines()[2].split()[:6]
+    >>> format_table([dataclasses.asdict(m)]).splitlines()[2].split()[:6]
     ['fixed', 'none', '1', '1', '0.080', '80.0']
     """
     header = [name for name, _, _ in _COLUMNS]
@@ -84,28 +92,38 @@ def format_table(rows: Sequence[RunMetrics]) -> str:
     return "\n".join(lines)
 
 
-def _mean_rows(rows: Sequence[RunMetrics]) -> list[RunMetrics]:
-    # One "mean" row per scenario and mode over its seeds.
-    out: list[RunMetrics] = []
+def mean_rows(rows: Sequence[RunMetrics]) -> list[Row]:
+    """One row per scenario and mode: the mean over its seeds of every number (seed
+    ``-1``); only where a scenario and mode has at least two runs.
+
+    >>> from glosa_core.sumo.run import summarize, VehicleResult
+    >>> v = VehicleResult(vehicle_id="m0", fuel_g=80.0, co2_g=250.0, stops=1,
+    ...     halts_counted=1, travel_time_s=100.0, delay_s=20.0, route_length_m=1250.0,
+    ...     red_light_violations=0, max_speed_mps=13.8, above_limit=False, advised_steps=0)
+    >>> a = summarize((v,), scenario="fixed", mode="none", seed=1, speed_limit_mps=12.5)
+    >>> b = summarize((v, v), scenario="fixed", mode="none", seed=2, speed_limit_mps=12.5)
+    >>> m = mean_rows([a, b])[0]
+    >>> m["seed"], m["vehicles"], m["fuel_total_g"]
+    (-1, 1.5, 120.0)
+    """
+    out: list[Row] = []
     keys = list(dict.fromkeys((m.scenario, m.mode) for m in rows))
     for scenario, mode in keys:
-        group = [m for m in rows if m.scenario == scenario and m.mode == mode]
+        group = [dataclasses.asdict(m) for m in rows if m.scenario == scenario and m.mode == mode]
         if len(group) < 2:
             continue
-        values: dict[str, object] = {}
-        for f in dataclasses.fields(RunMetrics):
-            xs = [getattr(m, f.name) for m in group]
-            if f.name in ("scenario", "mode"):
-                values[f.name] = xs[0]
-            elif f.name == "seed":
-                values[f.name] = _MEAN_SEED
-            elif all(isinstance(x, int) for x in xs):
-                values[f.name] = round(statistics.fmean(xs))
-            elif all(isinstance(x, int | float) for x in xs):
-                values[f.name] = round(statistics.fmean(xs), 3)
+        row: Row = {}
+        for name in group[0]:
+            xs = [g[name] for g in group]
+            if name in ("scenario", "mode"):
+                row[name] = xs[0]
+            elif name == "seed":
+                row[name] = _MEAN_SEED
+            elif all(isinstance(x, int | float) and not isinstance(x, bool) for x in xs):
+                row[name] = round(statistics.fmean(float(x) for x in xs), 3)
             else:
-                values[f.name] = None
-        out.append(RunMetrics(**values))  # type: ignore[arg-type]
+                row[name] = None
+        out.append(row)
     return out
 
 
@@ -190,8 +208,8 @@ def sumo_eval_main(argv: Sequence[str] | None = None) -> int:
             for seed in args.seeds:
                 files = write_scenario(scenario, seed, workdir)
                 rows.extend(run_mode(files, mode, config).metrics for mode in modes)
-    means = _mean_rows(rows)
-    print(format_table(rows + means))
+    means = mean_rows(rows)
+    print(format_table([dataclasses.asdict(m) for m in rows] + means))
     if args.json is not None:
         doc = {
             "config": {
@@ -209,7 +227,7 @@ def sumo_eval_main(argv: Sequence[str] | None = None) -> int:
                 },
             },
             "runs": [dataclasses.asdict(m) for m in rows],
-            "means": [dataclasses.asdict(m) for m in means],
+            "means": means,
         }
         args.json.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     return 0
