@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's test command: a new virtual environment, the project installed from its
-# own files with the dev and sumo extras (SUMO for the software-in-the-loop tests), then lint, format check, strict typing and the tests
-# (with doctests). CI runs exactly this (see .ci/run).
+# own files with the dev and sumo extras (SUMO, for the software-in-the-loop tests), then
+# lint, format check, strict typing and the tests (with doctests). CI runs exactly this
+# (see .ci/run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV="${GLOSA_VENV:-.venv}"
