@@ -473,6 +473,12 @@ def test_all_modes_run_and_metrics_come_from_tripinfo(short_runs: dict[str, obje
             # the loop's own stop count agrees with SUMO's waitingCount
             assert v.halts_counted == v.stops
         assert result.metrics.fuel_total_g == pytest.approx(fuel_mg / 1000.0, abs=1e-3)
+        # the loop's per-step tally of libsumo's fuel rate tells the same story
+        tally = sum(v.fuel_tally_g for v in mine.values())
+        assert tally == pytest.approx(fuel_mg / 1000.0, rel=0.02)
+        for v in mine.values():
+            assert 0.0 < v.fuel_in_range_g < v.fuel_tally_g
+            assert 0.0 < v.fuel_after_line_g < v.fuel_tally_g
         assert 40.0 < result.metrics.fuel_per_car_g < 150.0  # a petrol car over 1.3 km
 
 

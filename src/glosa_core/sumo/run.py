@@ -201,6 +201,12 @@ class VehicleResult:
     max_speed_mps: float
     above_limit: bool
     advised_steps: int
+    fuel_in_range_g: float = 0.0
+    fuel_after_line_g: float = 0.0
+    fuel_tally_g: float = 0.0
+    """Per-step tally of ``vehicle.getFuelConsumption``: within the advice range of the
+    stop line, after the stop line (junction and exit), and in all (a cross-check of the
+    tripinfo figure, not a replacement)."""
 
 
 @final
@@ -227,6 +233,8 @@ class RunMetrics:
     max_speed_mps: float
     speed_limit_mps: float
     mean_green_s: float | None = None
+    fuel_in_range_per_car_g: float | None = None
+    fuel_after_line_per_car_g: float | None = None
 
 
 @final
@@ -318,6 +326,8 @@ def summarize(
         max_speed_mps=round(max(v.max_speed_mps for v in vehicles), 3),
         speed_limit_mps=speed_limit_mps,
         mean_green_s=round(statistics.fmean(green_durations_s), 3) if green_durations_s else None,
+        fuel_in_range_per_car_g=round(math.fsum(v.fuel_in_range_g for v in vehicles) / n, 3),
+        fuel_after_line_per_car_g=round(math.fsum(v.fuel_after_line_g for v in vehicles) / n, 3),
     )
 
 
@@ -332,6 +342,9 @@ class _Track:
     controlled: bool = False
     advised_steps: int = 0
     speed_factor: float = 1.0
+    fuel_in_range_mg: float = 0.0
+    fuel_after_line_mg: float = 0.0
+    fuel_mg: float = 0.0
 
 
 class _PhaseHistory:
@@ -571,6 +584,7 @@ def run_mode(
             if links and str(links[0][0]) == APPROACH_LANE
         )
         lane_limit_mps = float(sim.lane.getMaxSpeed(APPROACH_LANE))
+        approach_length_m = float(sim.lane.getLength(APPROACH_LANE))
         geometry = _geometry(sim, lane_limit_mps)
         approach = geometry.lane(_LANE_IDS[APPROACH_LANE])
         assert approach is not None
@@ -635,6 +649,12 @@ def run_mode(
                 if track.on_approach and not on_approach and color is SignalColor.RED:
                     track.violations += 1  # crossed the stop line during this step, on red
                 track.on_approach = on_approach
+                fuel_mg = float(sim.vehicle.getFuelConsumption(vid)) * dt  # mg/s x s
+                track.fuel_mg += fuel_mg
+                if not on_approach:
+                    track.fuel_after_line_mg += fuel_mg
+                elif approach_length_m - float(sim.vehicle.getLanePosition(vid)) <= cfg.range_m:
+                    track.fuel_in_range_mg += fuel_mg
                 if adv is None:
                     continue
                 target: float | None = None
@@ -690,6 +710,9 @@ def run_mode(
                 max_speed_mps=track.max_speed_mps,
                 above_limit=track.max_speed_mps > lane_limit_mps + SPEEDING_TOLERANCE_MPS,
                 advised_steps=track.advised_steps,
+                fuel_in_range_g=track.fuel_in_range_mg / _MG_PER_G,
+                fuel_after_line_g=track.fuel_after_line_mg / _MG_PER_G,
+                fuel_tally_g=track.fuel_mg / _MG_PER_G,
             )
         )
     result_vehicles = tuple(vehicles)
