@@ -9,11 +9,13 @@ target at a comfortable rate and never above the speed limit.
 * :class:`NoAdvice`: always ``None`` (the baseline).
 * :class:`SpeedLimitAdvisor`: always the speed limit, whatever the signal shows (a
   deliberately bad advisor: it drives into every red and stops there).
-* :class:`GlosaCoreAdvisor`: :func:`glosa_core.glosa.glosa_advice` on the decoded timing;
-  the target is the band speed closest to the current speed. On green with no band for
-  the current green, the adapter asks again for the next green (the red that follows
-  taken as the phase to wait out), so a vehicle that cannot make this green slows for the
-  next one instead of stopping; this fallback is the adapter's, not the library's.
+* :class:`GlosaCoreAdvisor`: :func:`glosa_core.glosa.glosa_advice` on the decoded timing
+  (:func:`glosa_core_advice`); the target is the band's upper speed (the earliest arrival
+  in green, :attr:`BandTarget.HIGHEST`) or the band speed closest to the current speed
+  (:attr:`BandTarget.CLOSEST_TO_CURRENT`). Where the current green gives no band, the
+  adapter asks again for the greens after it (each with the red before it as the phase to
+  wait out), so a vehicle that cannot make this green slows for the next one instead of
+  stopping; this fallback is the adapter's, not the library's.
 
 SUMO's own GLOSA device is not an advisor here: SUMO applies it inside the simulation
 (see ``glosa_core.sumo.run.Mode.SUMO_GLOSA``).
@@ -261,18 +263,34 @@ def _closest(v: float, lo: float, hi: float) -> float:
 @final
 @dataclass(frozen=True, slots=True)
 class GlosaCoreAdvisor:
-    """glosa_core's GLOSA within ``range_m`` of the stop line: the band speed closest to
-    the current speed (so a vehicle inside the band keeps its speed).
+    """glosa_core's GLOSA within ``range_m`` of the stop line (:func:`glosa_core_advice`),
+    as one speed of the band.
 
     Parameters
     ----------
     range_m : float
-        Advice starts this far before the stop line (the SPaT/MAP reception range).
+        Advice starts this far before the stop line (the SPaT/MAP reception range), m.
     margin_s : float
         Arrival margin inside the green window, s.
     options : GlosaOptions
         Passed to :func:`~glosa_core.glosa.glosa_advice` (default: robust timing with
         acceleration).
+    target : BandTarget
+        Which speed of the band (default :attr:`BandTarget.HIGHEST`; ``docs/sumo.md``
+        compares the two).
+
+    Examples
+    --------
+    >>> from glosa_core.signal import MovementPhaseState as S, signal_color
+    >>> ev = lambda s, t: DecodedEvent(state=s, color=signal_color(s), end_min_s=t,
+    ...                                end_max_s=t, end_likely_s=t)
+    >>> t = SignalTiming(signal_group=1, events=(ev(S.PROTECTED_MOVEMENT_ALLOWED, 20.0),))
+    >>> obs = VehicleObservation(vehicle_id="v", distance_m=230.0, speed_mps=11.0,
+    ...                          speed_limit_mps=13.9, timing=t)
+    >>> GlosaCoreAdvisor().advise(obs)  # 230 m in 19 s: not at 11 m/s, at the limit yes
+    13.9
+    >>> 11.0 < GlosaCoreAdvisor(target=BandTarget.CLOSEST_TO_CURRENT).advise(obs) < 13.9
+    True
     """
 
     range_m: float = DEFAULT_RANGE_M
@@ -286,9 +304,11 @@ class GlosaCoreAdvisor:
         check_nonnegative("margin_s", self.margin_s)
         if not isinstance(self.options, GlosaOptions):
             raise InvalidInputError("options", "a GlosaOptions", self.options)
+        if not isinstance(self.target, BandTarget):
+            raise InvalidInputError("target", "a BandTarget", self.target)
 
     def advise(self, observation: VehicleObservation) -> float | None:
-        """The band speed closest to the current speed, or ``None`` without a band."""
+        """The target speed of the band, m/s, or ``None`` without a band or out of range."""
         if observation.distance_m > self.range_m:
             return None
         advice = glosa_core_advice(observation, margin_s=self.margin_s, options=self.options)

@@ -18,8 +18,8 @@ Each step of SUMO:
    (:data:`APPLY_ACCEL_MPS2`, :data:`APPLY_DECEL_MPS2`) and never above the MAP's speed
    limit. SUMO never lets a vehicle exceed its driver's desired speed (speed factor times
    the lane limit), even on command, so while advised a driver whose speed factor is
-   below 1 gets factor 1 (a driver who follows the advice; SUMO's own GLOSA device
-   raises the factor in the same way, up to its max-speedfactor). ``None`` hands the
+   below 1 gets factor 1 (a driver who follows the advice; SUMO's own GLOSA device has
+   its max-speedfactor for the same purpose). ``None`` hands the
    vehicle back to SUMO's driver (``setSpeed(-1)``, its own speed factor again). SUMO's
    safety checks stay on (speed mode 31): the simulated driver still brakes for a red
    light and for the car ahead, whatever the advice;
@@ -159,6 +159,8 @@ class RunConfig:
         glosa_core's arrival margin inside green.
     glosa_options : GlosaOptions
         glosa_core's algorithm options.
+    band_target : BandTarget
+        Which speed of glosa_core's band is driven (default the highest).
     ignore_red_light : bool
         Test hook: approach vehicles get a speed mode that does not stop for red lights
         (checks that the violation count can count).
@@ -182,6 +184,8 @@ class RunConfig:
         check_nonnegative("margin_s", self.margin_s)
         if not isinstance(self.edition, J2735Edition):
             raise InvalidInputError("edition", "a J2735Edition", self.edition)
+        if not isinstance(self.band_target, BandTarget):
+            raise InvalidInputError("band_target", "a BandTarget", self.band_target)
 
 
 @final
@@ -551,8 +555,11 @@ def run_mode(
     mode : Mode
     config : RunConfig, optional
     advisor : Advisor, optional
-        Replaces the mode's advisor (for :attr:`Mode.SUMO_GLOSA` it is added on top of
-        SUMO's device; normally leave it ``None``).
+        Replaces the mode's advisor; for :attr:`Mode.SUMO_GLOSA` it is added on top of
+        SUMO's device. A given advisor makes the run an advised one: the equipped drivers
+        keep the limit (``setMaxSpeed``) as in :attr:`Mode.GLOSA_CORE`, and the metrics'
+        ``mode`` is the advisor's name. ``Mode.SUMO_GLOSA`` with ``NoAdvice(name=...)`` is
+        SUMO's device with the limit kept (``docs/sumo.md``).
     output_dir : pathlib.Path, optional
         Where SUMO writes its tripinfo; default the scenario's directory.
 
