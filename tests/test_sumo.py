@@ -38,11 +38,14 @@ from glosa_core.sumo.scenario import (
     APPROACH_LANE,
     MIN_HEADWAY_S,
     PlanKind,
+    ScenarioFiles,
     SignalPlan,
     actuated_scenario,
     demand,
     fixed_time_scenario,
+    netconvert_binary,
     program_xml,
+    write_scenario,
 )
 from glosa_core.sumo.spat_adapter import (
     DecodedEvent,
@@ -416,8 +419,6 @@ def test_advisors_without_timing_and_out_of_range() -> None:
 try:
     import libsumo
 
-    from glosa_core.sumo.scenario import ScenarioFiles, netconvert_binary, write_scenario
-
     netconvert_binary()
     HAVE_SUMO = True
 except (ImportError, FileNotFoundError):
@@ -581,3 +582,15 @@ def test_sumo_eval_main_prints_and_writes_json(
     assert all(r["vehicles"] == 4 for r in doc["runs"])
     assert all(math.isfinite(r["fuel_total_g"]) for r in doc["runs"])
     assert doc["config"]["sumo_glosa_options"]["device.glosa.range"] == doc["config"]["range_m"]
+
+
+def test_sumo_eval_main_says_when_sumo_is_missing(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import sys
+
+    from glosa_core.sumo.cli import sumo_eval_main
+
+    monkeypatch.setitem(sys.modules, "libsumo", None)  # makes "import libsumo" fail
+    assert sumo_eval_main(["--vehicles", "2"]) == 3
+    assert "sumo" in capsys.readouterr().err
