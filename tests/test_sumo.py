@@ -594,3 +594,24 @@ def test_sumo_eval_main_says_when_sumo_is_missing(
     monkeypatch.setitem(sys.modules, "libsumo", None)  # makes "import libsumo" fail
     assert sumo_eval_main(["--vehicles", "2"]) == 3
     assert "sumo" in capsys.readouterr().err
+
+
+@needs_sumo
+def test_application_layer_in_the_loop(short_files: ScenarioFiles) -> None:
+    """The whole OBU layer (glosa_core.app.evaluate on lat/lon fixes, the MAP and the
+    SPaT) runs in the loop: it matches the lane, trusts the timing, and its advice never
+    makes a car run a red or exceed the limit, nor stop more often than without advice."""
+    from glosa_core.sumo.advisors import ApplicationLayerAdvisor
+    from glosa_core.sumo.run import Mode, RunConfig, advisor_for, run_mode
+
+    cfg = RunConfig()
+    adv = advisor_for(Mode.GLOSA_CORE_APP, cfg)
+    assert isinstance(adv, ApplicationLayerAdvisor)
+    result = run_mode(short_files, Mode.GLOSA_CORE_APP, cfg, advisor=adv)
+    none = run_mode(short_files, Mode.NONE, cfg)
+    assert adv.reasons.get("ok", 0) > 0.9 * sum(adv.reasons.values())
+    assert set(adv.reasons) <= {"ok", "lane-acquiring"}
+    assert sum(v.advised_steps for v in result.vehicles) > 0
+    assert result.metrics.red_light_violations == 0
+    assert result.metrics.cars_above_limit == 0
+    assert result.metrics.stops_total <= none.metrics.stops_total

@@ -55,19 +55,23 @@ from typing import Final, final
 from xml.etree import ElementTree as ET
 
 from glosa_core._check import check_nonnegative, check_positive, check_range
+from glosa_core.app import AppConfig, Fix, PreparedMap, ReceivedSpat, prepare_map
 from glosa_core.edition import J2735Edition
 from glosa_core.errors import InvalidInputError
+from glosa_core.geometry import frame_for
 from glosa_core.glosa import GlosaOptions
-from glosa_core.mapdata import IntersectionGeometry, IntersectionReferenceId, Position3D
+from glosa_core.mapdata import IntersectionGeometry, IntersectionReferenceId, MapData, Position3D
 from glosa_core.signal import SignalColor, signal_color
-from glosa_core.spat import IntersectionState, IntersectionStatus
+from glosa_core.spat import IntersectionState, IntersectionStatus, Spat
 from glosa_core.sumo.advisors import (
     DEFAULT_ARRIVAL_MARGIN_S,
     DEFAULT_RANGE_M,
     Advisor,
+    ApplicationLayerAdvisor,
     BandTarget,
     GlosaCoreAdvisor,
     NoAdvice,
+    ObuInputs,
     SpeedLimitAdvisor,
     VehicleObservation,
 )
@@ -135,6 +139,7 @@ class Mode(enum.Enum):
     SUMO_GLOSA = "sumo-glosa"
     GLOSA_CORE = "glosa_core"
     SPEED_LIMIT = "speed-limit"
+    GLOSA_CORE_APP = "glosa_core-app"
 
 
 @final
@@ -267,6 +272,12 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
         return NoAdvice()
     if mode is Mode.SPEED_LIMIT:
         return SpeedLimitAdvisor()
+    if mode is Mode.GLOSA_CORE_APP:
+        return ApplicationLayerAdvisor(
+            range_m=config.range_m,
+            config=AppConfig(edition=config.edition, glosa=config.glosa_options),
+            target=config.band_target,
+        )
     if mode is Mode.GLOSA_CORE:
         return GlosaCoreAdvisor(
             range_m=config.range_m,
@@ -599,7 +610,17 @@ def run_mode(
         map_limit = geometry.vehicle_max_speed_mps()
         limit_mps = lane_limit_mps if map_limit is None else map_limit
         phases = _program(sim, link_index)
-        advised = mode in (Mode.GLOSA_CORE, Mode.SPEED_LIMIT) or advisor is not None
+        advised = (
+            mode in (Mode.GLOSA_CORE, Mode.SPEED_LIMIT, Mode.GLOSA_CORE_APP) or advisor is not None
+        )
+        obu = isinstance(adv, ApplicationLayerAdvisor)
+        frame = frame_for(geometry)
+        prepared = prepare_map(
+            MapData(msg_issue_revision=1, intersections=(geometry,)),
+            receive_unix_s=cfg.start_unix_s,
+        )
+        received_spat: ReceivedSpat | None = None
+        maps: tuple[PreparedMap, ...] = prepared
         greens: list[float] = []
         green_since: float | None = None
         seen = _PhaseHistory(phases)
@@ -636,6 +657,14 @@ def run_mode(
                 # field), so the consistency check always compares consecutive messages.
                 spat = _roadside_spat(sim, seen.likely_phases(), now, cfg, actuated)
                 timing, memory, issue = _vehicle_timing(spat, cfg.start_unix_s + now, cfg, memory)
+                if obu:  # what the OBU holds: this step's SPaT, the MAP (1 Hz, fresh)
+                    received_spat = ReceivedSpat(
+                        spat=Spat(intersections=(spat,)), receive_unix_s=cfg.start_unix_s + now
+                    )
+                    maps = tuple(
+                        dataclasses.replace(p, receive_unix_s=cfg.start_unix_s + math.floor(now))
+                        for p in prepared
+                    )
                 samples += 1
                 if timing is None:
                     issues[issue.value] = issues.get(issue.value, 0) + 1
@@ -669,12 +698,27 @@ def run_mode(
                     x, y = sim.vehicle.getPosition(vid)
                     d = distance_to_stop_line_m(approach_pts, float(x), float(y))
                     if d is not None:
+                        inputs = None
+                        if obu and received_spat is not None:
+                            where = frame.from_enu(float(x), float(y))
+                            inputs = ObuInputs(
+                                fix=Fix(
+                                    time_unix_s=cfg.start_unix_s + now,
+                                    lat_deg=where.lat_deg,
+                                    lon_deg=where.lon_deg,
+                                    speed_mps=speed,
+                                    heading_deg=float(sim.vehicle.getAngle(vid)) % 360.0,
+                                ),
+                                maps=maps,
+                                spats=(received_spat,),
+                            )
                         obs = VehicleObservation(
                             vehicle_id=vid,
                             distance_m=d,
                             speed_mps=speed,
                             speed_limit_mps=limit_mps,
                             timing=timing if d <= cfg.range_m else None,
+                            obu=inputs,
                         )
                         target = adv.advise(obs)
                 if target is None:
