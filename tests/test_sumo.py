@@ -455,7 +455,7 @@ def _trips(path: Path) -> dict[str, ET.Element]:
 def test_all_modes_run_and_metrics_come_from_tripinfo(short_runs: dict[str, object]) -> None:
     from glosa_core.sumo.run import RunResult
 
-    assert set(short_runs) == {"none", "sumo-glosa", "glosa_core", "speed-limit"}
+    assert set(short_runs) == {"none", "sumo-glosa", "glosa_core", "speed-limit", "glosa_core-app"}
     for result in short_runs.values():
         assert isinstance(result, RunResult)
         trips = _trips(result.tripinfo_file)
