@@ -614,10 +614,16 @@ def run_mode(
             mode in (Mode.GLOSA_CORE, Mode.SPEED_LIMIT, Mode.GLOSA_CORE_APP) or advisor is not None
         )
         obu = isinstance(adv, ApplicationLayerAdvisor)
-        frame = frame_for(geometry)
-        prepared = prepare_map(
-            MapData(msg_issue_revision=1, intersections=(geometry,)),
-            receive_unix_s=cfg.start_unix_s,
+        # The OBU's inputs, only where the application layer runs (PROJ and the MAP
+        # compilation cost time).
+        frame = frame_for(geometry) if obu else None
+        prepared = (
+            prepare_map(
+                MapData(msg_issue_revision=1, intersections=(geometry,)),
+                receive_unix_s=cfg.start_unix_s,
+            )
+            if obu
+            else ()
         )
         received_spat: ReceivedSpat | None = None
         maps: tuple[PreparedMap, ...] = prepared
@@ -652,9 +658,12 @@ def run_mode(
                     if cfg.ignore_red_light:
                         sim.vehicle.setSpeedMode(vid, _SPEED_MODE_IGNORE_RED)
             timing: SignalTiming | None = None
-            if adv is not None:
-                # The SPaT is broadcast and received every step (10 Hz and more in the
-                # field), so the consistency check always compares consecutive messages.
+            if adv is not None and int(sim.lane.getLastStepVehicleNumber(APPROACH_LANE)) == 0:
+                memory = None  # nobody on the approach receives: the next car starts afresh
+            elif adv is not None:
+                # The SPaT is broadcast every step (10 Hz and more in the field) and read
+                # while cars are on the approach, so the consistency check compares
+                # consecutive messages.
                 spat = _roadside_spat(sim, seen.likely_phases(), now, cfg, actuated)
                 timing, memory, issue = _vehicle_timing(spat, cfg.start_unix_s + now, cfg, memory)
                 if obu:  # what the OBU holds: this step's SPaT, the MAP (1 Hz, fresh)
@@ -699,7 +708,7 @@ def run_mode(
                     d = distance_to_stop_line_m(approach_pts, float(x), float(y))
                     if d is not None:
                         inputs = None
-                        if obu and received_spat is not None:
+                        if frame is not None and received_spat is not None:
                             where = frame.from_enu(float(x), float(y))
                             inputs = ObuInputs(
                                 fix=Fix(
