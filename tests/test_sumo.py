@@ -22,6 +22,7 @@ from glosa_core.glosa import AdviceReason, GlosaOptions
 from glosa_core.mapdata import Position3D
 from glosa_core.signal import MovementPhaseState, SignalColor, signal_color
 from glosa_core.sumo.advisors import (
+    BandTarget,
     GlosaCoreAdvisor,
     NoAdvice,
     SpeedLimitAdvisor,
@@ -615,3 +616,54 @@ def test_application_layer_in_the_loop(short_files: ScenarioFiles) -> None:
     assert result.metrics.red_light_violations == 0
     assert result.metrics.cars_above_limit == 0
     assert result.metrics.stops_total <= none.metrics.stops_total
+
+
+_STATES = st.sampled_from([R, G, Y, MovementPhaseState.PERMISSIVE_MOVEMENT_ALLOWED])
+
+
+@st.composite
+def _timings(draw: st.DrawFn) -> SignalTiming:
+    n = draw(st.integers(1, 8))
+    t = draw(st.floats(-5.0, 60.0))
+    events = []
+    for _ in range(n):
+        spread = draw(st.floats(0.0, 40.0))
+        state = draw(_STATES)
+        events.append(
+            DecodedEvent(
+                state=state,
+                color=signal_color(state),
+                end_min_s=t,
+                end_max_s=t + spread,
+                end_likely_s=t + draw(st.floats(0.0, 1.0)) * spread,
+            )
+        )
+        t += spread + draw(st.floats(0.5, 60.0))
+    return SignalTiming(signal_group=1, events=tuple(events))
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    timing=_timings(),
+    distance_m=st.floats(-20.0, 1000.0),
+    speed_mps=st.floats(0.0, 20.0),
+    target=st.sampled_from(list(BandTarget)),
+)
+def test_glosa_core_advisor_never_advises_above_the_limit_nor_raises(
+    timing: SignalTiming, distance_m: float, speed_mps: float, target: BandTarget
+) -> None:
+    """Property: for any announced timing (any colours, stale or uncertain end times), the
+    advisor returns None or a speed in [0, limit], and raises nothing."""
+    adv = GlosaCoreAdvisor(range_m=1000.0, target=target)
+    out = adv.advise(
+        VehicleObservation(
+            vehicle_id="v",
+            distance_m=distance_m,
+            speed_mps=speed_mps,
+            speed_limit_mps=LIMIT_MPS,
+            timing=timing,
+        )
+    )
+    if out is not None:
+        assert 0.0 <= out <= LIMIT_MPS
+        assert distance_m > 0.0
