@@ -58,6 +58,7 @@ from glosa_core._check import check_nonnegative, check_positive, check_range
 from glosa_core.app import AppConfig, Fix, PreparedMap, ReceivedSpat, prepare_map
 from glosa_core.edition import J2735Edition
 from glosa_core.errors import InvalidInputError
+from glosa_core.frame import LocalFrame
 from glosa_core.geometry import frame_for
 from glosa_core.glosa import GlosaOptions
 from glosa_core.mapdata import IntersectionGeometry, IntersectionReferenceId, MapData, Position3D
@@ -362,6 +363,64 @@ class _Track:
     fuel_mg: float = 0.0
 
 
+class _GreenTimer:
+    # Durations of the approach's greens, seen from their start to their end.
+    __slots__ = ("_durations", "_previous", "_since")
+
+    def __init__(self) -> None:
+        self._durations: list[float] = []
+        self._previous: SignalColor | None = None
+        self._since: float | None = None
+
+    def observe(self, color: SignalColor, now_s: float) -> None:
+        if color is self._previous:
+            return
+        if color is SignalColor.GREEN:
+            self._since = now_s
+        elif self._previous is SignalColor.GREEN and self._since is not None:
+            self._durations.append(now_s - self._since)
+        self._previous = color
+
+    def durations_s(self) -> tuple[float, ...]:
+        return tuple(self._durations[1:])  # the first green may have begun before t = 0
+
+
+def _fix(frame: LocalFrame, x_m: float, y_m: float, unix_s: float, speed_mps: float) -> Fix:
+    # A GPS fix from SUMO's plane (the MAP's local frame), without heading.
+    where = frame.from_enu(x_m, y_m)
+    return Fix(
+        time_unix_s=unix_s, lat_deg=where.lat_deg, lon_deg=where.lon_deg, speed_mps=speed_mps
+    )
+
+
+def _apply(
+    sim: object,
+    vid: str,
+    track: _Track,
+    target: float | None,
+    speed_mps: float,
+    limit_mps: float,
+    dt_s: float,
+) -> None:
+    # Drive a target speed (or hand the car back to SUMO's driver on None).
+    vehicle = sim.vehicle  # type: ignore[attr-defined]
+    if target is None:
+        if track.controlled:
+            vehicle.setSpeed(vid, -1.0)
+            vehicle.setSpeedFactor(vid, track.speed_factor)
+            track.controlled = False
+        return
+    if not track.controlled:
+        # SUMO caps even a commanded speed at the driver's own desired speed (speed factor
+        # x lane limit): a driver who follows the advice may drive up to the limit.
+        vehicle.setSpeedFactor(vid, max(track.speed_factor, 1.0))
+    goal = min(max(target, 0.0), limit_mps)
+    step = min(max(goal - speed_mps, -APPLY_DECEL_MPS2 * dt_s), APPLY_ACCEL_MPS2 * dt_s)
+    vehicle.setSpeed(vid, speed_mps + step)
+    track.controlled = True
+    track.advised_steps += 1
+
+
 class _PhaseHistory:
     # The roadside's likelyTime predictor: the mean duration seen so far for each phase
     # (the program's nominal duration until one has been seen), within [minDur, maxDur].
@@ -627,10 +686,8 @@ def run_mode(
         )
         received_spat: ReceivedSpat | None = None
         maps: tuple[PreparedMap, ...] = prepared
-        greens: list[float] = []
-        green_since: float | None = None
+        greens = _GreenTimer()
         seen = _PhaseHistory(phases)
-        previous_color: SignalColor | None = None
         samples = uncertain = 0
         issues: dict[str, int] = {}
         memory: TimingMemory | None = None
@@ -644,12 +701,7 @@ def run_mode(
             color = signal_color(
                 phase_state(str(sim.trafficlight.getRedYellowGreenState(TLS_ID))[link_index])
             )
-            if color is not previous_color:
-                if color is SignalColor.GREEN:
-                    green_since = now
-                elif previous_color is SignalColor.GREEN and green_since is not None:
-                    greens.append(now - green_since)  # only greens seen from start to end
-                previous_color = color
+            greens.observe(color, now)
             for vid in sim.simulation.getDepartedIDList():
                 if vid in main_ids:
                     tracks[vid] = _Track(speed_factor=float(sim.vehicle.getSpeedFactor(vid)))
@@ -709,15 +761,10 @@ def run_mode(
                     if d is not None:
                         inputs = None
                         if frame is not None and received_spat is not None:
-                            where = frame.from_enu(float(x), float(y))
+                            fix = _fix(frame, float(x), float(y), cfg.start_unix_s + now, speed)
+                            heading = float(sim.vehicle.getAngle(vid)) % 360.0
                             inputs = ObuInputs(
-                                fix=Fix(
-                                    time_unix_s=cfg.start_unix_s + now,
-                                    lat_deg=where.lat_deg,
-                                    lon_deg=where.lon_deg,
-                                    speed_mps=speed,
-                                    heading_deg=float(sim.vehicle.getAngle(vid)) % 360.0,
-                                ),
+                                fix=dataclasses.replace(fix, heading_deg=heading),
                                 maps=maps,
                                 spats=(received_spat,),
                             )
@@ -730,22 +777,7 @@ def run_mode(
                             obu=inputs,
                         )
                         target = adv.advise(obs)
-                if target is None:
-                    if track.controlled:
-                        sim.vehicle.setSpeed(vid, -1.0)
-                        sim.vehicle.setSpeedFactor(vid, track.speed_factor)
-                        track.controlled = False
-                    continue
-                if not track.controlled:
-                    # SUMO caps even a commanded speed at the driver's own desired speed
-                    # (speed factor x lane limit): a driver who follows the advice may
-                    # drive up to the limit while advised.
-                    sim.vehicle.setSpeedFactor(vid, max(track.speed_factor, 1.0))
-                goal = min(max(target, 0.0), limit_mps)
-                step = min(max(goal - speed, -APPLY_DECEL_MPS2 * dt), APPLY_ACCEL_MPS2 * dt)
-                sim.vehicle.setSpeed(vid, speed + step)
-                track.controlled = True
-                track.advised_steps += 1
+                _apply(sim, vid, track, target, speed, limit_mps, dt)
     finally:
         sim.close()
     trips = _read_tripinfo(tripinfo, main_ids)
@@ -782,7 +814,7 @@ def run_mode(
         mode=mode.value if advisor is None else advisor.name,
         seed=files.seed,
         speed_limit_mps=lane_limit_mps,
-        green_durations_s=tuple(greens[1:]),  # the first green may have started before t=0
+        green_durations_s=greens.durations_s(),
     )
     return RunResult(
         metrics=metrics,
