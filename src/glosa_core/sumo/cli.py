@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Final
 
+from glosa_core.glosa import GlosaOptions
 from glosa_core.sumo.advisors import DEFAULT_RANGE_M, BandTarget
 from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
 from glosa_core.sumo.scenario import (
@@ -158,6 +159,13 @@ def _parser() -> argparse.ArgumentParser:
         default=BandTarget.HIGHEST.value,
         help="which speed of glosa_core's band is driven (default highest)",
     )
+    p.add_argument(
+        "--glosa-options",
+        choices=("default", "paper"),
+        default="default",
+        help="glosa_core's GlosaOptions: default (robust timing, acceleration) or "
+        "paper (GlosaOptions.paper(): minEndTime as exact, constant speed)",
+    )
     p.add_argument("--json", type=Path, default=None, help="write the figures here")
     p.add_argument(
         "--workdir", type=Path, default=None, help="keep SUMO's files here (default: a temp dir)"
@@ -198,6 +206,7 @@ def sumo_eval_main(argv: Sequence[str] | None = None) -> int:
         range_m=args.range_m,
         step_length_s=args.step_length,
         band_target=BandTarget(args.band_target),
+        glosa_options=GlosaOptions.paper() if args.glosa_options == "paper" else GlosaOptions(),
     )
     modes = [Mode(m) for m in args.modes]
     rows: list[RunMetrics] = []
@@ -217,6 +226,7 @@ def sumo_eval_main(argv: Sequence[str] | None = None) -> int:
                 "step_length_s": config.step_length_s,
                 "margin_s": config.margin_s,
                 "band_target": config.band_target.value,
+                "glosa_options": args.glosa_options,
                 "start_unix_s": config.start_unix_s,
                 "edition": config.edition.name,
                 "vehicles": args.vehicles,
