@@ -10,7 +10,8 @@ only when a simulation is built or run, so importing it needs neither.
   TimeMarks (min, max and likely end times), and their decoding.
 * :mod:`glosa_core.sumo.geometry`: the approach as a MAP IntersectionGeometry, and the
   distance to the stop line from it.
-* :mod:`glosa_core.sumo.advisors`: the advisor protocol and its implementations.
+* :mod:`glosa_core.sumo.advisors`: the advisor protocol and its implementations (no
+  advice, the speed limit, glosa_core's GLOSA, the whole application layer).
 * :mod:`glosa_core.sumo.run`: the loop and the metrics from SUMO's outputs.
 * :mod:`glosa_core.sumo.cli`: ``sumo_eval_main``, the ``glosa-core sumo-eval`` command.
 
@@ -19,14 +20,25 @@ See ``docs/sumo.md`` for the scenario, the modes, the metric definitions and res
 
 from glosa_core.sumo.advisors import (
     Advisor,
+    ApplicationLayerAdvisor,
     BandTarget,
     GlosaCoreAdvisor,
     NoAdvice,
+    ObuInputs,
     SpeedLimitAdvisor,
     VehicleObservation,
     glosa_core_advice,
 )
-from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, RunResult, VehicleResult, run_mode
+from glosa_core.sumo.cli import sumo_eval_main
+from glosa_core.sumo.run import (
+    Mode,
+    RunConfig,
+    RunMetrics,
+    RunResult,
+    VehicleResult,
+    advisor_for,
+    run_mode,
+)
 from glosa_core.sumo.scenario import (
     PlanKind,
     Scenario,
@@ -39,10 +51,12 @@ from glosa_core.sumo.scenario import (
 
 __all__ = [
     "Advisor",
+    "ApplicationLayerAdvisor",
     "BandTarget",
     "GlosaCoreAdvisor",
     "Mode",
     "NoAdvice",
+    "ObuInputs",
     "PlanKind",
     "RunConfig",
     "RunMetrics",
@@ -54,8 +68,10 @@ __all__ = [
     "VehicleObservation",
     "VehicleResult",
     "actuated_scenario",
+    "advisor_for",
     "fixed_time_scenario",
     "glosa_core_advice",
     "run_mode",
+    "sumo_eval_main",
     "write_scenario",
 ]
