@@ -430,3 +430,11 @@ def test_demo_every_s_prints_fewer_lines_and_refuses_zero() -> None:
     err = io.StringIO()
     assert run_demo(_demo_args(every_s=0.0), out=io.StringIO(), err=err) == 2
     assert "--every-s" in err.getvalue()
+
+
+def test_sumo_eval_is_reachable_from_the_main_command() -> None:
+    """`glosa-core sumo-eval --help` is dispatched to the SUMO evaluation's own parser."""
+    proc = _cli("sumo-eval", "--help")
+    assert proc.returncode == 0, proc.stderr
+    assert "--seeds" in proc.stdout
+    assert "sumo-eval" in _cli("--help").stdout

@@ -40,11 +40,23 @@ def _parser() -> argparse.ArgumentParser:
     )
     add_replay_arguments(replay)
     replay.set_defaults(func=_replay)
+    # Listed here for --help; its own parser (glosa_core.sumo.cli) reads its arguments.
+    sub.add_parser(
+        "sumo-eval",
+        help="software in the loop with Eclipse SUMO: no advice vs SUMO's GLOSA vs glosa_core"
+        " (the sumo extra; see glosa-core sumo-eval --help)",
+        add_help=False,
+    )
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``glosa-core`` and ``python -m glosa_core``."""
-    args = _parser().parse_args(argv)
+    arguments = list(sys.argv[1:] if argv is None else argv)
+    if arguments[:1] == ["sumo-eval"]:
+        from glosa_core.sumo.cli import sumo_eval_main
+
+        return sumo_eval_main(arguments[1:])
+    args = _parser().parse_args(arguments)
     code: int = args.func(args)
     return code
