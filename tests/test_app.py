@@ -602,3 +602,19 @@ def test_a_new_map_revision_replaces_the_old_and_drops_the_held_lane() -> None:
     assert ev2.reason is Reason.OK
     assert state2.map_revision == 2
     assert state2.last_spat_message_unix_s is not None
+
+
+def test_a_predicted_next_green_bounds_the_window_on_red() -> None:
+    """With a later green MovementEvent, the band on red aims at that green's window and
+    not at an open-ended one (a band speed must arrive before the green ends)."""
+    f = fix_on_lane1(100.0, T0 + 0.1, speed=8.0)
+    ev, _ = run(
+        f, [spat(T0, (S.STOP_AND_REMAIN, 10.0, 10.0), (S.PROTECTED_MOVEMENT_ALLOWED, 30.0, 30.0))]
+    )
+    assert ev.reason is Reason.OK
+    assert ev.advice is not None
+    assert ev.advice.window_start_s == pytest.approx(9.9, abs=0.06)
+    assert ev.advice.window_end_s == pytest.approx(29.9, abs=0.06)
+    alone, _ = run(f, [spat(T0, (S.STOP_AND_REMAIN, 10.0, 10.0))])
+    assert alone.advice is not None
+    assert alone.advice.window_end_s == math.inf

@@ -30,6 +30,7 @@ Hysteresis (documented parameters in :class:`AppConfig`):
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Final, final
@@ -718,7 +719,7 @@ def _approach(
             None if confidence is None else float(confidence),
             float(yellow),
             None,
-            None,
+            _next_green_duration(timing),
             config.glosa,
         )
         warning = advice.rlvw_warning
@@ -785,6 +786,18 @@ def _learn_yellow(w: _Work, timing: MovementTiming, config: AppConfig) -> None:
         seen = timing.remaining_min_s + max(0.0, timing.at_unix_s - timing.message_unix_s)
         w.yellow_s = seen if w.yellow_s is None else max(w.yellow_s, seen)
     w.yellow_seen_state = is_yellow
+
+
+def _next_green_duration(timing: MovementTiming) -> float | None:
+    """How long the next green lasts, where the SPaT predicts its start and end (a later
+    MovementEvent): bounds the window the band aims at on yellow and red, so the advice
+    does not crawl towards a green that will be over."""
+    if timing.color is SignalColor.GREEN:
+        return None
+    start, end = timing.next_green_start_unix_s, timing.next_green_end_unix_s
+    if start is None or end is None or not (math.isfinite(end) and end > start):
+        return None
+    return end - start
 
 
 def _confidence(timing: MovementTiming) -> float | None:
