@@ -38,15 +38,16 @@ from typing import Final, final
 from glosa_core._check import check_finite, check_nonnegative, check_range
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import InvalidInputError
-from glosa_core.geometry import CompiledIntersection, compile_intersection
+from glosa_core.geometry import CompiledIntersection, LaneFilter, compile_intersection
 from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice, _advice
 from glosa_core.lanematch import (
+    DEFAULT_AMBIGUITY_MARGIN_M,
     DEFAULT_HEADING_TOLERANCE_DEG,
     DEFAULT_WIDTH_FACTOR,
-    LaneMatch,
     MatchStatus,
-    match_lane,
-    match_on_lane,
+    _FixMatch,
+    _match_lane_core,
+    _match_on_lane_core,
     signal_group_for,
 )
 from glosa_core.mapdata import (
@@ -69,11 +70,11 @@ from glosa_core.timemark import (
 )
 from glosa_core.timing import (
     DEFAULT_MONOTONIC_SLACK_S,
-    MovementTiming,
     TimingIssue,
     TimingMemory,
-    _movement_timing,
-    check_timing_consistency,
+    _consistency_issue,
+    _movement_timing_core,
+    _Timing,
 )
 
 __all__ = [
@@ -456,18 +457,18 @@ class _Work:
         )
 
 
-def _lateral(m: LaneMatch) -> float:
+def _lateral(m: _FixMatch) -> float:
     return 0.0 if m.lateral_offset_m is None else m.lateral_offset_m
 
 
 def _locate(
     fix: Fix, maps: Sequence[PreparedMap], w: _Work, config: AppConfig
-) -> tuple[PreparedMap | None, Lane | None, LaneMatch | None, Reason]:
+) -> tuple[PreparedMap | None, Lane | None, _FixMatch | None, Reason]:
     """Match the fix against every fresh MAP and apply the lane hysteresis to ``w``."""
     best_map: PreparedMap | None = None
-    best: LaneMatch | None = None
+    best: _FixMatch | None = None
     held_map: PreparedMap | None = None
-    held: LaneMatch | None = None
+    held: _FixMatch | None = None
     ambiguous = False
     for prepared in maps:
         if prepared.key == w.intersection and prepared.geometry.revision != w.map_revision:
@@ -475,14 +476,20 @@ def _locate(
         # to_enu_fast without its checks (the Fix has checked latitude, longitude and
         # elevation) and without building an EnuPoint: only east and north are used.
         east, north = prepared.compiled.frame._east_north_fast(fix.lat_deg, fix.lon_deg)
-        m = match_lane(
-            prepared.compiled,
+        # match_lane without re-checking its arguments (the Fix and the AppConfig are
+        # validated, the position is finite) and without building a LaneMatch.
+        compiled = prepared.compiled
+        core = _match_lane_core(
+            compiled,
             east,
             north,
             fix.heading_deg,
-            heading_tolerance_deg=config.heading_tolerance_deg,
-            width_factor=config.width_factor,
+            LaneFilter.INGRESS,
+            config.heading_tolerance_deg,
+            config.width_factor,
+            DEFAULT_AMBIGUITY_MARGIN_M,
         )
+        m = _FixMatch(compiled, core, east, north)
         if m.status is MatchStatus.MATCHED:
             if best is None or abs(_lateral(m)) < abs(_lateral(best)):
                 best, best_map = m, prepared
@@ -492,15 +499,16 @@ def _locate(
             if m.lane_id == w.lane_id and m.status is MatchStatus.MATCHED:
                 held, held_map = m, prepared  # the best match is the held lane: no rework
             else:
-                h = match_on_lane(
-                    prepared.compiled,
+                held_core = _match_on_lane_core(
+                    compiled,
                     w.lane_id,
                     east,
                     north,
                     fix.heading_deg,
-                    heading_tolerance_deg=config.heading_tolerance_deg,
-                    width_factor=config.width_factor * config.lane_hold_width_factor,
+                    config.heading_tolerance_deg,
+                    config.width_factor * config.lane_hold_width_factor,
                 )
+                h = _FixMatch(compiled, held_core, east, north)
                 if h.status is MatchStatus.MATCHED:
                     held, held_map = h, prepared
     if held is not None and held_map is not None:
@@ -654,7 +662,7 @@ def _approach(
     fix: Fix,
     prepared: PreparedMap,
     lane: Lane,
-    match: LaneMatch,
+    match: _FixMatch,
     spats: Sequence[ReceivedSpat],
     w: _Work,
     config: AppConfig,
@@ -664,7 +672,7 @@ def _approach(
     map_age = now - prepared.receive_unix_s
     group = prepared._signal_group(lane, config.maneuver)
     spat_age: float | None = None
-    timing: MovementTiming | None = None
+    timing: _Timing | None = None
     reason = Reason.OK
     found = None if group is None else _find_spat(prepared.key, spats)
     if group is None:
@@ -683,8 +691,9 @@ def _approach(
         else:
             w.last_spat_message_unix_s = message_t
             # movement_timing without re-checking its arguments (the fix, the ReceivedSpat
-            # and the AppConfig are validated) or recomputing the message time.
-            timing = _movement_timing(
+            # and the AppConfig are validated), recomputing the message time or building
+            # a MovementTiming.
+            timing = _movement_timing_core(
                 ist,
                 group,
                 float(now),
@@ -753,7 +762,7 @@ def _approach(
 
 
 def _check_timing(
-    timing: MovementTiming | None, group: int, message_t: float, w: _Work, config: AppConfig
+    timing: _Timing | None, group: int, message_t: float, w: _Work, config: AppConfig
 ) -> Reason:
     """The trust checks on a decoded movement; updates the consistency memory."""
     if timing is None:
@@ -762,7 +771,13 @@ def _check_timing(
     memory = w.timing_memory if w.signal_group == group else None
     issue = timing.issue
     if issue is TimingIssue.NONE:
-        issue = check_timing_consistency(memory, timing, slack_s=config.monotonic_slack_s)
+        issue = _consistency_issue(  # check_timing_consistency (slack validated)
+            memory,
+            timing.state,
+            timing.min_end_unix_s,
+            timing.max_end_unix_s,
+            config.monotonic_slack_s,
+        )
     if issue is not TimingIssue.NONE:
         # The memory keeps the last trusted promise: a contradicting message never becomes
         # the reference, so the rest of that phase stays refused.
@@ -777,7 +792,7 @@ def _check_timing(
     return Reason.OK
 
 
-def _learn_yellow(w: _Work, timing: MovementTiming, config: AppConfig) -> None:
+def _learn_yellow(w: _Work, timing: _Timing, config: AppConfig) -> None:
     """Remember the longest yellow seen on the movement ("previously encountered")."""
     if config.yellow_s is not None:
         return
@@ -788,7 +803,7 @@ def _learn_yellow(w: _Work, timing: MovementTiming, config: AppConfig) -> None:
     w.yellow_seen_state = is_yellow
 
 
-def _next_green_duration(timing: MovementTiming) -> float | None:
+def _next_green_duration(timing: _Timing) -> float | None:
     """How long the next green lasts, where the SPaT predicts its start and end (a later
     MovementEvent): bounds the window the band aims at on yellow and red, so the advice
     does not crawl towards a green that will be over."""
@@ -800,7 +815,7 @@ def _next_green_duration(timing: MovementTiming) -> float | None:
     return end - start
 
 
-def _confidence(timing: MovementTiming) -> float | None:
+def _confidence(timing: _Timing) -> float | None:
     if timing.confidence is None or timing.likely_end_unix_s is None:
         return None
     return time_interval_confidence_probability(timing.confidence)
@@ -808,7 +823,7 @@ def _confidence(timing: MovementTiming) -> float | None:
 
 def _smooth_band(
     advice: SpeedAdvice,
-    timing: MovementTiming,
+    timing: _Timing,
     w: _Work,
     fix: Fix,
     config: AppConfig,

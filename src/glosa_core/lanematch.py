@@ -240,10 +240,35 @@ def match_lane(
         raise InvalidInputError("width_factor", "finite and > 0", width_factor)
     if not (0.0 <= ambiguity_margin_m < math.inf):
         raise InvalidInputError("ambiguity_margin_m", "finite and >= 0", ambiguity_margin_m)
+    core = _match_lane_core(
+        compiled, east_m, north_m, heading_deg, lane_filter, heading_tolerance_deg,
+        width_factor, ambiguity_margin_m,
+    )  # fmt: skip
+    return _lane_match(compiled, core, east_m, north_m)
+
+
+# The matcher's raw outcome, shared by the public matchers (which build a LaneMatch from it)
+# and the application layer's 10 Hz path (which builds a _FixMatch): (status, lane index
+# or -1, runner-up lane index or -1, segment or -1, parameter t on it, distance in m,
+# heading error in degrees or None). A struct in a C port.
+_Core = tuple[MatchStatus, int, int, int, float, float, float | None]
+
+
+def _match_lane_core(
+    compiled: CompiledIntersection,
+    east_m: float,
+    north_m: float,
+    heading_deg: float | None,
+    lane_filter: LaneFilter,
+    heading_tolerance_deg: float,
+    width_factor: float,
+    ambiguity_margin_m: float,
+) -> _Core:
+    """:func:`match_lane` after its checks, as a :data:`_Core` tuple (arguments valid)."""
     index = compiled.segment_index[lane_filter]
     k = index.grid.flat_index(east_m, north_m)
     if k < 0:  # the grid covers every point within the search radius of a segment
-        return LaneMatch(status=MatchStatus.NO_LANE_NEARBY)
+        return (MatchStatus.NO_LANE_NEARBY, -1, -1, -1, 0.0, 0.0, None)
     candidates = index.cells[k]
     radius = compiled.search_radius_m
     half_factor = 0.5 * width_factor
@@ -273,17 +298,15 @@ def match_lane(
             second_d, second_lane = d, lane_i
     if best_lane < 0:
         if any_wide:
-            return LaneMatch(status=MatchStatus.HEADING_MISMATCH)
+            return (MatchStatus.HEADING_MISMATCH, -1, -1, -1, 0.0, 0.0, None)
         if any_near:
-            return LaneMatch(status=MatchStatus.OUTSIDE_LANE_WIDTH)
-        return LaneMatch(status=MatchStatus.NO_LANE_NEARBY)
+            return (MatchStatus.OUTSIDE_LANE_WIDTH, -1, -1, -1, 0.0, 0.0, None)
+        return (MatchStatus.NO_LANE_NEARBY, -1, -1, -1, 0.0, 0.0, None)
     status = MatchStatus.MATCHED
     if second_lane >= 0 and second_d - best_d < ambiguity_margin_m:
         status = MatchStatus.AMBIGUOUS
     error = None if heading_deg is None else best_err
-    return _lane_match(
-        compiled, status, best_lane, second_lane, best_s, best_t, best_d, east_m, north_m, error
-    )
+    return (status, best_lane, second_lane, best_s, best_t, best_d, error)
 
 
 def _nearest_on_lane(
@@ -312,37 +335,75 @@ def _nearest_on_lane(
     return (lane_d2, lane_s, lane_t)
 
 
-def _lane_match(
-    compiled: CompiledIntersection,
-    status: MatchStatus,
-    lane_i: int,
-    runner_up: int,
-    s: int,
-    t: float,
-    d: float,
-    east_m: float,
-    north_m: float,
-    heading_error_deg: float | None,
-) -> LaneMatch:
-    """The result for lane ``lane_i`` at parameter ``t`` of its segment ``s``."""
+def _lateral_offset(
+    compiled: CompiledIntersection, s: int, d: float, east_m: float, north_m: float
+) -> float:
+    """The signed lateral offset of a position at distance ``d`` from segment ``s``."""
     cross = compiled.seg_dx_m[s] * (north_m - compiled.seg_ay_m[s]) - compiled.seg_dy_m[s] * (
         east_m - compiled.seg_ax_m[s]
     )
-    lateral = d if compiled.seg_side[s] * cross >= 0.0 else -d
-    ex = east_m - compiled.lane_node0_x_m[lane_i]
-    ey = north_m - compiled.lane_node0_y_m[lane_i]
+    return d if compiled.seg_side[s] * cross >= 0.0 else -d
+
+
+def _straight_to_stop(compiled: CompiledIntersection, lane_i: int, e: float, n: float) -> float:
+    """The paper's distance: the straight line to node 0 of lane ``lane_i``."""
+    ex = e - compiled.lane_node0_x_m[lane_i]
+    ey = n - compiled.lane_node0_y_m[lane_i]
+    return math.sqrt(ex * ex + ey * ey)
+
+
+def _lane_match(
+    compiled: CompiledIntersection, core: _Core, east_m: float, north_m: float
+) -> LaneMatch:
+    """The public result of a matcher's :data:`_Core` outcome."""
+    status, lane_i, runner_up, s, t, d, heading_error_deg = core
+    if lane_i < 0:
+        return LaneMatch(status=status)
     return LaneMatch(
         status=status,
         lane_id=compiled.lane_ids[lane_i],
         runner_up_lane_id=compiled.lane_ids[runner_up] if runner_up >= 0 else None,
         distance_to_stop_m=compiled.seg_s0_m[s] + t * compiled.seg_len_m[s],
-        straight_to_stop_m=math.sqrt(ex * ex + ey * ey),  # the paper's distance
-        lateral_offset_m=lateral,
+        straight_to_stop_m=_straight_to_stop(compiled, lane_i, east_m, north_m),
+        lateral_offset_m=_lateral_offset(compiled, s, d, east_m, north_m),
         heading_error_deg=heading_error_deg,
         node_index=compiled.seg_node[s],
         signal_groups=compiled.lane_signal_groups[lane_i],
         half_width_m=0.5 * (compiled.seg_w0_m[s] + t * compiled.seg_dw_m[s]),
     )
+
+
+class _FixMatch:
+    """The fields of a :class:`LaneMatch` the application layer reads on every fix, from a
+    :data:`_Core` outcome by the same formulas (private, unvalidated: built 10 times a
+    second where no caller sees it; a struct in a C port). ``lane_id`` is ``None`` unless
+    a lane was found."""
+
+    __slots__ = (
+        "distance_to_stop_m",
+        "half_width_m",
+        "lane_id",
+        "lateral_offset_m",
+        "status",
+        "straight_to_stop_m",
+    )
+
+    def __init__(
+        self, compiled: CompiledIntersection, core: _Core, east_m: float, north_m: float
+    ) -> None:
+        status, lane_i, _runner_up, s, t, d, _error = core
+        self.status: MatchStatus = status
+        self.lane_id: int | None = None
+        self.distance_to_stop_m: float | None = None
+        self.straight_to_stop_m: float | None = None
+        self.lateral_offset_m: float | None = None
+        self.half_width_m: float | None = None
+        if lane_i >= 0:
+            self.lane_id = compiled.lane_ids[lane_i]
+            self.distance_to_stop_m = compiled.seg_s0_m[s] + t * compiled.seg_len_m[s]
+            self.straight_to_stop_m = _straight_to_stop(compiled, lane_i, east_m, north_m)
+            self.lateral_offset_m = _lateral_offset(compiled, s, d, east_m, north_m)
+            self.half_width_m = 0.5 * (compiled.seg_w0_m[s] + t * compiled.seg_dw_m[s])
 
 
 def match_on_lane(
@@ -384,21 +445,37 @@ def match_on_lane(
         raise InvalidInputError("heading_tolerance_deg", "in [0, 180]", heading_tolerance_deg)
     if not (0.0 < width_factor < math.inf):
         raise InvalidInputError("width_factor", "finite and > 0", width_factor)
+    core = _match_on_lane_core(
+        compiled, lane_id, east_m, north_m, heading_deg, heading_tolerance_deg, width_factor
+    )
+    return _lane_match(compiled, core, east_m, north_m)
+
+
+def _match_on_lane_core(
+    compiled: CompiledIntersection,
+    lane_id: int,
+    east_m: float,
+    north_m: float,
+    heading_deg: float | None,
+    heading_tolerance_deg: float,
+    width_factor: float,
+) -> _Core:
+    """:func:`match_on_lane` after its checks, as a :data:`_Core` tuple (arguments valid)."""
     lane_i = compiled.lane_index(lane_id)
     if lane_i is None or not compiled.lane_segments[lane_i]:
-        return LaneMatch(status=MatchStatus.NO_LANE_NEARBY)
+        return (MatchStatus.NO_LANE_NEARBY, -1, -1, -1, 0.0, 0.0, None)
     d2, s, t = _nearest_on_lane(compiled.lane_segments[lane_i], east_m, north_m)
     d = math.sqrt(d2)
     if d > compiled.search_radius_m:
-        return LaneMatch(status=MatchStatus.NO_LANE_NEARBY)
+        return (MatchStatus.NO_LANE_NEARBY, -1, -1, -1, 0.0, 0.0, None)
     if d > (compiled.seg_w0_m[s] + t * compiled.seg_dw_m[s]) * 0.5 * width_factor:
-        return LaneMatch(status=MatchStatus.OUTSIDE_LANE_WIDTH)
+        return (MatchStatus.OUTSIDE_LANE_WIDTH, -1, -1, -1, 0.0, 0.0, None)
     err: float | None = None
     if heading_deg is not None:
         err = (heading_deg - compiled.seg_heading_deg[s] + 180.0) % 360.0 - 180.0
         if abs(err) > heading_tolerance_deg:
-            return LaneMatch(status=MatchStatus.HEADING_MISMATCH)
-    return _lane_match(compiled, MatchStatus.MATCHED, lane_i, -1, s, t, d, east_m, north_m, err)
+            return (MatchStatus.HEADING_MISMATCH, -1, -1, -1, 0.0, 0.0, None)
+    return (MatchStatus.MATCHED, lane_i, -1, s, t, d, err)
 
 
 def _positions(east_m: npt.ArrayLike, north_m: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:

@@ -278,6 +278,112 @@ def _movement_timing(
     (``msg``: :func:`~glosa_core.timemark.message_time_unix` of the intersection's own
     moy and timeStamp against ``receive``). Private: the application layer's entry, which
     has computed it once for choosing the newest SPaT."""
+    t = _movement_timing_core(intersection, signal_group, at, receive, msg, edition, tol)
+    if t is None:
+        return None
+    return MovementTiming(
+        signal_group=t.signal_group,
+        state=t.state,
+        color=t.color,
+        at_unix_s=t.at_unix_s,
+        message_unix_s=t.message_unix_s,
+        message_time_from=t.message_time_from,
+        min_end_unix_s=t.min_end_unix_s,
+        max_end_unix_s=t.max_end_unix_s,
+        likely_end_unix_s=t.likely_end_unix_s,
+        confidence=t.confidence,
+        next_green_start_unix_s=t.next_green_start_unix_s,
+        next_green_end_unix_s=t.next_green_end_unix_s,
+        issue=t.issue,
+    )
+
+
+class _Timing:
+    """The fields of a :class:`MovementTiming`, unvalidated and mutable (private): what the
+    application layer decodes on every fix and never returns, so it skips the frozen
+    dataclass. The same names and meanings; a struct in a C port."""
+
+    __slots__ = (
+        "at_unix_s",
+        "color",
+        "confidence",
+        "issue",
+        "likely_end_unix_s",
+        "max_end_unix_s",
+        "message_time_from",
+        "message_unix_s",
+        "min_end_unix_s",
+        "next_green_end_unix_s",
+        "next_green_start_unix_s",
+        "signal_group",
+        "state",
+    )
+
+    def __init__(
+        self,
+        signal_group: int,
+        state: MovementPhaseState,
+        color: SignalColor,
+        at_unix_s: float,
+        message_unix_s: float,
+        message_time_from: str,
+        min_end_unix_s: float | None,
+        max_end_unix_s: float | None,
+        likely_end_unix_s: float | None,
+        confidence: int | None,
+        next_green_start_unix_s: float | None,
+        next_green_end_unix_s: float | None,
+        issue: TimingIssue,
+    ) -> None:
+        self.signal_group = signal_group
+        self.state = state
+        self.color = color
+        self.at_unix_s = at_unix_s
+        self.message_unix_s = message_unix_s
+        self.message_time_from = message_time_from
+        self.min_end_unix_s = min_end_unix_s
+        self.max_end_unix_s = max_end_unix_s
+        self.likely_end_unix_s = likely_end_unix_s
+        self.confidence = confidence
+        self.next_green_start_unix_s = next_green_start_unix_s
+        self.next_green_end_unix_s = next_green_end_unix_s
+        self.issue = issue
+
+    # MovementTiming's derived times, by the same expressions.
+    @property
+    def remaining_min_s(self) -> float | None:
+        return None if self.min_end_unix_s is None else self.min_end_unix_s - self.at_unix_s
+
+    @property
+    def remaining_max_s(self) -> float | None:
+        return None if self.max_end_unix_s is None else self.max_end_unix_s - self.at_unix_s
+
+    @property
+    def remaining_likely_s(self) -> float | None:
+        if self.likely_end_unix_s is None:
+            return None
+        return self.likely_end_unix_s - self.at_unix_s
+
+    @property
+    def time_to_green_s(self) -> float | None:
+        if self.color is SignalColor.GREEN:
+            return 0.0
+        if self.next_green_start_unix_s is None:
+            return None
+        return self.next_green_start_unix_s - self.at_unix_s
+
+
+def _movement_timing_core(
+    intersection: IntersectionState,
+    signal_group: int,
+    at: float,
+    receive: float,
+    msg: float | None,
+    edition: J2735Edition,
+    tol: float,
+) -> _Timing | None:
+    """:func:`_movement_timing` as a :class:`_Timing` (the application layer's 10 Hz path;
+    :func:`_movement_timing` wraps it into the public result)."""
     movement = intersection.movement(signal_group)
     if movement is None:
         return None
@@ -297,20 +403,20 @@ def _movement_timing(
         issue = TimingIssue.INVALID_TIME_MARK if issue is TimingIssue.NONE else issue
     if issue is TimingIssue.NONE:
         issue = _own_issue(current, color, mn, mx, likely, at)
-    return MovementTiming(
-        signal_group=signal_group,
-        state=current.state,
-        color=color,
-        at_unix_s=at,
-        message_unix_s=msg_unix,
-        message_time_from=source,
-        min_end_unix_s=mn,
-        max_end_unix_s=mx,
-        likely_end_unix_s=likely,
-        confidence=None if current.timing is None else current.timing.confidence,
-        next_green_start_unix_s=green_start,
-        next_green_end_unix_s=green_end,
-        issue=issue,
+    return _Timing(
+        signal_group,
+        current.state,
+        color,
+        at,
+        msg_unix,
+        source,
+        mn,
+        mx,
+        likely,
+        None if current.timing is None else current.timing.confidence,
+        green_start,
+        green_end,
+        issue,
     )
 
 
@@ -400,19 +506,32 @@ def check_timing_consistency(
         ``MIN_END_MOVED_EARLIER``, ``MAX_END_MOVED_LATER``, or ``NONE``.
     """
     slack = check_range("slack_s", slack_s, 0.0, 60.0)
-    if previous is None or previous.state is not timing.state:
+    return _consistency_issue(
+        previous, timing.state, timing.min_end_unix_s, timing.max_end_unix_s, slack
+    )
+
+
+def _consistency_issue(
+    previous: TimingMemory | None,
+    state: MovementPhaseState,
+    min_end_unix_s: float | None,
+    max_end_unix_s: float | None,
+    slack: float,
+) -> TimingIssue:
+    """:func:`check_timing_consistency` on a timing's state and end times (slack valid)."""
+    if previous is None or previous.state is not state:
         return TimingIssue.NONE
     if (
         previous.min_end_unix_s is not None
-        and timing.min_end_unix_s is not None
-        and timing.min_end_unix_s < previous.min_end_unix_s - slack
+        and min_end_unix_s is not None
+        and min_end_unix_s < previous.min_end_unix_s - slack
     ):
         return TimingIssue.MIN_END_MOVED_EARLIER
     if (
         previous.max_end_unix_s is not None
-        and timing.max_end_unix_s is not None
+        and max_end_unix_s is not None
         and math.isfinite(previous.max_end_unix_s)
-        and timing.max_end_unix_s > previous.max_end_unix_s + slack
+        and max_end_unix_s > previous.max_end_unix_s + slack
     ):
         return TimingIssue.MAX_END_MOVED_LATER
     return TimingIssue.NONE
