@@ -343,11 +343,14 @@ class _SegmentIndex:
     ``cells[k]``: tuple of ``(lane_index, segments)`` for cell ``k``, each segment a row
     ``(s, ax_m, ay_m, dx_m, dy_m, len2_m2)`` (copied for the scalar loop); lanes and
     segments ascending: every segment within the search radius of some point of the cell.
-    ``dense``: the same as an ``(ncells, L, S)`` array padded with the padding segment;
-    ``params``: ``(ncells, 5, L, S)`` copies of ax, ay, dx, dy, len2 of those segments (one
-    contiguous row per cell for the array twin). ``tier``: 0 for a cell without candidates,
-    1 if they fit ``small_dense``/``small_params`` (at most 3 lanes of at most 2 segments,
-    the common case; less work per position), 2 otherwise.
+    ``dense``: the same as an ``(ncells, L, S)`` array padded with the padding segment.
+    ``tier``: 0 for a cell without candidates, 1 if they fit
+    ``small_dense`` (at most 3 lanes of at most 2 segments, the common case), 2 otherwise.
+    For the array twin, slot by slot: ``slot_params`` is ``(5, L, S, ncells)`` (ax, ay, dx,
+    dy, len2 of candidate slot (lane j, segment i) of every cell, contiguous over cells),
+    ``slot_segments`` the ``(L, S, ncells)`` segment ids, and ``shape`` the cell's own
+    ``lanes * 1024 + segments`` (lanes, and most segments of one lane; 0 when empty), so each
+    position computes only its cell's slots.
     The grid covers the segments' bounding box grown by the search radius, so no segment
     is within the radius of a point outside it.
     """
@@ -355,10 +358,11 @@ class _SegmentIndex:
     grid: _Grid
     cells: tuple[tuple[tuple[int, tuple[_SegmentRow, ...]], ...], ...]
     dense: IntArray
-    params: npt.NDArray[np.float64]
     tier: npt.NDArray[np.int8]
     small_dense: IntArray
-    small_params: npt.NDArray[np.float64]
+    slot_params: npt.NDArray[np.float64]
+    slot_segments: IntArray
+    shape: npt.NDArray[np.int32]
 
 
 @final
@@ -500,7 +504,12 @@ def _segment_index(
     params = np.stack([arrays[f][dense] for f in fields], axis=1).astype(np.float64)
     small_l, small_s = min(3, n_l), min(2, n_s)
     small_dense = np.ascontiguousarray(dense[:, :small_l, :small_s])
-    small_params = np.stack([arrays[f][small_dense] for f in fields], axis=1).astype(np.float64)
+    slot_params = np.ascontiguousarray(params.transpose(1, 2, 3, 0))
+    slot_segments = np.ascontiguousarray(dense.transpose(1, 2, 0))
+    shape = np.array(
+        [len(row) * 1024 + max((len(x) for _, x in row), default=0) for row in cells],
+        dtype=np.int32,
+    )
     tier = np.array(
         [
             0 if not row else 1 if len(row) <= small_l and all(len(x) <= small_s for _, x in row)
@@ -513,10 +522,11 @@ def _segment_index(
         grid=grid,
         cells=cells,
         dense=dense,
-        params=params,
         tier=tier,
         small_dense=small_dense,
-        small_params=small_params,
+        slot_params=slot_params,
+        slot_segments=slot_segments,
+        shape=shape,
     )
 
 

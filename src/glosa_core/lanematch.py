@@ -73,6 +73,7 @@ DEFAULT_HEADING_TOLERANCE_DEG: Final = 45.0  # as MMITSS's heading gate
 DEFAULT_WIDTH_FACTOR: Final = 1.0  # accept up to half a lane width from the centre line
 DEFAULT_AMBIGUITY_MARGIN_M: Final = 0.1  # runner-up closer than this: ambiguous
 _CHUNK: Final = 8192  # positions per block in the array twins (bounds temporary memory)
+_SHAPE_BASE: Final = 1024  # a cell's shape code: lanes * _SHAPE_BASE + segments (geometry)
 
 
 @enum.unique
@@ -541,90 +542,115 @@ def match_lane_array(
         node_index=np.empty(size, dtype=np.int64),
     )
     index = compiled.segment_index[lane_filter]
-    tiers = ((1, index.small_dense, index.small_params), (2, index.dense, index.params))
     for start in range(0, size, _CHUNK):
         eb, nb, hb = e[start : start + _CHUNK], n[start : start + _CHUNK], h[start : start + _CHUNK]
         k = index.grid.flat_index_array(eb, nb)
-        tier = np.where(k < 0, 0, index.tier[np.maximum(k, 0)])
-        none = start + np.nonzero(tier == 0)[0]  # no segment within the radius
-        out.status[none] = MatchStatus.NO_LANE_NEARBY.value
-        for arr in (out.lane_id, out.runner_up_lane_id, out.node_index):
-            arr[none] = -1
-        for farr in (
-            out.distance_to_stop_m, out.straight_to_stop_m, out.lateral_offset_m,
-            out.heading_error_deg,
-        ):  # fmt: skip
-            farr[none] = np.nan
-        for level, dense, params in tiers:
-            sel = np.nonzero(tier == level)[0]
-            if sel.size:
-                kk = k[sel]
-                _match_block(
-                    compiled, eb[sel], nb[sel], hb[sel], dense[kk], params[kk],
+        shape = np.where(k < 0, 0, index.shape[np.maximum(k, 0)])
+        # Positions grouped by their cell's shape (lanes, segments): each group computes
+        # only the candidate slots its cells hold (a handful of shapes per intersection).
+        for code in np.unique(shape).tolist():
+            sel = np.nonzero(shape == code)[0]
+            if code == 0:  # outside the grid, or no segment within the radius
+                _no_lane(out, start + sel)
+            else:
+                _match_slots(
+                    compiled, index.slot_params, index.slot_segments, code // _SHAPE_BASE,
+                    code % _SHAPE_BASE, eb[sel], nb[sel], hb[sel], k[sel],
                     heading_tolerance_deg, width_factor, ambiguity_margin_m, out, start + sel,
                 )  # fmt: skip
     return out
 
 
-def _match_block(
+def _no_lane(out: LaneMatchArray, sl: IntArray) -> None:
+    out.status[sl] = MatchStatus.NO_LANE_NEARBY.value
+    for arr in (out.lane_id, out.runner_up_lane_id, out.node_index):
+        arr[sl] = -1
+    for farr in (
+        out.distance_to_stop_m, out.straight_to_stop_m, out.lateral_offset_m, out.heading_error_deg
+    ):  # fmt: skip
+        farr[sl] = np.nan
+
+
+def _match_slots(
     compiled: CompiledIntersection,
+    slot_params: FloatArray,
+    slot_segments: IntArray,
+    n_lanes: int,
+    n_segs: int,
     e: FloatArray,
     n: FloatArray,
     h: FloatArray,
-    segs: IntArray,
-    params: FloatArray,
+    cells: IntArray,
     heading_tolerance_deg: float,
     width_factor: float,
     ambiguity_margin_m: float,
     out: LaneMatchArray,
     sl: IntArray,
 ) -> None:
-    # segs: (B, L, S) candidate segment ids per lane slot; params: (B, 5, L, S) their
-    # ax, ay, dx, dy, len2 (a fresh copy: overwritten in place).
+    """:func:`match_lane`'s loop for B positions whose cells hold ``n_lanes`` lanes of at
+    most ``n_segs`` segments: slot by slot on (B,) vectors, the scalar's formulas in its
+    order (so the same roundings), lanes ascending, the first segment and lane on a tie."""
     a = compiled.arrays
-    dx = params[:, 2]
-    dy = params[:, 3]
-    px = params[:, 0]
-    py = params[:, 1]
-    np.subtract(e[:, None, None], px, out=px)  # px = e - ax (in place)
-    np.subtract(n[:, None, None], py, out=py)
-    t = px * dx
-    t += py * dy
-    t /= params[:, 4]
-    np.clip(t, 0.0, 1.0, out=t)
-    tmp = t * dx
-    px -= tmp  # qx = px - t dx
-    np.multiply(t, dy, out=tmp)
-    py -= tmp  # qy = py - t dy
-    d2 = px * px
-    np.multiply(py, py, out=tmp)
-    d2 += tmp
-    j = np.argmin(d2, axis=2)[:, :, None]  # nearest segment of each lane (first on a tie)
-    s = np.take_along_axis(segs, j, axis=2)[:, :, 0]  # (B, L)
-    t_l = np.take_along_axis(t, j, axis=2)[:, :, 0]
-    d = np.sqrt(np.take_along_axis(d2, j, axis=2)[:, :, 0])
-    near = d <= compiled.search_radius_m
-    wide = near & (d <= (a["seg_w0_m"][s] + t_l * a["seg_dw_m"][s]) * (0.5 * width_factor))
-    hb = h[:, None]
-    err = (hb - a["seg_heading_deg"][s] + 180.0) % 360.0 - 180.0
+    size = e.shape[0]
+    lane_d = np.empty((n_lanes, size))
+    lane_t = np.empty((n_lanes, size))
+    lane_s = np.empty((n_lanes, size), dtype=np.int64)
+    px = np.empty(size)
+    py = np.empty(size)
+    tmp = np.empty(size)
+    for j in range(n_lanes):
+        d2_j = np.full(size, np.inf)
+        t_j = lane_t[j]
+        s_j = lane_s[j]
+        for i in range(n_segs):
+            ax, ay, dx, dy, len2 = (slot_params[f, j, i].take(cells) for f in range(5))
+            np.subtract(e, ax, out=px)  # px = e - ax
+            np.subtract(n, ay, out=py)
+            t = px * dx
+            np.multiply(py, dy, out=tmp)
+            t += tmp
+            t /= len2
+            np.clip(t, 0.0, 1.0, out=t)
+            np.multiply(t, dx, out=tmp)
+            px -= tmp  # qx = px - t dx
+            np.multiply(t, dy, out=tmp)
+            py -= tmp  # qy = py - t dy
+            d2 = px * px
+            np.multiply(py, py, out=tmp)
+            d2 += tmp
+            if i == 0:
+                d2_j = d2
+                t_j[:] = t
+                s_j[:] = slot_segments[j, i].take(cells)
+            else:
+                nearer = d2 < d2_j  # strict: the first segment wins a tie
+                np.copyto(d2_j, d2, where=nearer)
+                np.copyto(t_j, t, where=nearer)
+                np.copyto(s_j, slot_segments[j, i].take(cells), where=nearer)
+        np.sqrt(d2_j, out=lane_d[j])
+    near = lane_d <= compiled.search_radius_m
+    wide = near & (
+        lane_d <= (a["seg_w0_m"][lane_s] + lane_t * a["seg_dw_m"][lane_s]) * (0.5 * width_factor)
+    )
+    hb = h[None, :]
+    err = (hb - a["seg_heading_deg"][lane_s] + 180.0) % 360.0 - 180.0
     heading_ok = np.isnan(hb) | (np.abs(err) <= heading_tolerance_deg)
-    ok = wide & heading_ok
-    d_ok = np.where(ok, d, np.inf)
-    rows = np.arange(e.shape[0])
-    best = np.argmin(d_ok, axis=1)
-    best_d = d_ok[rows, best]
-    d_ok[rows, best] = np.inf
-    second = np.argmin(d_ok, axis=1)
-    second_d = d_ok[rows, second]
+    d_ok = np.where(wide & heading_ok, lane_d, np.inf)
+    cols = np.arange(size)
+    best = np.argmin(d_ok, axis=0)  # the first lane on a tie
+    best_d = d_ok[best, cols]
+    d_ok[best, cols] = np.inf
+    second = np.argmin(d_ok, axis=0)
+    second_d = d_ok[second, cols]
     found = np.isfinite(best_d)
     has_second = np.isfinite(second_d)
-    bs = s[rows, best]
-    bt = t_l[rows, best]
+    bs = lane_s[best, cols]
+    bt = lane_t[best, cols]
     lane_i = np.where(found, a["seg_lane"][bs], -1)
     lane_ids = a["lane_ids"]
-    status = np.full(e.shape[0], MatchStatus.NO_LANE_NEARBY.value, dtype=np.int8)
-    status[np.any(near, axis=1)] = MatchStatus.OUTSIDE_LANE_WIDTH.value
-    status[np.any(wide, axis=1)] = MatchStatus.HEADING_MISMATCH.value
+    status = np.full(size, MatchStatus.NO_LANE_NEARBY.value, dtype=np.int8)
+    status[np.any(near, axis=0)] = MatchStatus.OUTSIDE_LANE_WIDTH.value
+    status[np.any(wide, axis=0)] = MatchStatus.HEADING_MISMATCH.value
     gap = np.where(has_second, second_d, np.inf) - np.where(found, best_d, 0.0)
     ambiguous = found & has_second & (gap < ambiguity_margin_m)
     status[found] = MatchStatus.MATCHED.value
@@ -639,12 +665,12 @@ def _match_block(
     nan = np.nan
     out.status[sl] = status
     out.lane_id[sl] = np.where(found, lane_ids[lane_i], -1)
-    second_i = np.where(found & has_second, a["seg_lane"][s[rows, second]], -1)
+    second_i = np.where(found & has_second, a["seg_lane"][lane_s[second, cols]], -1)
     out.runner_up_lane_id[sl] = np.where(second_i >= 0, lane_ids[second_i], -1)
     out.distance_to_stop_m[sl] = np.where(found, a["seg_s0_m"][bs] + bt * a["seg_len_m"][bs], nan)
     out.straight_to_stop_m[sl] = np.where(found, np.sqrt(sx * sx + sy * sy), nan)
     out.lateral_offset_m[sl] = np.where(found, lateral, nan)
-    out.heading_error_deg[sl] = np.where(found & ~np.isnan(h), err[rows, best], nan)
+    out.heading_error_deg[sl] = np.where(found & ~np.isnan(h), err[best, cols], nan)
     out.node_index[sl] = np.where(found, a["seg_node"][bs], -1)
 
 
