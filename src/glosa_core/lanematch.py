@@ -73,6 +73,7 @@ DEFAULT_HEADING_TOLERANCE_DEG: Final = 45.0  # as MMITSS's heading gate
 DEFAULT_WIDTH_FACTOR: Final = 1.0  # accept up to half a lane width from the centre line
 DEFAULT_AMBIGUITY_MARGIN_M: Final = 0.1  # runner-up closer than this: ambiguous
 _CHUNK: Final = 8192  # positions per block in the array twins (bounds temporary memory)
+_MATCH_CHUNK: Final = 65536  # positions per block of match_lane_array (about 30 MB of temporaries)
 _SHAPE_BASE: Final = 1024  # a cell's shape code: lanes * _SHAPE_BASE + segments (geometry)
 
 
@@ -542,8 +543,9 @@ def match_lane_array(
         node_index=np.empty(size, dtype=np.int64),
     )
     index = compiled.segment_index[lane_filter]
-    for start in range(0, size, _CHUNK):
-        eb, nb, hb = e[start : start + _CHUNK], n[start : start + _CHUNK], h[start : start + _CHUNK]
+    step = _MATCH_CHUNK
+    for start in range(0, size, step):
+        eb, nb, hb = e[start : start + step], n[start : start + step], h[start : start + step]
         k = index.grid.flat_index_array(eb, nb)
         shape = np.where(k < 0, 0, index.shape[np.maximum(k, 0)])
         # Positions grouped by their cell's shape (lanes, segments): each group computes
@@ -610,7 +612,8 @@ def _match_slots(
             np.multiply(py, dy, out=tmp)
             t += tmp
             t /= len2
-            np.clip(t, 0.0, 1.0, out=t)
+            np.maximum(t, 0.0, out=t)  # clamped to [0, 1] (t is finite)
+            np.minimum(t, 1.0, out=t)
             np.multiply(t, dx, out=tmp)
             px -= tmp  # qx = px - t dx
             np.multiply(t, dy, out=tmp)
