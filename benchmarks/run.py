@@ -181,8 +181,10 @@ def _budget(a: scenes.Approach, rounds: int) -> list[Row]:
     import dataclasses
 
     from glosa_core import app as app_mod
+    from glosa_core.geometry import LaneFilter
     from glosa_core.glosa import _advice
-    from glosa_core.timing import TimingMemory, _movement_timing
+    from glosa_core.lanematch import _FixMatch, _match_lane_core
+    from glosa_core.timing import TimingMemory, _movement_timing, _movement_timing_core
 
     config = AppConfig()
     c = a.compiled
@@ -227,6 +229,23 @@ def _budget(a: scenes.Approach, rounds: int) -> list[Row]:
     )
     rows.append(
         _per_call(
+            "  match core + _FixMatch (what evaluate runs)",
+            [
+                lambda f=f, p=p: _FixMatch(
+                    c,
+                    _match_lane_core(
+                        c, p[0], p[1], f.heading_deg, LaneFilter.INGRESS, 45.0, 1.0, 0.1
+                    ),
+                    p[0],
+                    p[1],
+                )
+                for f, p in zip(fixes, ens, strict=True)
+            ],
+            rounds,
+        )
+    )
+    rows.append(
+        _per_call(
             "  newest SPaT and its message time",
             [lambda s=s: app_mod._find_spat(prepared.key, (s,)) for s in a.spats],
             rounds,
@@ -236,6 +255,13 @@ def _budget(a: scenes.Approach, rounds: int) -> list[Row]:
         _per_call(
             "  movement timing (builds a MovementTiming)",
             [lambda t=t: _movement_timing(*t, DEFAULT_EDITION, 60.0) for t in timings],
+            rounds,
+        )
+    )
+    rows.append(
+        _per_call(
+            "  timing core, a _Timing (what evaluate runs)",
+            [lambda t=t: _movement_timing_core(*t, DEFAULT_EDITION, 60.0) for t in timings],
             rounds,
         )
     )
