@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from glosa_core.geometry import LaneFilter
-from glosa_core.lanematch import LaneMatchArray, match_lane, match_lane_array
+from glosa_core.lanematch import _GROUPED_MIN, LaneMatchArray, match_lane, match_lane_array
 from tests.test_lanematch import _compiled_12110, near_lane
 
 
@@ -42,7 +42,8 @@ def _assert_element_equals_scalar(r: LaneMatchArray, i: int, e: float, n: float,
 
 def test_every_cell_shape_of_12110_gives_the_scalar_result_exactly() -> None:
     """Three positions in every non-empty 12110 cell (its centre and two off-centre points,
-    headings known and unknown): each shape group's kernel equals match_lane bit for bit."""
+    headings known and unknown): the kernel equals match_lane bit for bit, both as one
+    padded group (a small block) and as one group per cell shape (a large block)."""
     c = _compiled_12110()
     index = c.segment_index[LaneFilter.INGRESS]
     g = index.grid
@@ -56,6 +57,13 @@ def test_every_cell_shape_of_12110_gives_the_scalar_result_exactly() -> None:
     r = match_lane_array(c, e, n, h)
     for i in range(0, e.size, 7):
         _assert_element_equals_scalar(r, i, float(e[i]), float(n[i]), float(h[i]))
+    # The same positions in a block large enough to run one group per shape give the same
+    # arrays, bit for bit, as the single padded group of a small block.
+    reps = -(-_GROUPED_MIN // e.size) + 1
+    big = match_lane_array(c, np.tile(e, reps), np.tile(n, reps), np.tile(h, reps))
+    for name in LaneMatchArray.__dataclass_fields__:
+        small_arr, big_arr = getattr(r, name), getattr(big, name)[: e.size]
+        assert np.array_equal(small_arr, big_arr, equal_nan=True), name
 
 
 @settings(max_examples=40, deadline=None)

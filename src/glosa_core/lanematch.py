@@ -74,6 +74,7 @@ DEFAULT_WIDTH_FACTOR: Final = 1.0  # accept up to half a lane width from the cen
 DEFAULT_AMBIGUITY_MARGIN_M: Final = 0.1  # runner-up closer than this: ambiguous
 _CHUNK: Final = 8192  # positions per block in the array twins (bounds temporary memory)
 _MATCH_CHUNK: Final = 65536  # positions per block of match_lane_array (about 30 MB of temporaries)
+_GROUPED_MIN: Final = 16384  # blocks this large run one group per cell shape
 _SHAPE_BASE: Final = 1024  # a cell's shape code: lanes * _SHAPE_BASE + segments (geometry)
 
 
@@ -550,16 +551,22 @@ def match_lane_array(
         shape = np.where(k < 0, 0, index.shape[np.maximum(k, 0)])
         # Positions grouped by their cell's shape (lanes, segments): each group computes
         # only the candidate slots its cells hold (a handful of shapes per intersection).
-        for code in np.unique(shape).tolist():
-            sel = np.nonzero(shape == code)[0]
-            if code == 0:  # outside the grid, or no segment within the radius
-                _no_lane(out, start + sel)
-            else:
-                _match_slots(
-                    compiled, index.slot_params, index.slot_segments, code // _SHAPE_BASE,
-                    code % _SHAPE_BASE, eb[sel], nb[sel], hb[sel], k[sel],
-                    heading_tolerance_deg, width_factor, ambiguity_margin_m, out, start + sel,
-                )  # fmt: skip
+        # A small block runs as one group of the largest shape: the padding slots it adds
+        # are far away (never near, never nearest), and it saves a pass per shape.
+        empty = np.nonzero(shape == 0)[0]
+        _no_lane(out, start + empty)
+        codes = np.unique(shape[shape > 0]).tolist()
+        if eb.shape[0] < _GROUPED_MIN and codes:
+            groups = [(max(c // _SHAPE_BASE for c in codes), max(c % _SHAPE_BASE for c in codes),
+                       np.nonzero(shape > 0)[0])]  # fmt: skip
+        else:
+            groups = [(c // _SHAPE_BASE, c % _SHAPE_BASE, np.nonzero(shape == c)[0]) for c in codes]
+        for n_lanes, n_segs, sel in groups:
+            _match_slots(
+                compiled, index.slot_params, index.slot_segments, n_lanes, n_segs, eb[sel],
+                nb[sel], hb[sel], k[sel], heading_tolerance_deg, width_factor,
+                ambiguity_margin_m, out, start + sel,
+            )  # fmt: skip
     return out
 
 
