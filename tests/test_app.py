@@ -618,3 +618,31 @@ def test_a_predicted_next_green_bounds_the_window_on_red() -> None:
     alone, _ = run(f, [spat(T0, (S.STOP_AND_REMAIN, 10.0, 10.0))])
     assert alone.advice is not None
     assert alone.advice.window_end_s == math.inf
+
+
+def test_on_green_that_cannot_be_made_the_band_aims_at_the_following_green() -> None:
+    """Green ends in 3 s, 150 m out: not reachable. The SPaT predicts yellow to 6 s, red to
+    20 s, green to 40 s: the layer advises the band for the green at 20..40 s (row G15)."""
+    f = fix_on_lane1(150.0, T0 + 0.1, speed=11.0)
+    message = spat(
+        T0,
+        (S.PROTECTED_MOVEMENT_ALLOWED, 3.0, 3.0),
+        (S.PROTECTED_CLEARANCE, 6.0, 6.0),
+        (S.STOP_AND_REMAIN, 20.0, 20.0),
+        (S.PROTECTED_MOVEMENT_ALLOWED, 40.0, 40.0),
+    )
+    ev, _ = run(f, [message])
+    assert ev.reason is Reason.OK
+    assert ev.color is SignalColor.GREEN
+    assert ev.approach_state is ApproachState.SPEED_ADVISORY
+    assert ev.advice is not None
+    assert ev.advice.reason.value == "band-for-following-green"
+    assert ev.advice.window_start_s == pytest.approx(19.9, abs=0.06)
+    assert ev.advice.window_end_s == pytest.approx(39.9, abs=0.06)
+    assert ev.time_to_green_s == pytest.approx(19.9, abs=0.06)
+    assert ev.min_speed_mps is not None
+    assert ev.max_speed_mps is not None
+    assert 5.0 <= ev.min_speed_mps <= ev.max_speed_mps <= 11.18
+    # without the prediction, the layer has nothing to advise on this green
+    alone, _ = run(f, [spat(T0, (S.PROTECTED_MOVEMENT_ALLOWED, 3.0, 3.0))])
+    assert alone.approach_state is ApproachState.NO_RECOMMENDATION

@@ -106,6 +106,10 @@ class Case:
         if self.color is not G and reason is AdviceReason.BAND_FOR_NEXT_GREEN_TIME:
             assert self.t_next is not None
             return [(self.t_next, self.t_next + g)]
+        if reason is AdviceReason.BAND_FOR_FOLLOWING_GREEN:
+            assert self.color is G
+            assert self.t_next is not None
+            return [(self.t_next, self.t_next + g)]
         assert self.t_min is not None
         if reason is AdviceReason.BAND_FOR_ALL_SWITCH_TIMES:
             hi = math.inf if self.t_max is None else self.t_max
@@ -240,7 +244,8 @@ def test_property_on_red_state_is_rlvw_exactly_when_rlvw_warning(case: Case) -> 
 @given(case=cases())
 def test_property_state_and_fields_are_consistent(case: Case) -> None:
     """A band exactly in SPEED_ADVISORY (and possibly RLVW); RLVW only on red; confidence
-    only for a likelyTime band; time to green only off green."""
+    only for a likelyTime band; time to green on green only for a band that aims at the
+    following green (and then it is that window's start)."""
     advice = case.advise()
     if advice.state is ApproachState.SPEED_ADVISORY:
         assert advice.has_band
@@ -250,7 +255,9 @@ def test_property_state_and_fields_are_consistent(case: Case) -> None:
         assert case.color is R
     if advice.likely_confidence is not None:
         assert advice.reason is AdviceReason.BAND_FOR_LIKELY_TIME
-    if case.color is G:
+    if case.color is G and advice.reason is AdviceReason.BAND_FOR_FOLLOWING_GREEN:
+        assert advice.time_to_green_s == advice.window_start_s == case.t_next
+    elif case.color is G:
         assert advice.time_to_green_s is None
 
 
@@ -606,6 +613,25 @@ def test_row_g14_no_feasible_band(color: SignalColor, v: float, kw: dict[str, ob
     d = 500.0 if color is G else 300.0
     a = _advice(color, d, v, **kw)
     assert (a.state, a.reason) == (ApproachState.NO_RECOMMENDATION, AdviceReason.NO_FEASIBLE_BAND)
+
+
+def test_row_g15_band_for_the_following_green_when_this_green_cannot_be_made() -> None:
+    # 300 m in 5 s of green is impossible; the following green runs 40..60 s from now:
+    # at constant speed (paper options) 300/60 = 5 .. 300/40 = 7.5 m/s.
+    a = _advice(G, 300.0, 10.0, min_end_s=5.0, next_green_s=40.0, green_s=20.0, options=PAPER)
+    assert (a.state, a.reason) == (
+        ApproachState.SPEED_ADVISORY,
+        AdviceReason.BAND_FOR_FOLLOWING_GREEN,
+    )
+    assert (a.window_start_s, a.window_end_s, a.time_to_green_s) == (40.0, 60.0, 40.0)
+    assert a.min_speed_mps == pytest.approx(5.0)
+    assert a.max_speed_mps == pytest.approx(7.5)
+    # this green can be made: the following one is not advised
+    b = _advice(G, 30.0, 10.0, min_end_s=5.0, next_green_s=40.0, green_s=20.0, options=PAPER)
+    assert b.reason is AdviceReason.BAND_FOR_MIN_END_TIME
+    # a "following" green that starts before this one ends is not used
+    c = _advice(G, 300.0, 10.0, min_end_s=5.0, next_green_s=3.0, options=PAPER)
+    assert c.reason is AdviceReason.NO_FEASIBLE_BAND
 
 
 # --- beyond the paper: acceleration ---------------------------------------------------------

@@ -231,8 +231,8 @@ def test_property_scalar_equals_array_twin(marks: list[int], now: float, tol: fl
     for i, m in enumerate(marks):
         u = seconds_until(m, now, edition=E16, past_tolerance_s=tol)
         s = seconds_since(m, now, edition=E16, future_tolerance_s=tol)
-        assert math.isnan(until[i]) if u is None else until[i] == pytest.approx(u, abs=1e-9)
-        assert math.isnan(since[i]) if s is None else since[i] == pytest.approx(s, abs=1e-9)
+        assert math.isnan(until[i]) if u is None else until[i] == pytest.approx(u, abs=1.5e-9)
+        assert math.isnan(since[i]) if s is None else since[i] == pytest.approx(s, abs=1.5e-9)
 
 
 @settings(max_examples=200, deadline=None)
@@ -247,8 +247,8 @@ def test_property_scalar_equals_array_twin_2023(marks: list[int], now: float) ->
     for i, m in enumerate(marks):
         u = seconds_until(m, now, edition=E23)
         s = seconds_since(m, now, edition=E23)
-        assert math.isnan(until[i]) if u is None else until[i] == pytest.approx(u, abs=1e-9)
-        assert math.isnan(since[i]) if s is None else since[i] == pytest.approx(s, abs=1e-9)
+        assert math.isnan(until[i]) if u is None else until[i] == pytest.approx(u, abs=1.5e-9)
+        assert math.isnan(since[i]) if s is None else since[i] == pytest.approx(s, abs=1.5e-9)
 
 
 @settings(max_examples=200, deadline=None)

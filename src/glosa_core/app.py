@@ -724,7 +724,7 @@ def _approach(
             timing.remaining_min_s,
             timing.remaining_max_s,
             timing.remaining_likely_s,
-            timing.time_to_green_s if timing.color is SignalColor.YELLOW else None,
+            _next_green_s(timing),
             None if confidence is None else float(confidence),
             float(yellow),
             None,
@@ -803,12 +803,21 @@ def _learn_yellow(w: _Work, timing: _Timing, config: AppConfig) -> None:
     w.yellow_seen_state = is_yellow
 
 
+def _next_green_s(timing: _Timing) -> float | None:
+    """The next green's start, s from the fix, for the band: on yellow the derived start
+    (red's end is not sent); on green the following green where predicted (the band for it
+    when this green cannot be made); on red ``None`` (the band uses min/maxEndTime)."""
+    if timing.color is SignalColor.YELLOW:
+        return timing.time_to_green_s
+    if timing.color is SignalColor.GREEN and timing.next_green_start_unix_s is not None:
+        return timing.next_green_start_unix_s - timing.at_unix_s
+    return None
+
+
 def _next_green_duration(timing: _Timing) -> float | None:
     """How long the next green lasts, where the SPaT predicts its start and end (a later
-    MovementEvent): bounds the window the band aims at on yellow and red, so the advice
-    does not crawl towards a green that will be over."""
-    if timing.color is SignalColor.GREEN:
-        return None
+    MovementEvent): bounds the window the band aims at, so the advice does not crawl
+    towards a green that will be over."""
     start, end = timing.next_green_start_unix_s, timing.next_green_end_unix_s
     if start is None or end is None or not (math.isfinite(end) and end > start):
         return None

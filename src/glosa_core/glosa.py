@@ -118,6 +118,9 @@ class AdviceReason(enum.Enum):
     """The paper's band: minEndTime taken as the exact end time."""
     BAND_FOR_NEXT_GREEN_TIME = "band-for-next-green-time"
     """The band for the caller's ``next_green_s``, taken as exact."""
+    BAND_FOR_FOLLOWING_GREEN = "band-for-following-green"
+    """On green, no band reaches the line in this green: the band for the following green
+    (``next_green_s``, with ``green_s``), its start taken as exact."""
 
 
 @enum.unique
@@ -407,6 +410,16 @@ def _candidate_windows(
             out.append(
                 _Window(start_s=0.0, end_s=likely_end, reason=AdviceReason.BAND_FOR_LIKELY_TIME)
             )
+        if next_green is not None and next_green >= min_end:
+            # This green cannot be made: the following one, its start taken as exact.
+            g = math.inf if green is None else green
+            out.append(
+                _Window(
+                    start_s=next_green,
+                    end_s=next_green + g,
+                    reason=AdviceReason.BAND_FOR_FOLLOWING_GREEN,
+                )
+            )
         return out
     g = math.inf if green is None else green
     if next_green is not None:
@@ -531,7 +544,9 @@ def glosa_advice(
     next_green_s : float or None, optional
         Seconds from now until the next green starts, where the caller knows it (nextTime,
         or a later movement event). On yellow and red it replaces the derived start, as
-        an exact time.
+        an exact time. On green it is the *following* green's start: where no band reaches
+        the line in this green, the band for the following green (with ``green_s``) is
+        advised, reason ``BAND_FOR_FOLLOWING_GREEN`` (beyond the paper).
     yellow_s : float or None, optional
         Yellow duration, s, ``>= 0``; only for the paper's warning on green, equation (1)
         (``None`` counts as 0, as the paper allows).
@@ -650,7 +665,12 @@ def _advice(
                 reason=w.reason,
                 min_speed_mps=band.min_speed_mps,
                 max_speed_mps=band.max_speed_mps,
-                time_to_green_s=None if c is SignalColor.GREEN else w.start_s,
+                time_to_green_s=(
+                    None
+                    if c is SignalColor.GREEN
+                    and w.reason is not AdviceReason.BAND_FOR_FOLLOWING_GREEN
+                    else w.start_s
+                ),
                 window_start_s=w.start_s,
                 window_end_s=w.end_s,
                 likely_confidence=conf if w.reason is AdviceReason.BAND_FOR_LIKELY_TIME else None,

@@ -457,11 +457,24 @@ def _next_green(
     edition: J2735Edition,
     tol: float,
 ) -> tuple[float | None, float | None]:
-    """(start, end) of the next green after the current event, absolute; None if unknown.
+    """(start, end) of the next green after the current event, absolute; None if unknown
+    (for a current green: the following green, where later events predict one).
     ``current_min_end`` is the current event's minEndTime, already decoded."""
-    if color is SignalColor.GREEN:
-        return (None, None)
     previous_end = current_min_end
+    if color is SignalColor.GREEN:
+        # The following green: the first predicted green after a predicted non-green.
+        after_green = False
+        for event in events[1:]:
+            mn = _later_min_end(event, msg_unix, msg_hour_s, edition, tol)
+            if signal_color(event.state) is not SignalColor.GREEN:
+                after_green = True
+            elif after_green:
+                start = previous_end
+                if event.timing is not None and event.timing.start_ds is not None:
+                    start = _abs_time(event.timing.start_ds, msg_unix, msg_hour_s, edition, tol)
+                return (start, mn)
+            previous_end = mn
+        return (None, None)
     for event in events[1:]:
         mn = _later_min_end(event, msg_unix, msg_hour_s, edition, tol)
         if signal_color(event.state) is SignalColor.GREEN:

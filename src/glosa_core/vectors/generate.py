@@ -1475,6 +1475,27 @@ def _glosa(b: _Builder) -> None:
     )
     g("g14-green-unreachable", "G14 green, 300 m in 5 s: no band", _GREEN, 300.0, 10.0, min_end=5.0)
     g(
+        "g15-green-following-green",
+        "G15 green, 300 m in 5 s, following green in 40 s for 20 s: its band",
+        _GREEN,
+        300.0,
+        10.0,
+        min_end=5.0,
+        next_green=40.0,
+        green=20.0,
+    )
+    g(
+        "g15-green-following-green-paper",
+        "G15 paper, green, 300 m in 5 s, following green in 40 s for 20 s",
+        _GREEN,
+        300.0,
+        10.0,
+        min_end=5.0,
+        next_green=40.0,
+        green=20.0,
+        options=_PAPER,
+    )
+    g(
         "g14-limit-below-vmin",
         "G14 paper, red, speed limit 4 < v_min 5: no band",
         _RED,
