@@ -195,3 +195,26 @@ def test_property_remaining_is_offset_less_age(offset: float, age: float) -> Non
     m = _timing(_state(_ev(S.STOP_AND_REMAIN, offset)), at=T0 + age)
     assert m.remaining_min_s is not None
     assert math.isclose(m.remaining_min_s, offset - age, abs_tol=0.051)
+
+
+def test_same_state_after_the_previous_phase_was_due_is_a_new_phase() -> None:
+    """Messages missed for a whole cycle: the red now shown is a later red, so its later
+    maxEndTime (and any minEndTime) is not compared with the old red's. Within the old
+    red's time the checks still apply."""
+    # the previous red: min = max = T0 + 10
+    old = _memory(10.0, 10.0)
+    # a message 70 s later (T0 + 70) shows red again, ending at T0 + 95
+    later = _timing(
+        _state(_ev(S.STOP_AND_REMAIN, 95.0, 95.0), timestamp_ms=None),
+        at=T0 + 70.0,
+        receive=T0 + 70.0,
+    )  # (_ev's end times are seconds after T0)
+    assert later.message_unix_s > T0 + 10.0
+    assert later.issue is TimingIssue.NONE
+    assert check_timing_consistency(old, later) is TimingIssue.NONE
+    # but a message inside the old red (T0 + 5) whose max end moved later is flagged
+    early = _timing(
+        _state(_ev(S.STOP_AND_REMAIN, 10.0, 12.0), timestamp_ms=None), at=T0 + 5.0, receive=T0 + 5.0
+    )
+    assert early.message_unix_s < T0 + 10.0
+    assert check_timing_consistency(old, early) is TimingIssue.MAX_END_MOVED_LATER

@@ -774,6 +774,7 @@ def _check_timing(
         issue = _consistency_issue(  # check_timing_consistency (slack validated)
             memory,
             timing.state,
+            timing.message_unix_s,
             timing.min_end_unix_s,
             timing.max_end_unix_s,
             config.monotonic_slack_s,

@@ -513,6 +513,12 @@ def check_timing_consistency(
     ended), minEndTime must never move earlier and maxEndTime never later, each by more
     than ``slack_s`` (default 0.1 s: one tenth of jitter in the RSU's rounding).
 
+    "Due to have ended": the previous message's latest end (maxEndTime where it is sent
+    and finite, else minEndTime) lies more than ``slack_s`` before this message's time.
+    The same state then belongs to a later phase (messages were missed in between), and
+    nothing is compared; a phase that really outlived its maxEndTime cannot be told from
+    that, and its own end times are checked against the fix as usual.
+
     Returns
     -------
     TimingIssue
@@ -520,13 +526,19 @@ def check_timing_consistency(
     """
     slack = check_range("slack_s", slack_s, 0.0, 60.0)
     return _consistency_issue(
-        previous, timing.state, timing.min_end_unix_s, timing.max_end_unix_s, slack
+        previous,
+        timing.state,
+        timing.message_unix_s,
+        timing.min_end_unix_s,
+        timing.max_end_unix_s,
+        slack,
     )
 
 
 def _consistency_issue(
     previous: TimingMemory | None,
     state: MovementPhaseState,
+    message_unix_s: float,
     min_end_unix_s: float | None,
     max_end_unix_s: float | None,
     slack: float,
@@ -534,6 +546,11 @@ def _consistency_issue(
     """:func:`check_timing_consistency` on a timing's state and end times (slack valid)."""
     if previous is None or previous.state is not state:
         return TimingIssue.NONE
+    latest = previous.max_end_unix_s
+    if latest is None or not math.isfinite(latest):
+        latest = previous.min_end_unix_s
+    if latest is not None and latest < message_unix_s - slack:
+        return TimingIssue.NONE  # the previous phase is over: this is a later one
     if (
         previous.min_end_unix_s is not None
         and min_end_unix_s is not None
