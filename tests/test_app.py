@@ -646,3 +646,82 @@ def test_on_green_that_cannot_be_made_the_band_aims_at_the_following_green() -> 
     # without the prediction, the layer has nothing to advise on this green
     alone, _ = run(f, [spat(T0, (S.PROTECTED_MOVEMENT_ALLOWED, 3.0, 3.0))])
     assert alone.approach_state is ApproachState.NO_RECOMMENDATION
+
+
+marks_any = st.one_of(
+    st.none(),
+    st.integers(0, 36111),
+    st.integers(round(T0 % 3600 * 10), round(T0 % 3600 * 10) + 600),
+)  # any mark, and marks within a minute after T0
+
+
+@st.composite
+def arbitrary_spat(draw: st.DrawFn) -> Spat:
+    """Any SPaT the model accepts for the example intersection: any states, any marks of
+    either edition (valid in the model, maybe not in the configured edition), any status
+    bits, with or without moy and timeStamp."""
+    events = []
+    for _ in range(draw(st.integers(1, 4))):
+        state = draw(st.sampled_from(list(MovementPhaseState)))
+        mn = draw(marks_any)
+        timing = None
+        if mn is not None:
+            timing = TimeChangeDetails(
+                min_end_ds=mn,
+                max_end_ds=draw(marks_any),
+                likely_ds=draw(marks_any),
+                confidence=draw(st.one_of(st.none(), st.integers(0, 15))),
+                start_ds=draw(marks_any),
+                next_ds=draw(marks_any),
+            )
+        events.append(MovementEvent(state=state, timing=timing))
+    ist = IntersectionState(
+        id=IntersectionReferenceId(id=EXAMPLE_ID),
+        revision=draw(st.integers(0, 127)),
+        # mostly a normal status, no moy and the right timeStamp, so the trusted path runs
+        status=IntersectionStatus(
+            draw(st.integers(0, (1 << 14) - 1)) if draw(st.integers(0, 3)) == 3 else 0
+        ),
+        moy=draw(st.integers(0, 527040)) if draw(st.integers(0, 3)) == 3 else None,
+        timestamp_ms=(
+            draw(st.one_of(st.none(), st.integers(0, 60999), st.just(65535)))
+            if draw(st.integers(0, 2)) == 2
+            else round(T0 % 60 * 1000)
+        ),
+        states=(
+            MovementState(
+                signal_group=4 if draw(st.integers(0, 3)) == 3 else 2, events=tuple(events)
+            ),
+        ),
+    )
+    return Spat(intersections=(ist,))
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    message=arbitrary_spat(),
+    distance=st.floats(-5.0, 190.0),
+    speed=st.floats(0.0, 40.0),
+    skew=st.one_of(st.just(0.0), st.floats(-3.0, 3.0)),
+    edition=st.sampled_from(list(J2735Edition)),
+)
+def test_property_evaluate_never_raises_on_any_spat_and_warns_only_on_ok(
+    message: Spat, distance: float, speed: float, skew: float, edition: J2735Edition
+) -> None:
+    """For any SPaT the model accepts (any states, marks, statuses, stamps, either
+    edition) evaluate returns a result, never an exception; a warning or a band comes only
+    with reason OK and a timed colour."""
+    f = fix_on_lane1(distance, T0 + 0.1, speed=speed)
+    received = [ReceivedSpat(spat=message, receive_unix_s=T0 + skew)]
+    ev, state = evaluate(
+        f,
+        example_prepared(),
+        received,
+        AppState(),
+        AppConfig(edition=edition, lane_acquire_fixes=1),
+    )
+    assert isinstance(state, AppState)
+    if ev.warning or ev.min_speed_mps is not None:
+        assert ev.reason is Reason.OK
+        assert ev.color is not None
+        assert ev.color.is_timed
