@@ -89,34 +89,17 @@ class TimingIssue(enum.Enum):
     INVALID_TIME_MARK = "invalid-time-mark"  # a mark not valid in the chosen edition
 
 
-@final
-@dataclass(frozen=True, slots=True, kw_only=True)
-class MovementTiming:
-    """One movement's state and timing at a given time.
+class _DerivedTimes:
+    """The times derived from a timing's absolute fields, shared by :class:`MovementTiming`
+    and the application layer's private struct (one set of expressions)."""
 
-    Times ``*_unix_s`` are absolute (UNIX seconds, UTC); ``None`` where unknown or not
-    sent, ``math.inf`` where the 2016 mark says "more than an hour ahead". ``remaining_s``
-    properties measure from ``at_unix_s`` (the fix time).
-    """
-
-    signal_group: int
-    state: MovementPhaseState
-    color: SignalColor
+    __slots__ = ()
     at_unix_s: float
-    message_unix_s: float
-    message_time_from: str  # "message" (moy/timeStamp) or "receive"
+    color: SignalColor
     min_end_unix_s: float | None
     max_end_unix_s: float | None
     likely_end_unix_s: float | None
-    confidence: int | None
     next_green_start_unix_s: float | None
-    next_green_end_unix_s: float | None
-    issue: TimingIssue
-
-    @property
-    def trusted(self) -> bool:
-        """True when nothing argues against using the timing."""
-        return self.issue is TimingIssue.NONE
 
     @property
     def remaining_min_s(self) -> float | None:
@@ -143,6 +126,36 @@ class MovementTiming:
         if self.next_green_start_unix_s is None:
             return None
         return self.next_green_start_unix_s - self.at_unix_s
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class MovementTiming(_DerivedTimes):
+    """One movement's state and timing at a given time.
+
+    Times ``*_unix_s`` are absolute (UNIX seconds, UTC); ``None`` where unknown or not
+    sent, ``math.inf`` where the 2016 mark says "more than an hour ahead". ``remaining_s``
+    properties measure from ``at_unix_s`` (the fix time).
+    """
+
+    signal_group: int
+    state: MovementPhaseState
+    color: SignalColor
+    at_unix_s: float
+    message_unix_s: float
+    message_time_from: str  # "message" (moy/timeStamp) or "receive"
+    min_end_unix_s: float | None
+    max_end_unix_s: float | None
+    likely_end_unix_s: float | None
+    confidence: int | None
+    next_green_start_unix_s: float | None
+    next_green_end_unix_s: float | None
+    issue: TimingIssue
+
+    @property
+    def trusted(self) -> bool:
+        """True when nothing argues against using the timing."""
+        return self.issue is TimingIssue.NONE
 
 
 def intersection_status_issue(status: IntersectionStatus) -> TimingIssue:
@@ -298,7 +311,7 @@ def _movement_timing(
     )
 
 
-class _Timing:
+class _Timing(_DerivedTimes):
     """The fields of a :class:`MovementTiming`, unvalidated and mutable (private): what the
     application layer decodes on every fix and never returns, so it skips the frozen
     dataclass. The same names and meanings; a struct in a C port."""
@@ -348,29 +361,6 @@ class _Timing:
         self.next_green_start_unix_s = next_green_start_unix_s
         self.next_green_end_unix_s = next_green_end_unix_s
         self.issue = issue
-
-    # MovementTiming's derived times, by the same expressions.
-    @property
-    def remaining_min_s(self) -> float | None:
-        return None if self.min_end_unix_s is None else self.min_end_unix_s - self.at_unix_s
-
-    @property
-    def remaining_max_s(self) -> float | None:
-        return None if self.max_end_unix_s is None else self.max_end_unix_s - self.at_unix_s
-
-    @property
-    def remaining_likely_s(self) -> float | None:
-        if self.likely_end_unix_s is None:
-            return None
-        return self.likely_end_unix_s - self.at_unix_s
-
-    @property
-    def time_to_green_s(self) -> float | None:
-        if self.color is SignalColor.GREEN:
-            return 0.0
-        if self.next_green_start_unix_s is None:
-            return None
-        return self.next_green_start_unix_s - self.at_unix_s
 
 
 def _movement_timing_core(
