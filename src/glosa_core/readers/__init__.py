@@ -29,12 +29,14 @@ from dataclasses import dataclass
 from typing import Final, final
 
 from glosa_core._check import check_finite, check_int
+from glosa_core.bsm import BasicSafetyMessage
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, InvalidInputError
 from glosa_core.mapdata import MapData
 from glosa_core.readers._asn1tools import read_asn1tools, uses_asn1tools_values
 from glosa_core.readers._build import Dialect
 from glosa_core.readers._envelope import (
+    MESSAGE_ID_BSM,
     MESSAGE_ID_MAP,
     MESSAGE_ID_SPAT,
     read_body,
@@ -51,6 +53,7 @@ __all__ = [
     "DEFAULT_MAX_XML_DEPTH",
     "DecodedMessage",
     "MessageForm",
+    "read_bsm",
     "read_map",
     "read_map_csv",
     "read_message",
@@ -96,15 +99,15 @@ class DecodedMessage:
     (<MessageForm.ODE_JSON: 'ode-json'>, 1733852080.359, 8)
     """
 
-    message: MapData | Spat
+    message: MapData | Spat | BasicSafetyMessage
     form: MessageForm
     edition: J2735Edition
     received_at_unix_s: float | None = None
     ode_schema_version: int | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.message, MapData | Spat):
-            raise InvalidInputError("message", "a MapData or a Spat", self.message)
+        if not isinstance(self.message, MapData | Spat | BasicSafetyMessage):
+            raise InvalidInputError("message", "a MapData, Spat or BasicSafetyMessage", self.message)
         if not isinstance(self.form, MessageForm):
             raise InvalidInputError("form", "a MessageForm", self.form)
         if not isinstance(self.edition, J2735Edition):
@@ -158,10 +161,12 @@ def _read_xer(
         root, tree = "MessageFrame", data_node["MessageFrame"]
     if not isinstance(tree, Mapping):
         raise DecodeError(root, "a MessageFrame, MapData or SPAT element", tree)
+    bodies = {"MapData": MESSAGE_ID_MAP, "SPAT": MESSAGE_ID_SPAT}
+    bodies["BasicSafetyMessage"] = MESSAGE_ID_BSM
     if root == "MessageFrame":
         message = read_frame(tree, d)
-    elif root in ("MapData", "SPAT"):
-        message = read_body(MESSAGE_ID_MAP if root == "MapData" else MESSAGE_ID_SPAT, tree, d)
+    elif root in bodies:
+        message = read_body(bodies[root], tree, d)
     else:
         raise DecodeError(root, "a MessageFrame, MapData, SPAT or OdeAsn1Data root", root)
     return DecodedMessage(
@@ -302,7 +307,7 @@ def read_map(
     """
     message = read_message(data, form=form, edition=edition).message
     if not isinstance(message, MapData):
-        raise DecodeError("messageId", "a MAP (18)", "SPAT (19)")
+        raise DecodeError("messageId", "a MAP (18)", _message_name(message))
     return message
 
 
@@ -321,8 +326,38 @@ def read_spat(
     """
     message = read_message(data, form=form, edition=edition).message
     if not isinstance(message, Spat):
-        raise DecodeError("messageId", "a SPAT (19)", "MAP (18)")
+        raise DecodeError("messageId", "a SPAT (19)", _message_name(message))
     return message
+
+
+def read_bsm(
+    data: str | bytes | Mapping[str, object],
+    *,
+    form: MessageForm | None = None,
+    edition: J2735Edition = DEFAULT_EDITION,
+) -> BasicSafetyMessage:
+    """Read a BasicSafetyMessage (see :func:`read_message`); DecodeError for a MAP or SPaT.
+
+    >>> bsm = read_bsm({"messageId": 20, "value": {"coreData": {
+    ...     "msgCnt": 37, "id": "31325433", "secMark": 25399, "lat": 405659938,
+    ...     "long": -1050317754, "elev": 14409, "speed": 8191, "heading": 25060,
+    ...     "angle": 127, "transmission": "unavailable",
+    ...     "accuracy": {"semiMajor": 186, "semiMinor": 241, "orientation": 65535},
+    ...     "accelSet": {"long": 27, "lat": 0, "vert": 0, "yaw": 0},
+    ...     "size": {"width": 190, "length": 570}}}})
+    >>> bsm.vehicle_id, bsm.core_data.speed_mps, bsm.core_data.heading_deg
+    ('31325433', None, 313.25)
+    """
+    message = read_message(data, form=form, edition=edition).message
+    if not isinstance(message, BasicSafetyMessage):
+        raise DecodeError("messageId", "a BSM (20)", _message_name(message))
+    return message
+
+
+def _message_name(message: MapData | Spat | BasicSafetyMessage) -> str:
+    if isinstance(message, MapData):
+        return "MAP (18)"
+    return "SPAT (19)" if isinstance(message, Spat) else "BSM (20)"
 
 
 def read_map_csv(text: str, *, edition: J2735Edition = DEFAULT_EDITION) -> list[MapData]:

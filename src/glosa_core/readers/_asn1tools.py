@@ -6,10 +6,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from glosa_core.mapdata import MapData
 from glosa_core.readers._build import Dialect
+from glosa_core.readers._envelope import Message
 from glosa_core.readers._jer import read_frame_or_body
-from glosa_core.spat import Spat
 
 __all__ = ["read_asn1tools", "uses_asn1tools_values"]
 
@@ -32,6 +31,6 @@ def uses_asn1tools_values(tree: Mapping[str, object]) -> bool:
     return False
 
 
-def read_asn1tools(tree: Mapping[str, object], d: Dialect) -> MapData | Spat:
+def read_asn1tools(tree: Mapping[str, object], d: Dialect) -> Message:
     """A MessageFrame or bare body in asn1tools values."""
     return read_frame_or_body(tree, d)

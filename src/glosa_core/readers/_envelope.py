@@ -11,14 +11,18 @@ from collections.abc import Mapping
 from datetime import datetime
 from typing import Final
 
+from glosa_core.bsm import BasicSafetyMessage
 from glosa_core.errors import DecodeError
 from glosa_core.mapdata import MapData
+from glosa_core.readers._bsm import build_bsm
 from glosa_core.readers._build import Dialect, XerText, build_map, build_spat
 from glosa_core.spat import Spat
 
 __all__ = [
+    "MESSAGE_ID_BSM",
     "MESSAGE_ID_MAP",
     "MESSAGE_ID_SPAT",
+    "Message",
     "OdeMetadata",
     "bare_message_id",
     "read_body",
@@ -28,8 +32,17 @@ __all__ = [
 
 MESSAGE_ID_MAP: Final = 18  # DSRCmsgID mapData
 MESSAGE_ID_SPAT: Final = 19  # DSRCmsgID signalPhaseAndTimingMessage
+MESSAGE_ID_BSM: Final = 20  # DSRCmsgID basicSafetyMessage
 _SCHEMA_VERSION_MAX: Final = 1_000_000  # bound of DecodedMessage.ode_schema_version
-_BODY_NAMES: Final = {MESSAGE_ID_MAP: "MapData", MESSAGE_ID_SPAT: "SPAT"}
+_BODY_NAMES: Final = {
+    MESSAGE_ID_MAP: "MapData",
+    MESSAGE_ID_SPAT: "SPAT",
+    MESSAGE_ID_BSM: "BasicSafetyMessage",
+}
+_IDS: Final = "18 (MapData), 19 (SPAT) or 20 (BasicSafetyMessage)"
+
+Message = MapData | Spat | BasicSafetyMessage
+"""A message the readers return."""
 
 OdeMetadata = tuple[float | None, int | None]
 """``(odeReceivedAt as UNIX seconds, schemaVersion)``, each ``None`` where absent."""
@@ -40,24 +53,26 @@ def _message_id(value: object, d: Dialect) -> int:
         return int(value)
     if isinstance(value, int) and not isinstance(value, bool):
         return value
-    raise DecodeError("messageId", "18 (MapData) or 19 (SPAT)", value)
+    raise DecodeError("messageId", _IDS, value)
 
 
-def read_body(message_id: int, body: object, d: Dialect) -> MapData | Spat:
-    """The MapData or SPAT body of a message of this id."""
+def read_body(message_id: int, body: object, d: Dialect) -> Message:
+    """The MapData, SPAT or BasicSafetyMessage body of a message of this id."""
     if message_id == MESSAGE_ID_MAP:
         return build_map(body, d)
     if message_id == MESSAGE_ID_SPAT:
         return build_spat(body, d)
-    raise DecodeError("messageId", "18 (MapData) or 19 (SPAT)", message_id)
+    if message_id == MESSAGE_ID_BSM:
+        return build_bsm(body, d)
+    raise DecodeError("messageId", _IDS, message_id)
 
 
-def read_frame(frame: Mapping[str, object], d: Dialect) -> MapData | Spat:
+def read_frame(frame: Mapping[str, object], d: Dialect) -> Message:
     """A MessageFrame ``{messageId, value}``: ``value`` is the body itself (JER), a tuple
     ``(type name, body)`` (asn1tools) or a one-element mapping ``{MapData: body}`` (XER)."""
     message_id = _message_id(frame.get("messageId"), d)
     if message_id not in _BODY_NAMES:
-        raise DecodeError("messageId", "18 (MapData) or 19 (SPAT)", message_id)
+        raise DecodeError("messageId", _IDS, message_id)
     value = frame.get("value")
     name = _BODY_NAMES[message_id]
     if isinstance(value, tuple) and len(value) == 2:
@@ -79,6 +94,8 @@ def bare_message_id(tree: Mapping[str, object]) -> int | None:
         return MESSAGE_ID_MAP
     if "intersections" in tree or "intersectionStateList" in tree:
         return MESSAGE_ID_SPAT
+    if "coreData" in tree:
+        return MESSAGE_ID_BSM
     return None
 
 

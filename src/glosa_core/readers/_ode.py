@@ -6,17 +6,17 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from glosa_core.errors import DecodeError
-from glosa_core.mapdata import MapData
 from glosa_core.readers._build import Dialect
 from glosa_core.readers._envelope import (
+    MESSAGE_ID_BSM,
     MESSAGE_ID_MAP,
     MESSAGE_ID_SPAT,
+    Message,
     OdeMetadata,
     bare_message_id,
     read_body,
     read_ode_metadata,
 )
-from glosa_core.spat import Spat
 
 __all__ = ["read_ode"]
 
@@ -28,13 +28,15 @@ def _message_id(payload: Mapping[str, object], data: Mapping[str, object]) -> in
             return MESSAGE_ID_MAP
         if data_type.endswith("SPAT"):
             return MESSAGE_ID_SPAT
+        if data_type.lower().endswith("bsm"):  # ...j2735.J2735Bsm
+            return MESSAGE_ID_BSM
     found = bare_message_id(data)
     if found is not None:
         return found
-    raise DecodeError("payload.dataType", "a J2735MAP or J2735SPAT payload", data_type)
+    raise DecodeError("payload.dataType", "a J2735MAP, J2735SPAT or J2735Bsm payload", data_type)
 
 
-def read_ode(tree: Mapping[str, object], d: Dialect) -> tuple[MapData | Spat, OdeMetadata]:
+def read_ode(tree: Mapping[str, object], d: Dialect) -> tuple[Message, OdeMetadata]:
     """The message and the envelope metadata of an ODE JSON document."""
     metadata = read_ode_metadata(tree.get("metadata"), d)
     payload = tree.get("payload")
@@ -42,5 +44,5 @@ def read_ode(tree: Mapping[str, object], d: Dialect) -> tuple[MapData | Spat, Od
         raise DecodeError("payload", "an ODE payload mapping", payload)
     data = payload.get("data")
     if not isinstance(data, Mapping):
-        raise DecodeError("payload.data", "a J2735 MAP or SPaT mapping", data)
+        raise DecodeError("payload.data", "a J2735 MAP, SPaT or BSM mapping", data)
     return read_body(_message_id(payload, data), data, d), metadata
