@@ -43,6 +43,7 @@ from tests._readers_util import (
     sample_text,
 )
 from tests._samples import samples_dir
+from tests.test_bsm import ODE_V8_BSM, XER_BSM
 
 # Facts from SOURCES.md and the sample texts, not from the reader.
 REF_LAT_E7_12110 = 395952649
@@ -88,6 +89,8 @@ def test_every_file_in_the_samples_folder_is_covered() -> None:
         JER_MAP_156,
         CSV_MAPS,
         GEOJSON_ORACLE,
+        XER_BSM,  # tests/test_bsm.py
+        ODE_V8_BSM,
         "SOURCES.md",
     }
     assert {p.name for p in folder.iterdir()} <= covered

@@ -107,7 +107,9 @@ class DecodedMessage:
 
     def __post_init__(self) -> None:
         if not isinstance(self.message, MapData | Spat | BasicSafetyMessage):
-            raise InvalidInputError("message", "a MapData, Spat or BasicSafetyMessage", self.message)
+            raise InvalidInputError(
+                "message", "a MapData, Spat or BasicSafetyMessage", self.message
+            )
         if not isinstance(self.form, MessageForm):
             raise InvalidInputError("form", "a MessageForm", self.form)
         if not isinstance(self.edition, J2735Edition):

@@ -20,6 +20,7 @@ from collections.abc import Callable, Mapping
 from decimal import Decimal, InvalidOperation
 from typing import Final, TypeVar
 
+from glosa_core.bsm import AccelerationSet4Way as Accel
 from glosa_core.bsm import (
     BasicSafetyMessage,
     BsmCoreData,
@@ -27,7 +28,6 @@ from glosa_core.bsm import (
     TransmissionState,
     VehicleSize,
 )
-from glosa_core.bsm import AccelerationSet4Way as Accel
 from glosa_core.errors import DecodeError, InvalidInputError
 from glosa_core.readers._build import (
     Dialect,
@@ -194,9 +194,7 @@ def _accel(value: object, path: str, d: Dialect) -> Accel:
         yaw = _wire(node, "yaw", path, (-32767, 32767), None, d)
     return _make(
         path,
-        lambda: Accel(
-            long_001mps2=lon, lat_001mps2=lat, vert_002g=vert, yaw_001degps=yaw
-        ),
+        lambda: Accel(long_001mps2=lon, lat_001mps2=lat, vert_002g=vert, yaw_001degps=yaw),
     )
 
 
@@ -237,9 +235,7 @@ def _core(value: object, path: str, d: Dialect) -> BsmCoreData:
         lon = _ode_units(position, "longitude", p_path, _PER_DEG_E7, _LON, _LON_NA, d)
         elev = _ode_units(position, "elevation", p_path, _PER_M_DM, _ELEV, _ELEV_NA, d)
         speed = _ode_units(node, "speed", path, _PER_MPS, (0, 8191), _SPEED_NA, d)
-        heading = _ode_units(
-            node, "heading", path, _PER_HEADING_DEG, (0, 28800), _HEADING_NA, d
-        )
+        heading = _ode_units(node, "heading", path, _PER_HEADING_DEG, (0, 28800), _HEADING_NA, d)
         angle = _ode_units(node, "angle", path, _PER_ANGLE_DEG, (-126, 127), _ANGLE_NA, d)
     else:
         lat = _wire(node, "lat", path, _LAT, _LAT_NA, d)
@@ -277,4 +273,3 @@ def build_bsm(value: object, d: Dialect) -> BasicSafetyMessage:
     node = _mapping(value, "BasicSafetyMessage")
     core = _core(_required(node, "coreData", "", d), "coreData", d)
     return BasicSafetyMessage(core_data=core)
-

@@ -21,5 +21,7 @@ def read_frame_or_body(tree: Mapping[str, object], d: Dialect) -> Message:
         return read_frame(tree, d)
     message_id = bare_message_id(tree)
     if message_id is None:
-        raise DecodeError("messageId", "a MessageFrame, MapData, SPAT or BasicSafetyMessage", list(tree)[:5])
+        raise DecodeError(
+            "messageId", "a MessageFrame, MapData, SPAT or BasicSafetyMessage", list(tree)[:5]
+        )
     return read_body(message_id, tree, d)
