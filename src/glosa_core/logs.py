@@ -1,0 +1,416 @@
+"""Log readers: files of many MAP, SPaT and BSM messages, streamed (it does I/O).
+
+Two line formats, recognised line by line (a file may mix them):
+
+* **ODE JSON lines**: one ODE envelope (``{"metadata": ..., "payload": ...}``, schema 6
+  or 8) per line, MAP, SPaT and BSM mixed. The receive time is the envelope's
+  ``metadata.odeReceivedAt``; a line without one is refused (``no-receive-time``). Any
+  other JSON form :func:`~glosa_core.readers.read_message` accepts is read too, but
+  only an ODE envelope carries a receive time.
+* **Script lines** ``KIND,<ms offset>,<json>`` (KIND ``MAP``, ``SPAT`` or ``BSM``), as in
+  the ODE conflict monitor's test scripts: the JSON is an ODE envelope whose metadata
+  holds template placeholders (``"@ISO_DATE_TIME@"``), so only its ``payload`` is read.
+  The receive time is ``script_start_unix_s + offset / 1000``.
+
+Blank lines are skipped and counted. Memory is bounded: a file is read one line at a
+time, and a line longer than ``max_line_bytes`` is refused (``line-too-long``) without
+being held. A bad record is reported (``on_problem``), counted by kind and reason in
+:class:`LogCounts`, and skipped; with ``strict=True`` the first one raises
+:class:`LogRecordError` instead. Nothing is dropped silently: every non-blank line is
+either a :class:`LogRecord` or a counted :class:`LogProblem`.
+
+Example
+-------
+>>> import json
+>>> spat = {"intersections": [{"id": {"id": 7}, "revision": 0, "status": {"off": False},
+...     "states": [{"signalGroup": 2, "state-time-speed": [{"eventState": "STOP_AND_REMAIN"}]}]}]}
+>>> line = "SPAT,1500," + json.dumps({"metadata": {}, "payload": {"data": spat}})
+>>> reader = LogReader()
+>>> records = list(reader.read_lines(["", line, "SPAT,x,{}"], source="demo.csv"))
+>>> records[0].kind, records[0].receive_unix_s, records[0].where
+(<MessageKind.SPAT: 'SPAT'>, 1.5, 'demo.csv:2')
+>>> reader.counts.read_by_kind, reader.counts.skipped_by_reason, reader.counts.blank_lines
+({'SPAT': 1}, {'not-a-record': 1}, 1)
+"""
+
+from __future__ import annotations
+
+import enum
+import json
+import os
+import re
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from dataclasses import dataclass, field
+from typing import Final, final
+
+from glosa_core._check import check_finite, check_int
+from glosa_core.bsm import BasicSafetyMessage
+from glosa_core.edition import DEFAULT_EDITION, J2735Edition
+from glosa_core.errors import DecodeError
+from glosa_core.mapdata import MapData
+from glosa_core.readers import DEFAULT_MAX_INPUT_BYTES, MessageForm, read_message
+from glosa_core.spat import Spat
+
+__all__ = [
+    "DEFAULT_MAX_LINE_BYTES",
+    "MAX_PROBLEMS_KEPT",
+    "LogCounts",
+    "LogProblem",
+    "LogReader",
+    "LogRecord",
+    "LogRecordError",
+    "MessageKind",
+    "SkipReason",
+]
+
+DEFAULT_MAX_LINE_BYTES: Final = DEFAULT_MAX_INPUT_BYTES
+"""Longest line read, bytes (4 MiB, the readers' input bound)."""
+MAX_PROBLEMS_KEPT: Final = 1000
+"""Problems kept in :attr:`LogCounts.problems` (all are counted)."""
+
+_SCRIPT_LINE: Final = re.compile(r"([A-Za-z]+),([0-9]{1,15}),")
+_CHUNK_BYTES: Final = 1 << 16  # read size while discarding the rest of a too-long line
+
+
+@enum.unique
+class MessageKind(enum.Enum):
+    """The kind of message a log record holds."""
+
+    MAP = "MAP"
+    SPAT = "SPAT"
+    BSM = "BSM"
+
+
+@enum.unique
+class SkipReason(enum.Enum):
+    """Why a log line was skipped."""
+
+    LINE_TOO_LONG = "line-too-long"
+    NOT_UTF8 = "not-utf8"
+    NOT_A_RECORD = "not-a-record"  # neither JSON nor KIND,<ms>,<json>
+    UNKNOWN_KIND = "unknown-kind"  # a script line of another KIND
+    DECODE_ERROR = "decode-error"  # the message is malformed (DecodeError)
+    KIND_MISMATCH = "kind-mismatch"  # the script KIND is not the message's
+    NO_RECEIVE_TIME = "no-receive-time"  # JSON without odeReceivedAt
+
+
+def _kind_of(message: MapData | Spat | BasicSafetyMessage) -> MessageKind:
+    if isinstance(message, MapData):
+        return MessageKind.MAP
+    return MessageKind.SPAT if isinstance(message, Spat) else MessageKind.BSM
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class LogRecord:
+    """One message of a log, where it came from and when it was received."""
+
+    source: str
+    line: int
+    kind: MessageKind
+    message: MapData | Spat | BasicSafetyMessage
+    receive_unix_s: float
+    form: MessageForm
+
+    def __post_init__(self) -> None:
+        check_int("line", self.line, 1, 1 << 62)
+        check_finite("receive_unix_s", self.receive_unix_s)
+        if _kind_of(self.message) is not self.kind:
+            raise DecodeError("kind", f"the message's kind {_kind_of(self.message)}", self.kind)
+
+    @property
+    def where(self) -> str:
+        """``file:line``."""
+        return f"{self.source}:{self.line}"
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class LogProblem:
+    """A skipped log line: where, the kind if known, why, and the field path."""
+
+    source: str
+    line: int
+    kind: str
+    reason: SkipReason
+    path: str
+    detail: str
+
+    def __str__(self) -> str:
+        return f"{self.source}:{self.line}: {self.kind} {self.reason.value}: {self.detail}"
+
+
+class LogRecordError(DecodeError):
+    """A bad log record in strict mode; ``path`` is ``file:line: field path``."""
+
+    def __init__(self, problem: LogProblem) -> None:
+        self.problem = problem
+        where = f"{problem.source}:{problem.line}"
+        super().__init__(
+            f"{where}: {problem.path}" if problem.path else where,
+            problem.reason.value,
+            problem.detail,
+        )
+
+
+@dataclass(slots=True)
+class LogCounts:
+    """What a :class:`LogReader` read and skipped (accumulates over its reads)."""
+
+    read_by_kind: dict[str, int] = field(default_factory=dict)
+    skipped_by_kind: dict[str, int] = field(default_factory=dict)
+    skipped_by_reason: dict[str, int] = field(default_factory=dict)
+    blank_lines: int = 0
+    problems: list[LogProblem] = field(default_factory=list)
+
+    @property
+    def read(self) -> int:
+        """Records read."""
+        return sum(self.read_by_kind.values())
+
+    @property
+    def skipped(self) -> int:
+        """Lines skipped (blank lines not included)."""
+        return sum(self.skipped_by_reason.values())
+
+
+def _bump(counter: dict[str, int], key: str) -> None:
+    counter[key] = counter.get(key, 0) + 1
+
+
+def _reject_constant(name: str) -> object:
+    raise ValueError(f"{name} is not a JSON number")
+
+
+def _guess_kind(tree: Mapping[str, object]) -> str:
+    """The kind named by an ODE payload's dataType, for counting a bad record."""
+    payload = tree.get("payload")
+    data_type = payload.get("dataType") if isinstance(payload, Mapping) else None
+    if isinstance(data_type, str):
+        for kind in ("MAP", "SPAT", "BSM"):
+            if data_type.upper().endswith(kind):
+                return kind
+    return "unknown"
+
+
+class LogReader:
+    """Streams the records of log files (see the module docstring).
+
+    Parameters
+    ----------
+    strict : bool
+        Raise :class:`LogRecordError` at the first bad record (default: skip and count).
+    edition : J2735Edition
+        Passed to :func:`~glosa_core.readers.read_message`.
+    max_line_bytes : int
+        Longest line read, bytes; ``1 .. 2**40``.
+    script_start_unix_s : float
+        The time of offset 0 of script lines, UNIX s (default 0).
+    on_problem : callable, optional
+        Called with each :class:`LogProblem` as it is found (e.g. to print it).
+    """
+
+    __slots__ = (
+        "_edition",
+        "_max_line",
+        "_on_problem",
+        "_start",
+        "_strict",
+        "counts",
+    )
+
+    def __init__(
+        self,
+        *,
+        strict: bool = False,
+        edition: J2735Edition = DEFAULT_EDITION,
+        max_line_bytes: int = DEFAULT_MAX_LINE_BYTES,
+        script_start_unix_s: float = 0.0,
+        on_problem: Callable[[LogProblem], None] | None = None,
+    ) -> None:
+        self._strict = bool(strict)
+        self._edition = edition
+        self._max_line = check_int("max_line_bytes", max_line_bytes, 1, 1 << 40)
+        self._start = check_finite("script_start_unix_s", script_start_unix_s)
+        self._on_problem = on_problem
+        self.counts = LogCounts()
+
+    # ------------------------------------------------------------------ problems
+
+    def _problem(
+        self, source: str, line: int, kind: str, reason: SkipReason, path: str, detail: str
+    ) -> None:
+        problem = LogProblem(
+            source=source, line=line, kind=kind, reason=reason, path=path, detail=detail[:200]
+        )
+        if self._strict:
+            raise LogRecordError(problem)
+        _bump(self.counts.skipped_by_kind, kind)
+        _bump(self.counts.skipped_by_reason, reason.value)
+        if len(self.counts.problems) < MAX_PROBLEMS_KEPT:
+            self.counts.problems.append(problem)
+        if self._on_problem is not None:
+            self._on_problem(problem)
+
+    # ------------------------------------------------------------------ reading
+
+    def read(self, path: str | os.PathLike[str]) -> Iterator[LogRecord]:
+        """The records of one log file, in file order (opened lazily, closed at the end)."""
+        source = os.fspath(path)
+        with open(path, "rb") as handle:
+            number = 0
+            while True:
+                raw = handle.readline(self._max_line + 1)
+                if not raw:
+                    return
+                number += 1
+                if len(raw) > self._max_line and not raw.endswith(b"\n"):
+                    while raw and not raw.endswith(b"\n"):  # discard the rest of the line
+                        raw = handle.readline(_CHUNK_BYTES)
+                    self._problem(
+                        source,
+                        number,
+                        "unknown",
+                        SkipReason.LINE_TOO_LONG,
+                        "",
+                        f"longer than {self._max_line} bytes",
+                    )
+                    continue
+                try:
+                    text = raw.decode("utf-8-sig" if number == 1 else "utf-8")
+                except UnicodeDecodeError as exc:
+                    self._problem(source, number, "unknown", SkipReason.NOT_UTF8, "", str(exc))
+                    continue
+                record = self._line(text, source, number)
+                if record is not None:
+                    yield record
+
+    def read_lines(self, lines: Iterable[str], *, source: str = "log") -> Iterator[LogRecord]:
+        """The records of lines already in memory (numbered from 1)."""
+        for number, text in enumerate(lines, start=1):
+            if len(text) > self._max_line:
+                self._problem(
+                    source,
+                    number,
+                    "unknown",
+                    SkipReason.LINE_TOO_LONG,
+                    "",
+                    f"longer than {self._max_line} characters",
+                )
+                continue
+            record = self._line(text, source, number)
+            if record is not None:
+                yield record
+
+    def _line(self, text: str, source: str, number: int) -> LogRecord | None:
+        stripped = text.strip()
+        if not stripped:
+            self.counts.blank_lines += 1
+            return None
+        script = _SCRIPT_LINE.match(stripped)
+        if script is not None:
+            return self._script(script, stripped, source, number)
+        if stripped.startswith("{"):
+            return self._json(stripped, source, number)
+        self._problem(
+            source,
+            number,
+            "unknown",
+            SkipReason.NOT_A_RECORD,
+            "",
+            f"neither JSON nor KIND,<ms offset>,<json>: {stripped[:40]!r}",
+        )
+        return None
+
+    def _parse(self, text: str, source: str, number: int, kind: str) -> dict[str, object] | None:
+        try:
+            tree: object = json.loads(text, parse_constant=_reject_constant)
+        except (ValueError, RecursionError) as exc:
+            self._problem(source, number, kind, SkipReason.DECODE_ERROR, "(document)", str(exc))
+            return None
+        if not isinstance(tree, dict):
+            self._problem(
+                source, number, kind, SkipReason.DECODE_ERROR, "(document)", "not a JSON object"
+            )
+            return None
+        return tree
+
+    def _decode(
+        self, tree: Mapping[str, object], form: MessageForm | None, where: tuple[str, int, str]
+    ) -> tuple[MapData | Spat | BasicSafetyMessage, MessageForm, float | None] | None:
+        source, number, kind = where
+        try:
+            decoded = read_message(tree, form=form, edition=self._edition)
+        except DecodeError as exc:
+            self._problem(source, number, kind, SkipReason.DECODE_ERROR, exc.path, str(exc))
+            return None
+        return decoded.message, decoded.form, decoded.received_at_unix_s
+
+    def _json(self, text: str, source: str, number: int) -> LogRecord | None:
+        tree = self._parse(text, source, number, "unknown")
+        if tree is None:
+            return None
+        kind = _guess_kind(tree)
+        result = self._decode(tree, None, (source, number, kind))
+        if result is None:
+            return None
+        message, form, received = result
+        found = _kind_of(message)
+        if received is None:
+            self._problem(
+                source,
+                number,
+                found.value,
+                SkipReason.NO_RECEIVE_TIME,
+                "metadata.odeReceivedAt",
+                "a log line needs the ODE envelope's receive time",
+            )
+            return None
+        return self._record(source, number, found, message, received, form)
+
+    def _script(self, match: re.Match[str], text: str, source: str, number: int) -> LogRecord | None:
+        name, offset = match.group(1).upper(), int(match.group(2))
+        if name not in MessageKind.__members__:
+            self._problem(
+                source, number, name, SkipReason.UNKNOWN_KIND, "", f"KIND {name!r} is not read"
+            )
+            return None
+        tree = self._parse(text[match.end() :], source, number, name)
+        if tree is None:
+            return None
+        payload_only = {"metadata": None, "payload": tree.get("payload")}
+        result = self._decode(payload_only, MessageForm.ODE_JSON, (source, number, name))
+        if result is None:
+            return None
+        message, form, _received = result
+        found = _kind_of(message)
+        if found.value != name:
+            self._problem(
+                source,
+                number,
+                name,
+                SkipReason.KIND_MISMATCH,
+                "payload",
+                f"KIND {name} but the payload is a {found.value}",
+            )
+            return None
+        return self._record(source, number, found, message, self._start + offset / 1000.0, form)
+
+    def _record(
+        self,
+        source: str,
+        number: int,
+        kind: MessageKind,
+        message: MapData | Spat | BasicSafetyMessage,
+        receive: float,
+        form: MessageForm,
+    ) -> LogRecord:
+        _bump(self.counts.read_by_kind, kind.value)
+        return LogRecord(
+            source=source,
+            line=number,
+            kind=kind,
+            message=message,
+            receive_unix_s=receive,
+            form=form,
+        )
