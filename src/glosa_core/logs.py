@@ -46,7 +46,7 @@ from typing import Final, final
 from glosa_core._check import check_finite, check_int
 from glosa_core.bsm import BasicSafetyMessage
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
-from glosa_core.errors import DecodeError
+from glosa_core.errors import DecodeError, GlosaError
 from glosa_core.mapdata import MapData
 from glosa_core.readers import DEFAULT_MAX_INPUT_BYTES, MessageForm, read_message
 from glosa_core.spat import Spat
@@ -140,17 +140,16 @@ class LogProblem:
         return f"{self.source}:{self.line}: {self.kind} {self.reason.value}: {self.detail}"
 
 
-class LogRecordError(DecodeError):
-    """A bad log record in strict mode; ``path`` is ``file:line: field path``."""
+@final
+class LogRecordError(GlosaError, ValueError):
+    """A bad log record in strict mode: :attr:`problem` says where (``file:line``), the
+    field path and why; the message reads ``file:line: KIND reason: detail``."""
+
+    __slots__ = ("problem",)
 
     def __init__(self, problem: LogProblem) -> None:
         self.problem = problem
-        where = f"{problem.source}:{problem.line}"
-        super().__init__(
-            f"{where}: {problem.path}" if problem.path else where,
-            problem.reason.value,
-            problem.detail,
-        )
+        super().__init__(str(problem))
 
 
 @dataclass(slots=True)
@@ -363,12 +362,14 @@ class LogReader:
                 found.value,
                 SkipReason.NO_RECEIVE_TIME,
                 "metadata.odeReceivedAt",
-                "a log line needs the ODE envelope's receive time",
+                "metadata.odeReceivedAt absent: a log line needs the receive time",
             )
             return None
         return self._record(source, number, found, message, received, form)
 
-    def _script(self, match: re.Match[str], text: str, source: str, number: int) -> LogRecord | None:
+    def _script(
+        self, match: re.Match[str], text: str, source: str, number: int
+    ) -> LogRecord | None:
         name, offset = match.group(1).upper(), int(match.group(2))
         if name not in MessageKind.__members__:
             self._problem(

@@ -40,6 +40,7 @@ from glosa_core.app import (
 from glosa_core.errors import GlosaError
 from glosa_core.files import read_message_file
 from glosa_core.mapdata import MapData
+from glosa_core.replay_log import add_log_arguments, run_log_replay
 from glosa_core.sim.output import Row, evaluation_row, utc_iso, write_csv
 from glosa_core.spat import Spat
 
@@ -201,17 +202,14 @@ def replay(
 
 def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
     """The ``replay`` subcommand's options."""
-    parser.add_argument("--map", required=True, metavar="FILE", help="MAP file, any supported form")
+    parser.add_argument("--map", metavar="FILE", help="MAP file, any supported form")
     parser.add_argument(
         "--spat",
-        required=True,
         action="append",
         metavar="FILE",
         help="SPaT file, any supported form (repeatable: a log of SPaTs)",
     )
-    parser.add_argument(
-        "--drive", required=True, metavar="CSV", help="drive CSV: time, lat, lon, speed, heading"
-    )
+    parser.add_argument("--drive", metavar="CSV", help="drive CSV: time, lat, lon, speed, heading")
     parser.add_argument(
         "--spat-time",
         metavar="TIME",
@@ -238,8 +236,14 @@ def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="S",
         help="yellow duration for equation (1), s (default: learned from yellows seen)",
     )
-    parser.add_argument("--format", choices=["csv", "json"], default="csv", help="output format")
+    parser.add_argument(
+        "--format",
+        choices=["csv", "json", "parquet"],
+        default="csv",
+        help="output format (with --log: json is JSON lines; parquet needs pyarrow)",
+    )
     parser.add_argument("--out", metavar="FILE", help="write the output here (default stdout)")
+    add_log_arguments(parser)  # --log, --strict, --intersection-alias (replay_log)
 
 
 def _spats(paths: Sequence[str], spat_time: str | None) -> list[ReceivedSpat]:
@@ -263,7 +267,11 @@ def _spats(paths: Sequence[str], spat_time: str | None) -> list[ReceivedSpat]:
 def run_replay(args: argparse.Namespace, *, out: TextIO, err: TextIO | None = None) -> int:
     """The ``replay`` subcommand: 0 on success, 2 for unusable input (message on stderr)."""
     err = sys.stderr if err is None else err
+    if args.log:
+        return run_log_replay(args, out=out, err=err)
     try:
+        if not (args.map and args.spat and args.drive) or args.format == "parquet":
+            raise ReplayInputError("give --map, --spat and --drive (csv or json), or --log")
         decoded = read_message_file(args.map)
         if not isinstance(decoded.message, MapData):
             raise ReplayInputError(f"{args.map}: a SPaT, expected a MAP")
