@@ -39,7 +39,7 @@ import enum
 import json
 import os
 import re
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Generator, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Final, final
 
@@ -253,7 +253,7 @@ class LogReader:
 
     # ------------------------------------------------------------------ reading
 
-    def read(self, path: str | os.PathLike[str]) -> Iterator[LogRecord]:
+    def read(self, path: str | os.PathLike[str]) -> Generator[LogRecord, None, None]:
         """The records of one log file, in file order (opened lazily, closed at the end)."""
         source = os.fspath(path)
         with open(path, "rb") as handle:
@@ -284,7 +284,9 @@ class LogReader:
                 if record is not None:
                     yield record
 
-    def read_lines(self, lines: Iterable[str], *, source: str = "log") -> Iterator[LogRecord]:
+    def read_lines(
+        self, lines: Iterable[str], *, source: str = "log"
+    ) -> Generator[LogRecord, None, None]:
         """The records of lines already in memory (numbered from 1)."""
         for number, text in enumerate(lines, start=1):
             if len(text) > self._max_line:

@@ -38,6 +38,7 @@ from glosa_core.timemark import message_time_unix
 __all__ = [
     "PROGRESS_EVERY_RECORDS",
     "REORDER_WINDOW",
+    "LogReplayInputError",
     "LogReplaySummary",
     "add_log_arguments",
     "in_time_order",
@@ -52,6 +53,10 @@ _PARQUET_BATCH_ROWS: Final = 65_536
 _MAX_PROBLEMS_PRINTED: Final = 20  # further problems are counted, not printed
 
 _Key = tuple[int | None, int]
+
+
+class LogReplayInputError(GlosaError, ValueError):
+    """An argument of ``replay --log`` cannot be used (the message names the flag)."""
 
 
 @dataclass(slots=True)
@@ -77,7 +82,7 @@ class LogReplaySummary:
     def lines(self) -> list[str]:
         """The summary, one line each."""
         c = self.counts
-        kinds = sorted(set(c.read_by_kind) | set(c.skipped_by_kind))
+        kinds = sorted(set(c.read_by_kind) | (set(c.skipped_by_kind) - {"unknown"}))
         read = ", ".join(f"{k} {c.read_by_kind.get(k, 0)}" for k in kinds) or "none"
         out = [f"records read: {read}"]
         if c.skipped:
@@ -142,7 +147,9 @@ def parse_alias(text: str) -> tuple[int, int]:
     except ValueError:
         pair = (-1, -1)
     if not sep or not all(0 <= i <= 65535 for i in pair):
-        raise GlosaError(f"--intersection-alias {text!r}: expected SPAT_ID=MAP_ID (0..65535)")
+        raise LogReplayInputError(
+            f"--intersection-alias {text!r}: expected SPAT_ID=MAP_ID (ids 0..65535)"
+        )
     return pair
 
 
@@ -398,9 +405,9 @@ def run_log_replay(args: argparse.Namespace, *, out: TextIO, err: TextIO) -> int
 
     try:
         if args.spat or args.drive:
-            raise GlosaError("--log replaces --spat and --drive: give one or the other")
+            raise LogReplayInputError("--log replaces --spat and --drive: give one or the other")
         if args.format == "parquet" and not args.out:
-            raise GlosaError("--format parquet needs --out FILE")
+            raise LogReplayInputError("--format parquet needs --out FILE")
         aliases = dict(parse_alias(a) for a in args.intersection_alias)
         static: tuple[PreparedMap, ...] = ()
         if args.map:
@@ -408,7 +415,7 @@ def run_log_replay(args: argparse.Namespace, *, out: TextIO, err: TextIO) -> int
 
             decoded = read_message_file(args.map)
             if not isinstance(decoded.message, MapData):
-                raise GlosaError(f"{args.map}: not a MAP")
+                raise LogReplayInputError(f"{args.map}: not a MAP")
             static = prepare_map(decoded.message, receive_unix_s=0.0)
         config = AppConfig(
             max_spat_age_s=args.max_spat_age_s,

@@ -1,0 +1,170 @@
+"""The log readers: ODE JSON lines and KIND,<ms offset>,<json> script lines, streamed,
+with every skipped line counted and reported with file:line and the field path."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from glosa_core.bsm import BasicSafetyMessage
+from glosa_core.logs import (
+    LogProblem,
+    LogReader,
+    LogRecord,
+    LogRecordError,
+    MessageKind,
+    SkipReason,
+)
+from glosa_core.mapdata import MapData
+from tests._log_util import (
+    CORRUPT_SPEED,
+    VEHICLE_A,
+    SyntheticLog,
+    ode_map_body,
+    write_synthetic_log,
+)
+from tests._readers_util import CSV_MAPS
+from tests._samples import require_sample
+from tests.test_bsm import BSM_ID_HEX, BSM_RECEIVED_UNIX_S, ODE_V8_BSM
+
+# Facts of the conflict monitor script (SOURCES.md and the file's first column).
+CSV_OFFSETS_MS = (124, 323, 615, 699, 779, 944)
+CSV_IDS = {12108, 12109, 12110, 12111, 12112, 12113, 12114}
+
+
+@pytest.fixture(scope="module")
+def log(tmp_path_factory: pytest.TempPathFactory) -> SyntheticLog:
+    return write_synthetic_log(tmp_path_factory.mktemp("log"))
+
+
+def test_ode_json_lines_are_counted_by_kind_and_bad_lines_by_reason(log: SyntheticLog) -> None:
+    reader = LogReader()
+    records = [*reader.read(log.messages), *reader.read(log.vehicles)]
+    c = reader.counts
+    assert c.read_by_kind == {"MAP": log.maps, "SPAT": log.spats, "BSM": 2 * log.bsms_per_vehicle}
+    assert len(records) == c.read
+    assert c.skipped_by_reason == {"not-a-record": log.garbage_lines, "decode-error": 1}
+    assert c.skipped_by_kind == {"unknown": 1, "BSM": log.corrupt_bsms}
+    assert c.blank_lines == 1  # the vehicles file ends with an empty line
+
+
+def test_a_bad_record_is_reported_with_file_line_and_field_path(log: SyntheticLog) -> None:
+    seen: list[LogProblem] = []
+    reader = LogReader(on_problem=seen.append)
+    records = list(reader.read(log.vehicles))
+    (problem,) = seen
+    assert problem.source == str(log.vehicles)
+    assert problem.line == 4  # the corrupt BSM is the fourth line
+    assert problem.kind == "BSM"
+    assert problem.reason is SkipReason.DECODE_ERROR
+    assert problem.path == "coreData.speed"
+    assert str(CORRUPT_SPEED) in str(problem)
+    assert str(problem).startswith(f"{log.vehicles}:4: ")
+    assert reader.counts.problems == [problem]
+    assert all(r.line != 4 for r in records)
+
+
+def test_strict_mode_stops_at_the_first_bad_record(log: SyntheticLog) -> None:
+    reader = LogReader(strict=True)
+    read: list[LogRecord] = []
+    with pytest.raises(LogRecordError) as info:
+        read.extend(reader.read(log.vehicles))
+    assert len(read) == 3  # the lines before it
+    assert info.value.problem.line == 4
+    assert info.value.problem.path == "coreData.speed"
+    assert str(info.value).startswith(f"{log.vehicles}:4: BSM decode-error")
+
+
+def test_records_carry_the_ode_receive_time_and_where(log: SyntheticLog) -> None:
+    first = next(LogReader().read(log.vehicles))
+    assert first.kind is MessageKind.BSM
+    assert isinstance(first.message, BasicSafetyMessage)
+    assert first.message.vehicle_id == VEHICLE_A
+    assert first.where == f"{log.vehicles}:1"
+    assert first.receive_unix_s > 1.7e9
+
+
+def test_the_reader_is_lazy_one_record_read_per_record_taken(log: SyntheticLog) -> None:
+    reader = LogReader()
+    stream = reader.read(log.vehicles)
+    next(stream)
+    next(stream)
+    assert reader.counts.read == 2
+    stream.close()
+
+
+def test_conflict_monitor_script_lines_read_with_offsets_as_receive_times() -> None:
+    path = require_sample(CSV_MAPS)
+    reader = LogReader(script_start_unix_s=1000.0)
+    records = list(reader.read(path))
+    assert [r.receive_unix_s for r in records] == [1000.0 + ms / 1000 for ms in CSV_OFFSETS_MS]
+    assert all(r.kind is MessageKind.MAP for r in records)
+    ids = {
+        g.id.id for r in records if isinstance(r.message, MapData) for g in r.message.intersections
+    }
+    assert ids <= CSV_IDS
+    assert len(ids) == len(CSV_OFFSETS_MS)
+    assert reader.counts.skipped == 0
+
+
+def test_an_ode_bsm_line_reads_with_its_receive_time() -> None:
+    one_line = json.dumps(json.loads(require_sample(ODE_V8_BSM).read_text(encoding="utf-8")))
+    (record,) = LogReader().read_lines([one_line], source="bsm.jsonl")
+    assert isinstance(record.message, BasicSafetyMessage)
+    assert record.message.vehicle_id == BSM_ID_HEX
+    assert record.receive_unix_s == pytest.approx(BSM_RECEIVED_UNIX_S, abs=1e-6)
+
+
+def _script(kind: str, offset_ms: int, data: object) -> str:
+    return f"{kind},{offset_ms}," + json.dumps(
+        {"metadata": {"odeReceivedAt": "@X@"}, "payload": {"data": data}}
+    )
+
+
+@pytest.mark.parametrize(
+    ("line", "reason"),
+    [
+        (_script("SPAT", 10, ode_map_body()), SkipReason.KIND_MISMATCH),
+        (_script("TIM", 10, {}), SkipReason.UNKNOWN_KIND),
+        ("MAP,10,{not json", SkipReason.DECODE_ERROR),
+        ('{"messageId": 18, "value": {"msgIssueRevision": 0}}', SkipReason.NO_RECEIVE_TIME),
+        ("[1, 2]", SkipReason.NOT_A_RECORD),
+        ("{[", SkipReason.DECODE_ERROR),
+    ],
+)
+def test_each_kind_of_bad_line_is_skipped_with_its_reason(line: str, reason: SkipReason) -> None:
+    good = _script("MAP", 20, ode_map_body())
+    reader = LogReader()
+    records = list(reader.read_lines([line, good], source="x.csv"))
+    assert [r.line for r in records] == [2]
+    assert reader.counts.skipped_by_reason == {reason.value: 1}
+    assert reader.counts.problems[0].line == 1
+
+
+def test_a_too_long_line_is_skipped_without_losing_the_next(tmp_path: Path) -> None:
+    good = _script("MAP", 20, ode_map_body())
+    path = tmp_path / "long.csv"
+    path.write_bytes(b"MAP,1," + b"x" * 100_000 + b"\n" + good.encode() + b"\n")
+    reader = LogReader(max_line_bytes=len(good) + 10)
+    records = list(reader.read(path))
+    assert [r.line for r in records] == [2]
+    assert reader.counts.skipped_by_reason == {"line-too-long": 1}
+
+
+def test_a_line_that_is_not_utf8_is_skipped(tmp_path: Path) -> None:
+    path = tmp_path / "bin.jsonl"
+    path.write_bytes(b"\xff\xfe{}\n")
+    reader = LogReader()
+    assert list(reader.read(path)) == []
+    assert reader.counts.skipped_by_reason == {"not-utf8": 1}
+
+
+def test_log_reader_refuses_bad_parameters() -> None:
+    from glosa_core.errors import InvalidInputError
+
+    with pytest.raises(InvalidInputError, match="max_line_bytes"):
+        LogReader(max_line_bytes=0)
+    with pytest.raises(InvalidInputError, match="script_start_unix_s"):
+        LogReader(script_start_unix_s=float("inf"))
