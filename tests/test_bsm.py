@@ -9,6 +9,8 @@ import json
 from typing import Final
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from glosa_core.bsm import (
     BSM_TIME_WINDOW_S,
@@ -266,3 +268,42 @@ def test_fix_from_bsm_refuses_other_arguments() -> None:
         fix_from_bsm("bsm", BSM_RECEIVED_UNIX_S)  # type: ignore[arg-type]
     with pytest.raises(InvalidInputError, match="receive_unix_s"):
         fix_from_bsm(read_bsm(_jer_bsm()), float("nan"))
+
+
+# ---------------------------------------------------------------- robustness
+
+_JSON_LEAF = (
+    st.none()
+    | st.booleans()
+    | st.integers(min_value=-(2**70), max_value=2**70)
+    | st.floats(allow_nan=True, allow_infinity=True)
+    | st.text(max_size=12)
+    | st.binary(max_size=6)
+)
+_JSON_VALUE = st.recursive(
+    _JSON_LEAF,
+    lambda inner: (
+        st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=8), inner, max_size=3)
+    ),
+    max_leaves=8,
+)
+_CORE_FIELDS = sorted(_jer_bsm()["value"]["coreData"])  # type: ignore[index]
+
+
+@settings(max_examples=300, deadline=None)
+@given(field=st.sampled_from(_CORE_FIELDS), value=_JSON_VALUE)
+def test_bsm_reader_raises_only_decode_error_on_any_field_value(field: str, value: object) -> None:
+    """Property: whatever value one coreData field holds, in the JER and the ODE forms, the
+    reader returns a BSM or raises DecodeError, nothing else."""
+    for tree in (
+        _jer_bsm(**{field: value}),
+        {
+            "metadata": {"odeReceivedAt": "2024-12-10T17:30:48.095Z"},
+            "payload": {"dataType": "J2735Bsm", "data": _jer_bsm(**{field: value})["value"]},
+        },
+    ):
+        try:
+            message = read_message(tree).message  # type: ignore[arg-type]
+        except DecodeError:
+            continue
+        assert isinstance(message, BasicSafetyMessage)

@@ -7,6 +7,8 @@ import json
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from glosa_core.bsm import BasicSafetyMessage
 from glosa_core.logs import (
@@ -168,3 +170,53 @@ def test_log_reader_refuses_bad_parameters() -> None:
         LogReader(max_line_bytes=0)
     with pytest.raises(InvalidInputError, match="script_start_unix_s"):
         LogReader(script_start_unix_s=float("inf"))
+
+
+_BSM_LINE = json.dumps(
+    {
+        "metadata": {"odeReceivedAt": "2024-12-10T17:30:48.095Z", "schemaVersion": 8},
+        "payload": {
+            "dataType": "us.dot.its.jpo.ode.plugin.j2735.J2735Bsm",
+            "data": {
+                "coreData": {
+                    "msgCnt": 1,
+                    "id": "0A0B0C0D",
+                    "secMark": 100,
+                    "position": {"latitude": 40.0, "longitude": -83.0},
+                    "speed": 1.0,
+                    "heading": 90.0,
+                }
+            },
+        },
+    }
+)
+_LINES = st.sampled_from(
+    [
+        _BSM_LINE,
+        _BSM_LINE.replace('"speed": 1.0', '"speed": 1.001'),  # decode error
+        "",
+        "   ",
+        "garbage",
+        "{",
+        "MAP,5,{}",
+        "TIM,5,{}",
+        "x" * 3000,  # longer than the bound below
+        '{"messageId": 18, "value": {"msgIssueRevision": 0}}',
+    ]
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(lines=st.lists(_LINES, max_size=12))
+def test_every_line_is_a_record_a_counted_skip_or_a_counted_blank(lines: list[str]) -> None:
+    """Property (nothing is dropped silently): records read + lines skipped + blank lines
+    equals the number of lines, and every skip is reported once with its line number."""
+    seen: list[LogProblem] = []
+    reader = LogReader(max_line_bytes=2000, on_problem=seen.append)
+    records = list(reader.read_lines(lines, source="p.jsonl"))
+    c = reader.counts
+    assert len(records) == c.read
+    assert c.read + c.skipped + c.blank_lines == len(lines)
+    assert sum(c.skipped_by_kind.values()) == c.skipped == len(seen)
+    lines_seen = sorted([r.line for r in records] + [p.line for p in seen])
+    assert len(set(lines_seen)) == len(lines_seen)

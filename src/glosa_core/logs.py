@@ -46,7 +46,7 @@ from typing import Final, final
 from glosa_core._check import check_finite, check_int
 from glosa_core.bsm import BasicSafetyMessage
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
-from glosa_core.errors import DecodeError, GlosaError
+from glosa_core.errors import DecodeError, GlosaError, InvalidInputError
 from glosa_core.mapdata import MapData
 from glosa_core.readers import DEFAULT_MAX_INPUT_BYTES, MessageForm, read_message
 from glosa_core.spat import Spat
@@ -116,7 +116,9 @@ class LogRecord:
         check_int("line", self.line, 1, 1 << 62)
         check_finite("receive_unix_s", self.receive_unix_s)
         if _kind_of(self.message) is not self.kind:
-            raise DecodeError("kind", f"the message's kind {_kind_of(self.message)}", self.kind)
+            raise InvalidInputError(
+                "kind", f"the message's kind {_kind_of(self.message)}", self.kind
+            )
 
     @property
     def where(self) -> str:
