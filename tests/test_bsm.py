@@ -303,7 +303,7 @@ def test_bsm_reader_raises_only_decode_error_on_any_field_value(field: str, valu
         },
     ):
         try:
-            message = read_message(tree).message  # type: ignore[arg-type]
+            message = read_message(tree).message
         except DecodeError:
             continue
         assert isinstance(message, BasicSafetyMessage)
