@@ -189,7 +189,7 @@ RED_FAST = (S.STOP_AND_REMAIN, 10.0, 10.0)  # would warn at 11 m/s 40 m out if t
         (spat(T0, RED_FAST), 1.5, Reason.SPAT_STALE),
         (spat(T0 + 3.0, RED_FAST), 0.0, Reason.SPAT_FROM_FUTURE),
         (spat(T0, RED_FAST, group=9), 0.1, Reason.SIGNAL_GROUP_ABSENT),
-        (spat(T0, RED_FAST, ident=4242), 0.1, Reason.NO_SPAT),
+        (spat(T0, RED_FAST, ident=4242), 0.1, Reason.NO_SPAT_FOR_INTERSECTION),
         (spat(T0, (S.STOP_AND_REMAIN, None, None)), 0.1, Reason.NO_TIMING),
         (spat(T0, (S.STOP_AND_REMAIN, -2.0, -2.0)), 0.1, Reason.END_TIME_PASSED),
         (spat(T0, (S.PROTECTED_CLEARANCE, 3.0, 4.0)), 0.1, Reason.YELLOW_MIN_MAX_DIFFER),
@@ -311,10 +311,11 @@ def test_yellow_duration_is_learned_from_an_observed_yellow() -> None:
         fix_on_lane1(90.0, T0 + 0.1, speed=10.0), [spat(T0, (S.PROTECTED_CLEARANCE, 4.0, 4.0))]
     )
     assert state.yellow_s == pytest.approx(4.0, abs=0.06)
-    # later, on green, equation (1) uses it: 80/10 = 8 s > 5 s + 4 s? no; > 3.5 + 4 yes
+    # later, on green (after the yellow's end: an earlier change would be a contradiction),
+    # equation (1) uses it: 80/10 = 8 s > 3.5 s + 4 s
     ev, _ = run(
-        fix_on_lane1(80.0, T0 + 0.3, speed=10.0),
-        [spat(T0 + 0.2, (S.PROTECTED_MOVEMENT_ALLOWED, 3.6, 3.6))],
+        fix_on_lane1(80.0, T0 + 4.1, speed=10.0),
+        [spat(T0 + 4.0, (S.PROTECTED_MOVEMENT_ALLOWED, 3.6, 3.6))],
         state,
     )
     assert ev.warning == rlvw_warning(
@@ -402,7 +403,7 @@ def test_gps_noise_of_1_5_m_keeps_one_lane_for_the_whole_approach() -> None:
 
 def test_real_12111_spat_with_the_12110_map() -> None:
     """The real SPaT (intersection 12111) and MAP (12110) from the samples: a vehicle on an
-    ingress lane of 12110 gets NO_SPAT (the ids differ, as they should); with the SPaT's
+    ingress lane of 12110 gets NO_SPAT_FOR_INTERSECTION (the ids differ, as they should); with the SPaT's
     id set to 12110 it gets the timing of its lane's signal group."""
     text = require_sample("jpo-ode__12111_SPAT__uper-hex+asn1c-xer.xml").read_text()
     real = read_spat(text)
@@ -432,7 +433,7 @@ def test_real_12111_spat_with_the_12110_map() -> None:
     ev, _ = evaluate(
         f, prepared, [ReceivedSpat(spat=real, receive_unix_s=receive)], AppState(), cfg
     )
-    _refused(ev, Reason.NO_SPAT)
+    _refused(ev, Reason.NO_SPAT_FOR_INTERSECTION)
     assert ev.lane_id == c.lane_ids[lane_i]
     ist = real.intersections[0]
     renamed = Spat(

@@ -182,9 +182,27 @@ def test_min_end_moving_earlier_is_flagged() -> None:
     assert check_timing_consistency(_memory(10.05, 20.0), m) is TimingIssue.NONE  # within slack
     assert check_timing_consistency(_memory(9.0, 20.0), m) is TimingIssue.NONE  # later is fine
     assert check_timing_consistency(_memory(10.0, 19.0), m) is TimingIssue.MAX_END_MOVED_LATER
-    # a different phase state: no comparison
-    green = _memory(15.0, 20.0, S.PROTECTED_MOVEMENT_ALLOWED)
+    # a different phase state: compared only with the previous minEndTime (next test)
+    green = _memory(-1.0, 20.0, S.PROTECTED_MOVEMENT_ALLOWED)
     assert check_timing_consistency(green, m) is TimingIssue.NONE
+
+
+def test_a_change_of_phase_before_the_previous_min_end_is_flagged() -> None:
+    """A green that promised to last 15 s, then red in a message at the green's own time:
+    the phase ended before the promise (beyond the 0.1 s slack). At or after the promised
+    minEndTime (within the slack) the change is consistent."""
+    red = _timing(_state(_ev(S.STOP_AND_REMAIN, 10.0, 20.0)))
+    green = _memory(15.0, 20.0, S.PROTECTED_MOVEMENT_ALLOWED)
+    assert check_timing_consistency(green, red) is TimingIssue.PHASE_CHANGED_BEFORE_MIN_END
+    assert check_timing_consistency(_memory(0.15, 9.0, S.PROTECTED_CLEARANCE), red) is (
+        TimingIssue.PHASE_CHANGED_BEFORE_MIN_END
+    )
+    assert check_timing_consistency(_memory(0.05, 0.05, S.PROTECTED_CLEARANCE), red) is (
+        TimingIssue.NONE
+    )  # within slack
+    assert check_timing_consistency(_memory(None, None, S.PROTECTED_CLEARANCE), red) is (
+        TimingIssue.NONE
+    )  # nothing was promised
 
 
 @settings(max_examples=200, deadline=None)

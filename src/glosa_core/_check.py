@@ -4,11 +4,22 @@ Each check returns the value with a narrowed type, or raises
 :class:`~glosa_core.errors.InvalidInputError` naming the parameter, the allowed range and
 the value. ``bool`` is never accepted where an integer is asked for: ``True`` is not a
 J2735 value.
+
+numpy scalars (the choice is documented in ``docs/conventions.md``): where a float is
+expected, numpy real scalars (``numpy.floating`` and ``numpy.integer``, as pyproj and
+pymap3d return them) are accepted and converted to a Python ``float`` at the boundary.
+Where an integer is expected (J2735 integer fields, counts), only a Python ``int`` is
+accepted, and the message says so: the model stores the value as given, and a numpy
+integer stored there would leak into hashes, JSON output and ``type(x) is int`` paths.
+``numpy.bool_`` is refused like ``bool``.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Final
+
+import numpy as np
 
 from glosa_core.errors import InvalidInputError
 
@@ -19,12 +30,18 @@ __all__ = [
     "check_optional_int",
     "check_positive",
     "check_range",
+    "check_unix_time",
 ]
+
+UNIX_TIME_MAX_S: Final = 32503680000.0  # 3000-01-01T00:00:00Z: the years 1970 to 2999
+_INT_ALLOWED: Final = "a Python int (convert numpy integers with int())"
 
 
 def check_int(name: str, value: object, lo: int, hi: int) -> int:
     """Return ``value`` if it is an ``int`` (not a ``bool``) in ``[lo, hi]``."""
     if isinstance(value, bool) or not isinstance(value, int):
+        if isinstance(value, np.integer):
+            raise InvalidInputError(name, f"{_INT_ALLOWED} in {lo}..{hi}", value)
         raise InvalidInputError(name, f"an integer in {lo}..{hi}", value)
     if value < lo or value > hi:
         raise InvalidInputError(name, f"in {lo}..{hi}", value)
@@ -39,7 +56,9 @@ def check_optional_int(name: str, value: object, lo: int, hi: int) -> int | None
 
 
 def _as_float(name: str, value: object, allowed: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
+    # Python int and float, and numpy real scalars (np.float64 is a float already); never
+    # bool or numpy.bool_ (neither is a number in the J2735 sense).
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise InvalidInputError(name, allowed, value)
     return float(value)
 
@@ -81,4 +100,19 @@ def check_range(name: str, value: object, lo: float, hi: float, *, hi_open: bool
     inside = lo <= x < hi if hi_open else lo <= x <= hi
     if not (math.isfinite(x) and inside):
         raise InvalidInputError(name, allowed, value)
+    return x
+
+
+def check_unix_time(name: str, value: object) -> float:
+    """Return ``value`` as a float if it is a UNIX time in the years 1970 to 2999,
+    ``[0, 32503680000)`` s: the range :func:`~glosa_core.timemark.message_time_unix`
+    resolves message times in (a clock outside it is broken, not a time to compute with).
+    """
+    if type(value) is float and 0.0 <= value < UNIX_TIME_MAX_S:
+        return value  # the 10 Hz path: no message built
+    x = _as_float(name, value, "a UNIX time in the years 1970..2999, [0, 32503680000) s")
+    if not 0.0 <= x < UNIX_TIME_MAX_S:
+        raise InvalidInputError(
+            name, "a UNIX time in the years 1970..2999, [0, 32503680000) s", value
+        )
     return x

@@ -35,9 +35,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Final, final
 
-from glosa_core._check import check_finite, check_nonnegative, check_range
+from glosa_core._check import check_finite, check_nonnegative, check_range, check_unix_time
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import InvalidInputError
+from glosa_core.frame import MATCH_RANGE_M
 from glosa_core.geometry import CompiledIntersection, LaneFilter, compile_intersection
 from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice, _advice
 from glosa_core.lanematch import (
@@ -65,6 +66,7 @@ from glosa_core.signal import (
 from glosa_core.spat import IntersectionState, Spat
 from glosa_core.timemark import (
     DEFAULT_PAST_TOLERANCE_S,
+    DSECOND_LEAP_LAST,
     DSECOND_UNAVAILABLE,
     message_time_unix,
 )
@@ -99,6 +101,7 @@ DEFAULT_LANE_SWITCH_MARGIN_M: Final = 0.5
 DEFAULT_LANE_DROP_FIXES: Final = 5
 DEFAULT_LANE_HOLD_WIDTH_FACTOR: Final = 2.0  # a held lane is kept within a full lane width
 DEFAULT_BAND_WIDEN_RATE_MPS_PER_S: Final = 1.0
+_MATCH_RANGE_SQ_M2: Final = MATCH_RANGE_M * MATCH_RANGE_M
 
 
 @enum.unique
@@ -113,7 +116,10 @@ class Reason(enum.Enum):
     LANE_ACQUIRING = "lane-acquiring"  # a lane matches, not yet for enough fixes in a row
     AMBIGUOUS_LANE = "ambiguous-lane"
     NO_SIGNAL_GROUP = "no-signal-group"  # the matched lane has no connection with one
-    NO_SPAT = "no-spat"  # no SPaT for the matched intersection
+    SPAT_NOT_RECEIVED_YET = "spat-not-received-yet"  # none held yet, or received after the fix
+    NO_SPAT_FOR_INTERSECTION = "no-spat-for-intersection"  # SPaTs held, none names it
+    SPAT_TIME_INVALID = "spat-time-invalid"  # timeStamp 61000..65534 (reserved)
+    SPAT_CONFLICT = "spat-conflict"  # held SPaTs of the intersection contradict each other
     SPAT_STALE = "spat-stale"
     SPAT_FROM_FUTURE = "spat-from-future"  # message time beyond the allowed clock skew
     SPAT_OUT_OF_ORDER = "spat-out-of-order"  # older than one already used
@@ -124,6 +130,8 @@ class Reason(enum.Enum):
     END_TIME_PASSED = "end-time-passed"
     MIN_END_MOVED_EARLIER = "min-end-moved-earlier"
     MAX_END_MOVED_LATER = "max-end-moved-later"
+    PHASE_CHANGED_BEFORE_MIN_END = "phase-changed-before-min-end"
+    UNTRUSTED_AFTER_CONTRADICTION = "untrusted-after-contradiction"  # see "Trust across phases"
     MAX_BEFORE_MIN = "max-end-before-min-end"
     LIKELY_OUTSIDE_RANGE = "likely-outside-min-max"
     YELLOW_MIN_MAX_DIFFER = "yellow-min-max-differ"
@@ -138,6 +146,15 @@ class Reason(enum.Enum):
 _FROM_ISSUE: Final[dict[TimingIssue, Reason]] = {
     issue: Reason(issue.value) for issue in TimingIssue if issue is not TimingIssue.NONE
 }
+# The issues that say two messages of the movement cannot both be true: each starts a
+# period of distrust ("Trust across phases" in docs/application.md).
+_CONTRADICTIONS: Final = frozenset(
+    {
+        TimingIssue.MIN_END_MOVED_EARLIER,
+        TimingIssue.MAX_END_MOVED_LATER,
+        TimingIssue.PHASE_CHANGED_BEFORE_MIN_END,
+    }
+)
 
 
 @final
@@ -158,14 +175,24 @@ class Fix:
     elevation_m: float | None = None
 
     def __post_init__(self) -> None:
-        check_finite("time_unix_s", self.time_unix_s)
-        check_range("lat_deg", self.lat_deg, -90.0, 90.0)
-        check_range("lon_deg", self.lon_deg, -180.0, 180.0)
-        check_nonnegative("speed_mps", self.speed_mps)
+        # Each value is stored as the Python float the check returns (numpy scalars are
+        # converted here, at the boundary; a float is the same object, so nothing is set).
+        _store(self, "time_unix_s", check_unix_time("time_unix_s", self.time_unix_s))
+        _store(self, "lat_deg", check_range("lat_deg", self.lat_deg, -90.0, 90.0))
+        _store(self, "lon_deg", check_range("lon_deg", self.lon_deg, -180.0, 180.0))
+        _store(self, "speed_mps", check_nonnegative("speed_mps", self.speed_mps))
         if self.heading_deg is not None:
-            check_range("heading_deg", self.heading_deg, 0.0, 360.0, hi_open=True)
+            heading = check_range("heading_deg", self.heading_deg, 0.0, 360.0, hi_open=True)
+            _store(self, "heading_deg", heading)
         if self.elevation_m is not None:
-            check_finite("elevation_m", self.elevation_m)
+            _store(self, "elevation_m", check_finite("elevation_m", self.elevation_m))
+
+
+def _store(obj: object, name: str, value: float) -> None:
+    # Replace a frozen field by its checked float where it is another object (an int or
+    # a numpy scalar); a Python float passes the checks unchanged.
+    if getattr(obj, name) is not value:
+        object.__setattr__(obj, name, value)
 
 
 @final
@@ -186,6 +213,11 @@ class PreparedMap:
     _default_groups: dict[int, int | None] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.geometry, IntersectionGeometry):
+            raise InvalidInputError("geometry", "an IntersectionGeometry", self.geometry)
+        if not isinstance(self.compiled, CompiledIntersection):
+            raise InvalidInputError("compiled", "a CompiledIntersection", self.compiled)
+        _store(self, "receive_unix_s", check_unix_time("receive_unix_s", self.receive_unix_s))
         lanes: dict[int, Lane] = {}
         for lane in self.geometry.lanes:
             lanes.setdefault(lane.lane_id, lane)
@@ -210,8 +242,14 @@ class PreparedMap:
 
 
 def prepare_map(message: MapData, *, receive_unix_s: float) -> tuple[PreparedMap, ...]:
-    """Compile every intersection of a MAP message (explicit cache for :func:`evaluate`)."""
-    receive = check_finite("receive_unix_s", receive_unix_s)
+    """Compile every intersection of a MAP message (explicit cache for :func:`evaluate`).
+
+    ``receive_unix_s`` is when the OBU received it, UNIX s on the OBU's clock, in the
+    years 1970 to 2999 (``[0, 32503680000)``); outside that, :class:`InvalidInputError`.
+    """
+    if not isinstance(message, MapData):
+        raise InvalidInputError("message", "a MapData", message)
+    receive = check_unix_time("receive_unix_s", receive_unix_s)
     return tuple(
         PreparedMap(geometry=g, compiled=compile_intersection(g), receive_unix_s=receive)
         for g in message.intersections
@@ -221,13 +259,21 @@ def prepare_map(message: MapData, *, receive_unix_s: float) -> tuple[PreparedMap
 @final
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ReceivedSpat:
-    """A SPaT message and when the OBU received it (UNIX s, the OBU's clock)."""
+    """A SPaT message and when the OBU received it (UNIX s, the OBU's clock).
+
+    ``receive_unix_s`` must lie in the years 1970 to 2999 (``[0, 32503680000)``, the range
+    message times are resolved in): a receive time outside it is a broken clock or a
+    corrupt log (an ODE ``odeReceivedAt`` of 0001-01-01, say), refused here with
+    :class:`InvalidInputError` rather than carried into every later fix.
+    """
 
     spat: Spat
     receive_unix_s: float
 
     def __post_init__(self) -> None:
-        check_finite("receive_unix_s", self.receive_unix_s)
+        if not isinstance(self.spat, Spat):
+            raise InvalidInputError("spat", "a Spat", self.spat)
+        _store(self, "receive_unix_s", check_unix_time("receive_unix_s", self.receive_unix_s))
 
 
 @final
@@ -321,8 +367,10 @@ class AppState:
     """What :func:`evaluate` carries from one fix to the next (start with ``AppState()``).
 
     One approach at a time: the held intersection and lane, the lane-switch candidate,
-    the last trusted timing of the held movement (for the monotonic checks), the newest
-    SPaT message time used, the learned yellow duration and the last advised band.
+    the last trusted timing of the held movement (for the monotonic checks), the time
+    until which the movement is untrusted after a contradiction (``docs/application.md``,
+    "Trust across phases"), the newest SPaT message time used, the learned yellow
+    duration and the last advised band.
     """
 
     intersection: tuple[int | None, int] | None = None
@@ -333,6 +381,7 @@ class AppState:
     miss_count: int = 0
     signal_group: int | None = None
     timing_memory: TimingMemory | None = None
+    untrusted_until_unix_s: float | None = None
     last_spat_message_unix_s: float | None = None
     yellow_s: float | None = None
     yellow_seen_state: bool = False
@@ -396,6 +445,7 @@ class _Work:
         "miss_count",
         "signal_group",
         "timing_memory",
+        "untrusted_until_unix_s",
         "yellow_s",
         "yellow_seen_state",
     )
@@ -409,6 +459,7 @@ class _Work:
         self.miss_count = s.miss_count
         self.signal_group = s.signal_group
         self.timing_memory = s.timing_memory
+        self.untrusted_until_unix_s = s.untrusted_until_unix_s
         self.last_spat_message_unix_s = s.last_spat_message_unix_s
         self.yellow_s = s.yellow_s
         self.yellow_seen_state = s.yellow_seen_state
@@ -433,6 +484,7 @@ class _Work:
         self.miss_count = 0
         self.signal_group = None
         self.timing_memory = None
+        self.untrusted_until_unix_s = None
         self.yellow_s = None
         self.yellow_seen_state = False
         self.band = None
@@ -448,6 +500,7 @@ class _Work:
             miss_count=self.miss_count,
             signal_group=self.signal_group,
             timing_memory=self.timing_memory,
+            untrusted_until_unix_s=self.untrusted_until_unix_s,
             last_spat_message_unix_s=self.last_spat_message_unix_s,
             yellow_s=self.yellow_s,
             yellow_seen_state=self.yellow_seen_state,
@@ -475,7 +528,9 @@ def _locate(
             w.reset_approach(None, None)  # a new MAP revision: lane ids may mean other lanes
         # to_enu_fast without its checks (the Fix has checked latitude, longitude and
         # elevation) and without building an EnuPoint: only east and north are used.
-        east, north = prepared.compiled.frame._east_north_fast(fix.lat_deg, fix.lon_deg)
+        east, north, up = prepared.compiled.frame._east_north_up_fast(fix.lat_deg, fix.lon_deg)
+        if _beyond_match_range(east, north, up):
+            continue  # no lane of this MAP (the far side of the Earth included)
         # match_lane without re-checking its arguments (the Fix and the AppConfig are
         # validated, the position is finite) and without building a LaneMatch.
         compiled = prepared.compiled
@@ -577,15 +632,43 @@ def _find_spat(
                 continue
             if region is not None and ist.id.region is not None and ist.id.region != region:
                 continue
-            msg = message_time_unix(
-                moy=ist.moy if ist.moy is not None else received.spat.moy,
-                timestamp_ms=ist.timestamp_ms,
-                receive_unix_s=received.receive_unix_s,
-            )
-            t = received.receive_unix_s if msg is None else msg
+            t = _message_time(ist, received)
             if best is None or t > best[2]:
                 best = (ist, received.receive_unix_s, t, received)
     return best
+
+
+def _message_time(ist: IntersectionState, received: ReceivedSpat) -> float:
+    """The message time ``_find_spat`` orders states by: from moy and timeStamp (the
+    IntersectionState's moy, else the SPaT's), else the receive time; ``math.inf`` for a
+    reserved timeStamp (61000..65534), so that such a state is the newest whatever the
+    order it is held in, and is refused (``spat-time-invalid``)."""
+    ms = ist.timestamp_ms
+    if ms is not None and DSECOND_LEAP_LAST < ms < DSECOND_UNAVAILABLE:
+        return math.inf
+    msg = message_time_unix(
+        moy=ist.moy if ist.moy is not None else received.spat.moy,
+        timestamp_ms=ms,
+        receive_unix_s=received.receive_unix_s,
+    )
+    return received.receive_unix_s if msg is None else msg
+
+
+def _beyond_match_range(east_m: float, north_m: float, up_m: float) -> bool:
+    """Whether a position lies farther than MATCH_RANGE_M from the MAP's reference point
+    (straight line between the feet on the ellipsoid): never matched."""
+    return east_m * east_m + north_m * north_m + up_m * up_m > _MATCH_RANGE_SQ_M2
+
+
+def _check_items(name: str, items: object, kind: type, allowed: str) -> None:
+    """``items`` is a sequence of ``kind`` (raises naming the argument and the index)."""
+    if not isinstance(items, tuple | list) and (
+        isinstance(items, str | bytes) or not isinstance(items, Sequence)
+    ):
+        raise InvalidInputError(name, f"a sequence of {kind.__name__}", items)
+    for i, item in enumerate(items):
+        if type(item) is not kind:
+            raise InvalidInputError(f"{name}[{i}]", allowed, item)
 
 
 def _timing_message_time(ist: IntersectionState, received: ReceivedSpat, t: float) -> float | None:
@@ -637,7 +720,8 @@ def evaluate(
     Raises
     ------
     InvalidInputError
-        Only for arguments of the wrong type; data problems are reasons.
+        Only for arguments of the wrong type, naming the argument (and the index, for an
+        item of ``maps`` or ``spats``); data problems are reasons.
     """
     if not isinstance(fix, Fix):
         raise InvalidInputError("fix", "a Fix", fix)
@@ -645,6 +729,8 @@ def evaluate(
         raise InvalidInputError("state", "an AppState", state)
     if not isinstance(config, AppConfig):
         raise InvalidInputError("config", "an AppConfig", config)
+    _check_items("maps", maps, PreparedMap, "a PreparedMap (prepare_map's tuple, unpacked)")
+    _check_items("spats", spats, ReceivedSpat, "a ReceivedSpat (a Spat with its receive time)")
     now = fix.time_unix_s
     w = _Work(state)
     fresh = _newest_per_intersection(maps, now, config.max_map_age_s)
@@ -678,14 +764,20 @@ def _approach(
     if group is None:
         reason = Reason.NO_SIGNAL_GROUP
     elif found is None:
-        reason = Reason.NO_SPAT
+        # Nothing held at all: nothing received yet. SPaTs held, none for this
+        # intersection: most often an id mismatch between MAP and SPaT.
+        reason = Reason.NO_SPAT_FOR_INTERSECTION if spats else Reason.SPAT_NOT_RECEIVED_YET
     else:
         ist, receive, message_t, received = found
-        spat_age = now - message_t
-        if spat_age > config.max_spat_age_s:
+        spat_age = None if message_t == math.inf else now - message_t
+        if spat_age is None:
+            reason = Reason.SPAT_TIME_INVALID  # a reserved timeStamp sorts newest: refused
+        elif spat_age > config.max_spat_age_s:
             reason = Reason.SPAT_STALE
         elif spat_age < -config.max_clock_skew_s:
             reason = Reason.SPAT_FROM_FUTURE
+        elif receive - now > config.max_clock_skew_s:
+            reason = Reason.SPAT_NOT_RECEIVED_YET  # received after the fix (a replay's error)
         elif w.last_spat_message_unix_s is not None and message_t < w.last_spat_message_unix_s:
             reason = Reason.SPAT_OUT_OF_ORDER
         else:
@@ -702,7 +794,8 @@ def _approach(
                 config.edition,
                 float(config.past_tolerance_s),
             )
-            reason = _check_timing(timing, group, message_t, w, config)
+            conflict = _held_conflict(prepared.key, ist, message_t, timing, spats, config)
+            reason = _check_timing(timing, group, message_t, w, config, conflict)
     warning = False
     advice: SpeedAdvice | None = None
     band: tuple[float, float] | None = None
@@ -762,14 +855,41 @@ def _approach(
 
 
 def _check_timing(
-    timing: _Timing | None, group: int, message_t: float, w: _Work, config: AppConfig
+    timing: _Timing | None,
+    group: int,
+    message_t: float,
+    w: _Work,
+    config: AppConfig,
+    conflict: float | None,
 ) -> Reason:
-    """The trust checks on a decoded movement; updates the consistency memory."""
+    """The trust checks on a decoded movement; updates the consistency memory and the
+    distrust after a contradiction (``docs/application.md``, "Trust across phases").
+
+    ``conflict`` is :func:`_held_conflict`'s result: ``None``, or the latest end time the
+    conflicting held message promised."""
     if timing is None:
         w.timing_memory = None
         return Reason.SIGNAL_GROUP_ABSENT
-    memory = w.timing_memory if w.signal_group == group else None
+    same_group = w.signal_group == group
+    memory = w.timing_memory if same_group else None
+    slack = config.monotonic_slack_s
+    until = w.untrusted_until_unix_s if same_group else None
+    if until is not None:
+        if message_t < until - slack:
+            # Still untrusted: every promise made meanwhile must expire too.
+            w.untrusted_until_unix_s = _latest_end(until, timing)
+            if conflict is not None:
+                w.untrusted_until_unix_s = max(w.untrusted_until_unix_s, conflict)
+                return Reason.SPAT_CONFLICT
+            if timing.issue is not TimingIssue.NONE:
+                return _FROM_ISSUE[timing.issue]
+            return Reason.UNTRUSTED_AFTER_CONTRADICTION
+        w.untrusted_until_unix_s = None  # every promise has expired: start afresh
+        memory = None
     issue = timing.issue
+    if conflict is not None:
+        _distrust(w, group, max(conflict, _latest_end(-math.inf, timing)), memory)
+        return Reason.SPAT_CONFLICT
     if issue is TimingIssue.NONE:
         issue = _consistency_issue(  # check_timing_consistency (slack validated)
             memory,
@@ -777,11 +897,14 @@ def _check_timing(
             timing.message_unix_s,
             timing.min_end_unix_s,
             timing.max_end_unix_s,
-            config.monotonic_slack_s,
+            slack,
         )
+        if issue in _CONTRADICTIONS:
+            _distrust(w, group, _latest_end(-math.inf, timing), memory)
+            return _FROM_ISSUE[issue]
     if issue is not TimingIssue.NONE:
-        # The memory keeps the last trusted promise: a contradicting message never becomes
-        # the reference, so the rest of that phase stays refused.
+        # The memory keeps the last trusted promise: an untrusted message never becomes
+        # the reference.
         return _FROM_ISSUE[issue]
     w.signal_group = group
     w.timing_memory = TimingMemory(
@@ -791,6 +914,98 @@ def _check_timing(
         max_end_unix_s=timing.max_end_unix_s,
     )
     return Reason.OK
+
+
+def _latest_end(until: float, timing: _Timing) -> float:
+    """The later of ``until`` and the timing's finite minEndTime and maxEndTime: when
+    every promise of the message has expired."""
+    for end in (timing.min_end_unix_s, timing.max_end_unix_s):
+        if end is not None and math.isfinite(end) and end > until:
+            until = end
+    return until
+
+
+def _distrust(w: _Work, group: int, until: float, memory: TimingMemory | None) -> None:
+    """A contradiction: the movement is untrusted until ``until`` and every promise of the
+    last trusted message (``memory``) has expired; the memory is dropped."""
+    if memory is not None:
+        for end in (memory.min_end_unix_s, memory.max_end_unix_s):
+            if end is not None and math.isfinite(end) and end > until:
+                until = end
+    w.signal_group = group
+    w.timing_memory = None
+    w.untrusted_until_unix_s = until
+    w.band = None
+    w.band_cause = None
+
+
+def _held_conflict(
+    key: tuple[int | None, int],
+    chosen: IntersectionState,
+    chosen_t: float,
+    timing: _Timing | None,
+    spats: Sequence[ReceivedSpat],
+    config: AppConfig,
+) -> float | None:
+    """Whether another held IntersectionState of the intersection contradicts the chosen
+    (newest) one, whatever the order they are held in: one with the same message time and
+    other content, or an older one whose promise for the movement the chosen one's
+    ``timing`` breaks (as :func:`~glosa_core.timing.check_timing_consistency` would say,
+    had the older one come first). ``None`` if none does; else the latest finite end time
+    the other promised (``-inf`` if none). Where one state is held per intersection, this
+    costs one identity test."""
+    region, ident = key
+    for received in spats:
+        for ist in received.spat.intersections:
+            if ist is chosen or ist.id.id != ident:
+                continue
+            if region is not None and ist.id.region is not None and ist.id.region != region:
+                continue
+            t = _message_time(ist, received)
+            if t > chosen_t:
+                continue  # only where the chosen time is invalid (inf): refused already
+            if t == chosen_t and ist == chosen:
+                continue  # the same message held twice
+            older = (
+                None
+                if timing is None
+                else _movement_timing_core(
+                    ist,
+                    timing.signal_group,
+                    timing.at_unix_s,
+                    float(received.receive_unix_s),
+                    _timing_message_time(ist, received, t),
+                    config.edition,
+                    float(config.past_tolerance_s),
+                )
+            )
+            latest = -math.inf if older is None else _latest_end(-math.inf, older)
+            if t == chosen_t:
+                return latest  # one time, two contents
+            if timing is None or older is None or older.issue not in _COMPARABLE:
+                continue
+            previous = TimingMemory(
+                state=older.state,
+                message_unix_s=older.message_unix_s,
+                min_end_unix_s=older.min_end_unix_s,
+                max_end_unix_s=older.max_end_unix_s,
+            )
+            issue = _consistency_issue(
+                previous,
+                timing.state,
+                timing.message_unix_s,
+                timing.min_end_unix_s,
+                timing.max_end_unix_s,
+                config.monotonic_slack_s,
+            )
+            if issue is not TimingIssue.NONE:
+                return latest
+    return None
+
+
+# An older held message is compared with the newest only where its own timing was sound
+# (its end may have passed since).
+_COMPARABLE: Final = frozenset({TimingIssue.NONE, TimingIssue.END_TIME_PASSED})
 
 
 def _learn_yellow(w: _Work, timing: _Timing, config: AppConfig) -> None:

@@ -31,6 +31,7 @@ import numpy.typing as npt
 from glosa_core._check import check_nonnegative, check_positive
 from glosa_core._kinematics import check_array, check_time_or_none
 from glosa_core.errors import InvalidInputError
+from glosa_core.frame import MATCH_RANGE_M
 from glosa_core.geometry import CompiledIntersection
 from glosa_core.glosa import GlosaOptions, glosa_band, glosa_band_array
 from glosa_core.lanematch import (
@@ -59,6 +60,7 @@ _FloatArray = npt.NDArray[np.float64]
 _IntArray = npt.NDArray[np.int64]
 _SIGNAL_GROUP_MAX: Final = 255  # DE_SignalGroupID 0..255 (J2735)
 _DEFAULT_OPTIONS: Final = GlosaOptions()
+_BEYOND_EVERY_MAP_M: Final = 1e9  # far outside any MAP (node offsets reach kilometres)
 _BLOCK: Final = 65536  # positions per block after matching (bounds temporary memory)
 
 
@@ -359,6 +361,8 @@ def approach_geodetic_array(
 ) -> ApproachArrays:
     """:func:`approach_array` from WGS-84 positions (degrees), through
     :meth:`~glosa_core.frame.LocalFrame.to_enu_fast_array` of the intersection's frame.
+    A position farther than :data:`~glosa_core.frame.MATCH_RANGE_M` (10 km) from the
+    reference point matches no lane (``NO_LANE_NEARBY``).
 
     Examples
     --------
@@ -380,11 +384,20 @@ def approach_geodetic_array(
     >>> r.match.lane_id.tolist(), r.warning.tolist()
     ([5], [True])
     """
-    p = compiled.frame.to_enu_fast_array(lat_deg, lon_deg)
+    frame = compiled.frame
+    lat, lon, _ = frame._coerce_geodetic(lat_deg, lon_deg, None)
+    east, north, foot_up = frame._east_north_up_fast_array(lat, lon)
+    # Beyond MATCH_RANGE_M from the reference point (the far side of the Earth included,
+    # whose east and north may be small): no lane, as for the application layer. Such a
+    # position is moved beyond every MAP's extent, where nothing is near.
+    far = east * east + north * north + foot_up * foot_up > MATCH_RANGE_M * MATCH_RANGE_M
+    if np.any(far):
+        east = np.where(far, _BEYOND_EVERY_MAP_M, east)
+        north = np.where(far, _BEYOND_EVERY_MAP_M, north)
     return approach_array(
         compiled,
-        p.east_m,
-        p.north_m,
+        east,
+        north,
         heading_deg,
         speed_mps,
         signals=signals,

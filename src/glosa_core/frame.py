@@ -53,6 +53,7 @@ __all__ = [
     "ACCURACY_RADIUS_M",
     "ENU_ORACLE_ATOL_M",
     "FAST_VS_PROJ_ATOL_M",
+    "MATCH_RANGE_M",
     "ROUND_TRIP_ATOL_M",
     "WGS84_A_M",
     "WGS84_F",
@@ -75,6 +76,11 @@ ACCURACY_RADIUS_M: Final = 1000.0  # the bounds below hold within this distance
 ENU_ORACLE_ATOL_M: Final = 1e-3  # 1 mm against pymap3d / geographiclib
 ROUND_TRIP_ATOL_M: Final = 1e-3  # 1 mm geodetic -> ENU -> geodetic
 FAST_VS_PROJ_ATOL_M: Final = 1e-6  # 1 micrometre: closed form against PROJ
+# Positions farther than this from the reference point (straight line between the feet on
+# the ellipsoid) are never matched to a lane: the tangent plane's east and north alone
+# cannot tell a point near the reference from one near its antipode. 10 km: the distance
+# FAST_VS_PROJ_ATOL_M is tested to, far beyond any intersection's extent.
+MATCH_RANGE_M: Final = 10_000.0
 
 _INVERSE_ITERATIONS: Final = 3  # fixed-point steps in from_enu (error shrinks ~1e-7 each)
 
@@ -304,9 +310,16 @@ class LocalFrame:
         return EnuPoint(east_m=east, north_m=north, up_m=up)
 
     def _east_north_fast(self, lat_deg: float, lon_deg: float) -> tuple[float, float]:
-        # The closed form of to_enu_fast on checked latitude and longitude (private: the
-        # application layer's hot path, whose Fix has checked them; finite for any
-        # latitude in [-90, 90], since 1 - e^2 sin^2(phi) > 0).
+        # The closed form of to_enu_fast on checked latitude and longitude.
+        east, north, _ = self._east_north_up_fast(lat_deg, lon_deg)
+        return (east, north)
+
+    def _east_north_up_fast(self, lat_deg: float, lon_deg: float) -> tuple[float, float, float]:
+        # East, north and the topocentric up of the point's foot (on the plane's height),
+        # on checked latitude and longitude (private: the application layer's hot path,
+        # whose Fix has checked them; finite for any latitude in [-90, 90], since
+        # 1 - e^2 sin^2(phi) > 0). east^2 + north^2 + up^2 is the squared straight-line
+        # distance between the feet, which MATCH_RANGE_M bounds.
         phi = math.radians(lat_deg)
         dlam = math.radians(lon_deg - self.lon_deg)
         sin_phi = math.sin(phi)
@@ -317,7 +330,8 @@ class LocalFrame:
         dz = (n * (1.0 - _E2) + self._plane_h_m) * sin_phi - self._z0_m
         east = r * math.sin(dlam)
         north = self._cos_lat0 * dz - self._sin_lat0 * dx
-        return (east, north)
+        up = self._cos_lat0 * dx + self._sin_lat0 * dz
+        return (east, north, up)
 
     def to_enu_array(
         self,
@@ -357,6 +371,13 @@ class LocalFrame:
         [85.895]
         """
         lat, lon, up = self._coerce_geodetic(lat_deg, lon_deg, h_m)
+        east, north, _ = self._east_north_up_fast_array(lat, lon)
+        return EnuArray(east_m=east, north_m=north, up_m=up)
+
+    def _east_north_up_fast_array(
+        self, lat: FloatArray, lon: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        # Numpy twin of _east_north_up_fast on coerced, checked arrays.
         phi = np.radians(lat)
         dlam = np.radians(lon - self.lon_deg)
         sin_phi = np.sin(phi)
@@ -367,7 +388,8 @@ class LocalFrame:
         dz = (n * (1.0 - _E2) + self._plane_h_m) * sin_phi - self._z0_m
         east = r * np.sin(dlam)
         north = self._cos_lat0 * dz - self._sin_lat0 * dx
-        return EnuArray(east_m=east, north_m=north, up_m=up)
+        foot_up = self._cos_lat0 * dx + self._sin_lat0 * dz
+        return (east, north, foot_up)
 
     def from_enu(self, east_m: float, north_m: float, up_m: float = 0.0) -> GeodeticPoint:
         """Local to geodetic, through PROJ: the inverse of :meth:`to_enu`.

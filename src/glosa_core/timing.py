@@ -78,6 +78,8 @@ class TimingIssue(enum.Enum):
     END_TIME_PASSED = "end-time-passed"  # the phase should already have ended: stale
     MIN_END_MOVED_EARLIER = "min-end-moved-earlier"  # against the previous message
     MAX_END_MOVED_LATER = "max-end-moved-later"  # against the previous message
+    # the state changed while the previous message's minEndTime still lay ahead
+    PHASE_CHANGED_BEFORE_MIN_END = "phase-changed-before-min-end"
     MAX_BEFORE_MIN = "max-end-before-min-end"
     LIKELY_OUTSIDE_RANGE = "likely-outside-min-max"  # likelyTime not in [minEnd, maxEnd]
     YELLOW_MIN_MAX_DIFFER = "yellow-min-max-differ"  # a yellow's length is fixed
@@ -497,7 +499,11 @@ def check_timing_consistency(
     *,
     slack_s: float = DEFAULT_MONOTONIC_SLACK_S,
 ) -> TimingIssue:
-    """Compare a movement's timing with the previous message's for the same phase.
+    """Compare a movement's timing with the previous message's.
+
+    Across phases: a different MovementPhaseState in a message whose time lies more than
+    ``slack_s`` before the previous message's minEndTime is a phase that ended before the
+    previous message said it could (``PHASE_CHANGED_BEFORE_MIN_END``).
 
     Within one phase (same MovementPhaseState, and the previous phase not yet due to have
     ended), minEndTime must never move earlier and maxEndTime never later, each by more
@@ -512,7 +518,8 @@ def check_timing_consistency(
     Returns
     -------
     TimingIssue
-        ``MIN_END_MOVED_EARLIER``, ``MAX_END_MOVED_LATER``, or ``NONE``.
+        ``PHASE_CHANGED_BEFORE_MIN_END``, ``MIN_END_MOVED_EARLIER``,
+        ``MAX_END_MOVED_LATER``, or ``NONE``.
     """
     slack = check_range("slack_s", slack_s, 0.0, 60.0)
     return _consistency_issue(
@@ -533,8 +540,24 @@ def _consistency_issue(
     max_end_unix_s: float | None,
     slack: float,
 ) -> TimingIssue:
-    """:func:`check_timing_consistency` on a timing's state and end times (slack valid)."""
-    if previous is None or previous.state is not state:
+    """:func:`check_timing_consistency` on a timing's state and end times (slack valid).
+
+    Examples
+    --------
+    A red that promised to last until ``t + 20`` s, then green 0.1 s later:
+
+    >>> from glosa_core.signal import MovementPhaseState as S
+    >>> red = TimingMemory(state=S.STOP_AND_REMAIN, message_unix_s=0.0,
+    ...                    min_end_unix_s=20.0, max_end_unix_s=20.0)
+    >>> _consistency_issue(red, S.PROTECTED_MOVEMENT_ALLOWED, 0.1, 30.0, 30.0, 0.1).value
+    'phase-changed-before-min-end'
+    """
+    if previous is None:
+        return TimingIssue.NONE
+    if previous.state is not state:
+        # A change of phase is consistent only once the previous minEndTime is reached.
+        if previous.min_end_unix_s is not None and message_unix_s < previous.min_end_unix_s - slack:
+            return TimingIssue.PHASE_CHANGED_BEFORE_MIN_END
         return TimingIssue.NONE
     latest = previous.max_end_unix_s
     if latest is None or not math.isfinite(latest):
