@@ -257,7 +257,9 @@ def test_min_end_moving_earlier_between_messages_is_refused() -> None:
 
 def test_older_spat_after_a_newer_one_is_out_of_order() -> None:
     _, state = run(fix_on_lane1(60.0, T0 + 0.3, speed=11.0), [spat(T0 + 0.2, RED_FAST)])
-    ev, _ = run(fix_on_lane1(59.0, T0 + 0.4, speed=11.0), [spat(T0, RED_FAST)], state)
+    # the same red, ending at the same time (an older message that agrees)
+    older = spat(T0, (S.STOP_AND_REMAIN, 10.2, 10.2))
+    ev, _ = run(fix_on_lane1(59.0, T0 + 0.4, speed=11.0), [older], state)
     _refused(ev, Reason.SPAT_OUT_OF_ORDER)
 
 

@@ -155,6 +155,9 @@ _CONTRADICTIONS: Final = frozenset(
         TimingIssue.PHASE_CHANGED_BEFORE_MIN_END,
     }
 )
+# An older held message is compared with the newest only where its own timing was sound
+# (its end may have passed since).
+_COMPARABLE: Final = frozenset({TimingIssue.NONE, TimingIssue.END_TIME_PASSED})
 
 
 @final
@@ -779,7 +782,7 @@ def _approach(
         elif receive - now > config.max_clock_skew_s:
             reason = Reason.SPAT_NOT_RECEIVED_YET  # received after the fix (a replay's error)
         elif w.last_spat_message_unix_s is not None and message_t < w.last_spat_message_unix_s:
-            reason = Reason.SPAT_OUT_OF_ORDER
+            reason = _out_of_order(ist, received, message_t, group, now, w, config)
         else:
             w.last_spat_message_unix_s = message_t
             # movement_timing without re-checking its arguments (the fix, the ReceivedSpat
@@ -916,6 +919,60 @@ def _check_timing(
     return Reason.OK
 
 
+def _out_of_order(
+    ist: IntersectionState,
+    received: ReceivedSpat,
+    message_t: float,
+    group: int,
+    now: float,
+    w: _Work,
+    config: AppConfig,
+) -> Reason:
+    """A state older than one already used is never used; but where the movement's last
+    trusted message breaks a promise this older one made (another source, say), the two
+    contradict each other: ``spat-conflict``, and the movement is untrusted as after any
+    contradiction. Otherwise ``spat-out-of-order``."""
+    same_group = w.signal_group == group
+    memory = w.timing_memory if same_group else None
+    until = w.untrusted_until_unix_s if same_group else None
+    if memory is None and until is None:
+        return Reason.SPAT_OUT_OF_ORDER
+    older = _movement_timing_core(
+        ist,
+        group,
+        float(now),
+        float(received.receive_unix_s),
+        _timing_message_time(ist, received, message_t),
+        config.edition,
+        float(config.past_tolerance_s),
+    )
+    if older is None:
+        return Reason.SPAT_OUT_OF_ORDER
+    if until is not None:
+        w.untrusted_until_unix_s = _latest_end(until, older)  # its promises must expire too
+        return Reason.SPAT_OUT_OF_ORDER
+    if memory is None or older.issue not in _COMPARABLE:
+        return Reason.SPAT_OUT_OF_ORDER
+    previous = TimingMemory(
+        state=older.state,
+        message_unix_s=older.message_unix_s,
+        min_end_unix_s=older.min_end_unix_s,
+        max_end_unix_s=older.max_end_unix_s,
+    )
+    issue = _consistency_issue(
+        previous,
+        memory.state,
+        memory.message_unix_s,
+        memory.min_end_unix_s,
+        memory.max_end_unix_s,
+        config.monotonic_slack_s,
+    )
+    if issue is TimingIssue.NONE:
+        return Reason.SPAT_OUT_OF_ORDER
+    _distrust(w, group, _latest_end(-math.inf, older), memory)
+    return Reason.SPAT_CONFLICT
+
+
 def _latest_end(until: float, timing: _Timing) -> float:
     """The later of ``until`` and the timing's finite minEndTime and maxEndTime: when
     every promise of the message has expired."""
@@ -1001,11 +1058,6 @@ def _held_conflict(
             if issue is not TimingIssue.NONE:
                 return latest
     return None
-
-
-# An older held message is compared with the newest only where its own timing was sound
-# (its end may have passed since).
-_COMPARABLE: Final = frozenset({TimingIssue.NONE, TimingIssue.END_TIME_PASSED})
 
 
 def _learn_yellow(w: _Work, timing: _Timing, config: AppConfig) -> None:
