@@ -687,7 +687,7 @@ def arbitrary_spat(draw: st.DrawFn) -> Spat:
         ),
         moy=draw(st.integers(0, 527040)) if draw(st.integers(0, 3)) == 3 else None,
         timestamp_ms=(
-            draw(st.one_of(st.none(), st.integers(0, 60999), st.just(65535)))
+            draw(st.one_of(st.none(), st.integers(0, 65535), st.integers(61000, 65534)))
             if draw(st.integers(0, 2)) == 2
             else round(T0 % 60 * 1000)
         ),
@@ -712,8 +712,9 @@ def test_property_evaluate_never_raises_on_any_spat_and_warns_only_on_ok(
     message: Spat, distance: float, speed: float, skew: float, edition: J2735Edition
 ) -> None:
     """For any SPaT the model accepts (any states, marks, statuses, stamps, either
-    edition) evaluate returns a result, never an exception; a warning or a band comes only
-    with reason OK and a timed colour."""
+    edition; DSecond over its full range 0..65535) evaluate returns a result, never an
+    exception; a warning or a band comes only with reason OK and a timed colour; a
+    reserved DSecond (61000..65534) on a matched lane is reason ``spat-time-invalid``."""
     f = fix_on_lane1(distance, T0 + 0.1, speed=speed)
     received = [ReceivedSpat(spat=message, receive_unix_s=T0 + skew)]
     ev, state = evaluate(
@@ -728,3 +729,6 @@ def test_property_evaluate_never_raises_on_any_spat_and_warns_only_on_ok(
         assert ev.reason is Reason.OK
         assert ev.color is not None
         assert ev.color.is_timed
+    ms = message.intersections[0].timestamp_ms
+    if ev.signal_group is not None and ms is not None and 61000 <= ms <= 65534:
+        assert ev.reason is Reason.SPAT_TIME_INVALID
