@@ -162,8 +162,8 @@ def replay(
     """One output row per fix: the fix and its Evaluation.
 
     The MAP is held as freshly received at every fix; each fix uses the newest SPaT
-    received at or before it (none: reason ``no-spat``). ``progress`` gets a progress bar
-    when the drive has at least :data:`PROGRESS_MIN_FIXES` fixes.
+    received at or before it (none yet: reason ``spat-not-received-yet``). ``progress``
+    gets a progress bar when the drive has at least :data:`PROGRESS_MIN_FIXES` fixes.
     """
     compiled = prepare_map(map_message, receive_unix_s=0.0)
     ordered = sorted(spats, key=lambda r: r.receive_unix_s)
