@@ -405,8 +405,8 @@ def test_gps_noise_of_1_5_m_keeps_one_lane_for_the_whole_approach() -> None:
 
 def test_real_12111_spat_with_the_12110_map() -> None:
     """The real SPaT (intersection 12111) and MAP (12110) from the samples: a vehicle on an
-    ingress lane of 12110 gets NO_SPAT_FOR_INTERSECTION (the ids differ, as they should); with the SPaT's
-    id set to 12110 it gets the timing of its lane's signal group."""
+    ingress lane of 12110 gets NO_SPAT_FOR_INTERSECTION (the ids differ, as they should);
+    with the SPaT's id set to 12110 it gets the timing of its lane's signal group."""
     text = require_sample("jpo-ode__12111_SPAT__uper-hex+asn1c-xer.xml").read_text()
     real = read_spat(text)
     receive = 1733852080.359  # odeReceivedAt 2024-12-10T17:34:40.359Z
