@@ -119,7 +119,7 @@ def test_without_the_alias_the_mismatch_is_named_and_no_fix_has_a_spat(log: Synt
     assert f"MAP for {MAP_ID} without a SPaT" in mismatch
     assert "--intersection-alias" in mismatch
     assert not any(r["reason"] == "ok" for r in _rows(out))
-    assert any(r["reason"] == "no-spat" for r in _rows(out))
+    assert any(r["reason"] == "no-spat-for-intersection" for r in _rows(out))
 
 
 def test_strict_mode_stops_with_exit_2_naming_file_and_line(log: SyntheticLog) -> None:
