@@ -18,7 +18,7 @@ from typing import Final
 import pytest
 
 from glosa_core.app import AppConfig
-from glosa_core.cli import main
+from glosa_core.cli import CliError, main
 from glosa_core.demo import run_demo
 from glosa_core.files import read_message_file
 from glosa_core.geometry import compile_intersection
@@ -427,9 +427,8 @@ def test_demo_every_s_prints_fewer_lines_and_refuses_zero() -> None:
     run_demo(_demo_args(every_s=2.0), out=coarse, err=io.StringIO())
     run_demo(_demo_args(every_s=0.1), out=fine, err=io.StringIO())
     assert len(coarse.getvalue().splitlines()) < len(fine.getvalue().splitlines())
-    err = io.StringIO()
-    assert run_demo(_demo_args(every_s=0.0), out=io.StringIO(), err=err) == 2
-    assert "--every-s" in err.getvalue()
+    with pytest.raises(CliError, match="--every-s"):
+        run_demo(_demo_args(every_s=0.0), out=io.StringIO(), err=io.StringIO())
 
 
 def test_sumo_eval_is_reachable_from_the_main_command() -> None:

@@ -1,16 +1,42 @@
-"""The ``glosa-core`` command line (outside the pure core: it prints)."""
+"""The ``glosa-core`` command line (outside the pure core: it prints).
+
+Every subcommand runs inside one handler (:func:`glosa_core._command.run_command`): a
+problem of the input or of a flag is one line on stderr that names the file or the flag,
+and exit code 2; ^C is ``glosa-core: interrupted`` and exit code 130.
+"""
 
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import sys
 from collections.abc import Sequence
+from typing import Final
 
+from glosa_core._command import CliError, run_command
 from glosa_core.demo import add_demo_arguments
 from glosa_core.replay import add_replay_arguments
 from glosa_core.vectors.cli import add_vectors_parser
 
-__all__ = ["main"]
+__all__ = ["CliError", "main", "version"]
+
+_DISTRIBUTION: Final = "glosa-core"
+
+
+def version() -> str:
+    """The installed distribution's version, or ``glosa_core.__version__`` when glosa_core
+    runs from a source tree that is not installed.
+
+    >>> import glosa_core
+    >>> version() in (importlib.metadata.version("glosa-core"), glosa_core.__version__)
+    True
+    """
+    try:
+        return importlib.metadata.version(_DISTRIBUTION)
+    except importlib.metadata.PackageNotFoundError:
+        from glosa_core import __version__
+
+        return __version__
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -30,6 +56,7 @@ def _parser() -> argparse.ArgumentParser:
         prog="glosa-core",
         description="Reference RLVW and GLOSA from SAE J2735 MAP and SPaT.",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {version()}")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="run the demonstration on the built-in example data")
     demo.set_defaults(func=_demo)
@@ -51,12 +78,24 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``glosa-core`` and ``python -m glosa_core``."""
+    """Entry point of ``glosa-core`` and ``python -m glosa_core``; returns the exit code.
+
+    0 on success; 2 for an unusable file or flag (one line on stderr naming it); 130 on
+    ^C; a subcommand's own codes otherwise (``demo``: 1 when a story check fails;
+    ``vectors check``: 1 on a failed case; ``sumo-eval``: 3 without SUMO). ``--help``,
+    ``--version`` and argparse's usage errors exit through ``SystemExit`` as usual.
+    """
     arguments = list(sys.argv[1:] if argv is None else argv)
     if arguments[:1] == ["sumo-eval"]:
-        from glosa_core.sumo.cli import sumo_eval_main
+        from glosa_core.sumo.cli import sumo_eval_main  # handles its own errors alike
 
         return sumo_eval_main(arguments[1:])
-    args = _parser().parse_args(arguments)
-    code: int = args.func(args)
-    return code
+    command = arguments[0] if arguments and not arguments[0].startswith("-") else ""
+    prog = f"glosa-core {command}".rstrip()
+
+    def body() -> int:
+        args = _parser().parse_args(arguments)
+        code: int = args.func(args)
+        return code
+
+    return run_command(prog, body)

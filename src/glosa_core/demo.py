@@ -3,19 +3,23 @@
 ``glosa-core demo`` runs RLVW 1-3 and GLOSA 1-2 (:mod:`glosa_core.sim`) on the built-in
 example intersection, shows the Figure 3 (RLVW) or Figure 5 (GLOSA) display step by step,
 and ends with a table of story checks (PASS/FAIL). The exit code is 0 when every check
-passes, 1 otherwise. See ``docs/demo.md``.
+passes, 1 otherwise. A bad flag raises :class:`~glosa_core._command.CliError` naming it
+before anything runs (``glosa-core`` prints one line and exits with 2). See
+``docs/demo.md``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Final, TextIO
 
+from glosa_core._command import CliError, naming, reason
 from glosa_core.sim.gps import GpsNoise
 from glosa_core.sim.output import (
     FIGURE3_HEADER,
@@ -41,6 +45,8 @@ from glosa_core.sim.story import StoryCheck, check_story
 __all__ = ["add_demo_arguments", "run_demo"]
 
 DEFAULT_EVERY_S: Final = 0.5  # the text display prints a line this often, and on changes
+MAX_GPS_NOISE_M: Final = 1000.0  # one sigma; the example intersection is 100 m across
+_PLOT_EXTRA: Final = "--plot needs matplotlib: pip install 'glosa-core[plot]'"
 
 
 def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
@@ -73,7 +79,7 @@ def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=0.0,
         metavar="M",
-        help="one-sigma GPS position noise, m (default 0: a perfect receiver)",
+        help="one-sigma GPS position noise, m, 0 to 1000 (default 0: a perfect receiver)",
     )
     parser.add_argument("--seed", type=int, default=1, help="seed of the GPS noise (default 1)")
 
@@ -160,15 +166,46 @@ def _parameters(sc: Scenario) -> Row:
     }
 
 
+def _noise(gps_noise_m: float, seed: int) -> GpsNoise | None:
+    with naming({"position_m": "--gps-noise-m"}):  # finite and >= 0
+        noise = GpsNoise(position_m=gps_noise_m, seed=seed)
+    if gps_noise_m > MAX_GPS_NOISE_M:
+        raise CliError(f"--gps-noise-m must be at most {MAX_GPS_NOISE_M:.0f}, got {gps_noise_m!r}")
+    return None if noise.is_perfect else noise
+
+
+def _plot_dir(directory: str) -> Path:
+    """``--plot``'s directory, created, and matplotlib imported: both fail before a run."""
+    try:
+        import matplotlib  # noqa: F401  (only to fail early and clearly)
+    except ImportError:
+        raise CliError(_PLOT_EXTRA) from None
+    path = Path(directory)
+    if path.exists() and not path.is_dir():
+        raise CliError(f"--plot {directory}: a file, expected a directory")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CliError(f"--plot {directory}: {reason(exc)}") from None
+    return path
+
+
 def run_demo(args: argparse.Namespace, *, out: TextIO, err: TextIO | None = None) -> int:
-    """Run the selected scenarios and write their output; 0 if every story check passes."""
+    """Run the selected scenarios and write their output; 0 if every story check passes.
+
+    Raises
+    ------
+    CliError
+        A flag cannot be used (``--every-s``, ``--gps-noise-m``, ``--plot``, or
+        ``--plot`` without matplotlib); checked before any scenario runs.
+    """
     err = sys.stderr if err is None else err
     names: list[str] | None = args.scenario
     chosen = [s for s in SCENARIOS if names is None or s.name in names]
-    if args.every_s <= 0.0:
-        err.write("glosa-core demo: --every-s must be > 0\n")
-        return 2
-    noise = GpsNoise(position_m=args.gps_noise_m, seed=args.seed) if args.gps_noise_m else None
+    if not (math.isfinite(args.every_s) and args.every_s > 0.0):
+        raise CliError(f"--every-s must be a finite number > 0, got {args.every_s!r}")
+    noise = _noise(args.gps_noise_m, args.seed)
+    plot_dir = None if args.plot is None else _plot_dir(args.plot)
     runs = [run_scenario(sc, noise=noise) for sc in chosen]
     checks = [c for run in runs for c in check_story(run)]
     if args.format == "text":
@@ -196,14 +233,10 @@ def run_demo(args: argparse.Namespace, *, out: TextIO, err: TextIO | None = None
         }
         json.dump(doc, out, indent=1)
         out.write("\n")
-    if args.plot is not None:
+    if plot_dir is not None:
         from glosa_core.sim.plot import plot_run  # matplotlib is imported only when drawing
 
-        try:
-            for run in runs:
-                written = plot_run(run, Path(args.plot) / f"{run.scenario.name}.png")
-                err.write(f"wrote {written}\n")
-        except ModuleNotFoundError:
-            err.write("glosa-core demo: --plot needs matplotlib: pip install 'glosa-core[plot]'\n")
-            return 2
+        for run in runs:
+            written = plot_run(run, plot_dir / f"{run.scenario.name}.png")
+            err.write(f"wrote {written}\n")
     return 0 if all(c.passed for c in checks) else 1

@@ -1,11 +1,13 @@
 """``glosa-core replay``: a recorded drive against a MAP and SPaT, step by step (it does I/O).
 
-The drive is a CSV file with a header naming at least ``time``, ``lat``, ``lon``,
+The drive is a UTF-8 CSV file with a header naming at least ``time``, ``lat``, ``lon``,
 ``speed`` and ``heading`` (any order, any case, extra columns ignored): ``time`` in UNIX
-seconds or ISO 8601 (``2024-12-10T17:34:40.359Z``), ``lat``/``lon`` in WGS-84 degrees,
-``speed`` in m/s, ``heading`` in degrees clockwise from true north (empty: unknown). Each
-row becomes a :class:`~glosa_core.app.Fix` and one call of
-:func:`~glosa_core.app.evaluate`; the output has one row per fix (CSV or JSON).
+seconds or ISO 8601 (``2024-12-10T17:34:40.359Z``), in the years 1970 to 2999 (UNIX s
+``[0, 32503680000)``, the receive times glosa_core takes); ``lat``/``lon`` in WGS-84
+degrees, ``speed`` in m/s, ``heading`` in degrees clockwise from true north in
+``[0, 360]`` (360 is north, as some receivers write it; empty: unknown). Each row becomes a
+:class:`~glosa_core.app.Fix` and one call of :func:`~glosa_core.app.evaluate`; the output
+has one row per fix (CSV or JSON).
 
 MAP: one file in any supported form; it is taken as held, and fresh, for the whole drive
 (an RSU rebroadcasts it every second). SPaT: one or more files in any supported form. The
@@ -14,6 +16,10 @@ receive time of each is its ODE envelope's ``odeReceivedAt``
 uses the newest SPaT received at or before it. One SPaT is a snapshot: fixes more than
 ``--max-spat-age-s`` (default 1 s, as ``AppConfig``) after its message time get the
 reason ``spat-stale``; lane and distance are reported regardless.
+
+Unusable input raises :class:`ReplayInputError` naming the flag, the file and the line
+(``glosa-core`` prints it as one line and exits with 2). The output file (``--out``) is
+opened once every input has been read, before the run.
 """
 
 from __future__ import annotations
@@ -22,12 +28,14 @@ import argparse
 import bisect
 import csv
 import datetime as dt
+import io
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Final, TextIO, final
 
+from glosa_core._command import CliError, naming, open_output, reason
 from glosa_core.app import (
     AppConfig,
     AppState,
@@ -40,6 +48,7 @@ from glosa_core.app import (
 from glosa_core.errors import GlosaError
 from glosa_core.files import read_message_file
 from glosa_core.mapdata import MapData
+from glosa_core.readers import DecodedMessage
 from glosa_core.sim.output import Row, evaluation_row, utc_iso, write_csv
 from glosa_core.spat import Spat
 
@@ -57,10 +66,24 @@ __all__ = [
 PROGRESS_MIN_FIXES: Final = 1000  # drives at least this long show a progress bar on stderr
 _PROGRESS_WIDTH: Final = 30
 _COLUMNS: Final = ("time", "lat", "lon", "speed", "heading")
+_COLUMN_OF: Final = {  # Fix's parameters by the drive CSV's column names
+    "time_unix_s": "time",
+    "lat_deg": "lat",
+    "lon_deg": "lon",
+    "speed_mps": "speed",
+    "heading_deg": "heading",
+}
+_MAX_UNIX_S: Final = 32503680000.0  # 3000-01-01T00:00:00Z: the years 1970 to 2999
+_FULL_CIRCLE_DEG: Final = 360.0
+_FLAG_OF: Final = {  # AppConfig's parameters by their flags
+    "max_spat_age_s": "--max-spat-age-s",
+    "yellow_s": "--yellow-s",
+    "lane_acquire_fixes": "--lane-acquire-fixes",
+}
 
 
-class ReplayInputError(GlosaError, ValueError):
-    """A replay input file cannot be used (the message names the file and line)."""
+class ReplayInputError(CliError, ValueError):
+    """A replay input file or flag cannot be used (the message names it, and the line)."""
 
 
 @final
@@ -73,23 +96,67 @@ class DriveRow:
 
 
 def parse_time(text: str) -> float:
-    """UNIX seconds from a number or an ISO 8601 time (naive times are UTC).
+    """UNIX seconds from a number or an ISO 8601 time (naive times are UTC), in the years
+    1970 to 2999.
 
     >>> parse_time("1733852080.359"), parse_time("2024-12-10T17:34:40.359Z")
     (1733852080.359, 1733852080.359)
+    >>> parse_time("1e300")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    glosa_core.replay.ReplayInputError: time '1e300': outside the years 1970 to 2999 ...
     """
     s = text.strip()
     try:
-        return float(s)
+        unix_s = float(s)
     except ValueError:
-        pass
+        unix_s = _iso_time(text)
+    if not 0.0 <= unix_s < _MAX_UNIX_S:  # also refuses nan
+        raise ReplayInputError(
+            f"time {text!r}: outside the years 1970 to 2999 (UNIX s 0 to {_MAX_UNIX_S:.0f})"
+        )
+    return unix_s
+
+
+def _iso_time(text: str) -> float:
     try:
-        moment = dt.datetime.fromisoformat(s)
-    except ValueError:
+        moment = dt.datetime.fromisoformat(text.strip())
+        if moment.tzinfo is None:
+            moment = moment.replace(tzinfo=dt.UTC)
+        return round(moment.timestamp(), 6)
+    except (ValueError, OverflowError):  # years 0 and 10000 are not ISO 8601 to Python
         raise ReplayInputError(f"time {text!r}: not UNIX seconds or ISO 8601") from None
-    if moment.tzinfo is None:
-        moment = moment.replace(tzinfo=dt.UTC)
-    return round(moment.timestamp(), 6)
+
+
+def _number(column: str, text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise ReplayInputError(f"{column} {text!r}: not a number") from None
+
+
+def _heading(text: str) -> float | None:
+    """Degrees in ``[0, 360)`` from a cell in ``[0, 360]`` (empty: unknown)."""
+    if not text:
+        return None
+    deg = _number("heading", text)
+    if not 0.0 <= deg <= _FULL_CIRCLE_DEG:  # also refuses nan; inf is reported as inf
+        raise ReplayInputError(f"heading must be degrees in [0, 360], got {deg!r}")
+    return 0.0 if deg == _FULL_CIRCLE_DEG else deg + 0.0  # 360 is north; -0.0 becomes 0.0
+
+
+def _records(text: str, source: str) -> Iterator[tuple[int, list[str]]]:
+    """(line number, cells) of each CSV record; a record the csv module refuses (a field
+    past its size limit, say) is a ReplayInputError naming the line."""
+    reader = csv.reader(io.StringIO(text, newline=""))
+    while True:
+        try:
+            cells = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as exc:
+            raise ReplayInputError(f"{source} line {reader.line_num}: {exc}") from None
+        yield reader.line_num, cells
 
 
 def read_drive(text: str, *, source: str = "drive") -> list[DriveRow]:
@@ -98,34 +165,45 @@ def read_drive(text: str, *, source: str = "drive") -> list[DriveRow]:
     >>> rows = read_drive("time,lat,lon,speed,heading\\n1733852080.0,40.0,-83.0,5.5,90\\n")
     >>> rows[0].fix.speed_mps, rows[0].fix.heading_deg
     (5.5, 90.0)
+    >>> read_drive("time,lat,lon,speed,heading\\n1733852080.0,40.0\\n", source="d.csv")
+    Traceback (most recent call last):
+    ...
+    glosa_core.replay.ReplayInputError: d.csv line 2: 2 cells, no lon, speed, heading
     """
-    reader = csv.reader(text.splitlines())
-    header = next(reader, None)
-    if header is None:
+    records = _records(text, source)
+    first = next(records, None)
+    if first is None:
         raise ReplayInputError(f"{source}: empty, expected a header {','.join(_COLUMNS)}")
-    names = [h.strip().lower() for h in header]
+    names = [h.strip().lower() for h in first[1]]
     missing = [c for c in _COLUMNS if c not in names]
     if missing:
         raise ReplayInputError(f"{source}: header lacks {', '.join(missing)}")
     col = {c: names.index(c) for c in _COLUMNS}
     rows: list[DriveRow] = []
-    for line, cells in enumerate(reader, start=2):
+    for line, cells in records:
         if not any(c.strip() for c in cells):
             continue
         try:
-            get = {c: cells[i].strip() for c, i in col.items()}
-            heading = float(get["heading"]) % 360.0 if get["heading"] else None
-            fix = Fix(
-                time_unix_s=parse_time(get["time"]),
-                lat_deg=float(get["lat"]),
-                lon_deg=float(get["lon"]),
-                speed_mps=float(get["speed"]),
-                heading_deg=heading,
-            )
-        except (IndexError, ValueError) as exc:
+            fix = _fix(cells, col)
+        except GlosaError as exc:
             raise ReplayInputError(f"{source} line {line}: {exc}") from None
         rows.append(DriveRow(line=line, fix=fix))
     return rows
+
+
+def _fix(cells: Sequence[str], col: dict[str, int]) -> Fix:
+    short = [c for c in _COLUMNS if col[c] >= len(cells)]
+    if short:
+        raise ReplayInputError(f"{len(cells)} cells, no {', '.join(short)}")
+    get = {c: cells[i].strip() for c, i in col.items()}
+    with naming(_COLUMN_OF):
+        return Fix(
+            time_unix_s=parse_time(get["time"]),
+            lat_deg=_number("lat", get["lat"]),
+            lon_deg=_number("lon", get["lon"]),
+            speed_mps=_number("speed", get["speed"]),
+            heading_deg=_heading(get["heading"]),
+        )
 
 
 class _Progress:
@@ -242,51 +320,100 @@ def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", metavar="FILE", help="write the output here (default stdout)")
 
 
+def _message(path: str, flag: str) -> DecodedMessage:
+    """Read one message file; a file that cannot be read or decoded names the flag."""
+    try:
+        return read_message_file(path)
+    except (GlosaError, OSError) as exc:
+        raise ReplayInputError(f"{flag} {path}: {reason(exc)}") from None
+
+
+def _map(path: str) -> MapData:
+    decoded = _message(path, "--map")
+    if not isinstance(decoded.message, MapData):
+        raise ReplayInputError(f"--map {path}: a SPaT, expected a MAP")
+    return decoded.message
+
+
+def _flag_time(text: str, flag: str) -> float:
+    try:
+        return parse_time(text)
+    except ReplayInputError as exc:
+        raise ReplayInputError(f"{flag}: {exc}") from None
+
+
 def _spats(paths: Sequence[str], spat_time: str | None) -> list[ReceivedSpat]:
     if spat_time is not None and len(paths) != 1:
         raise ReplayInputError("--spat-time applies to a single --spat file only")
+    given = None if spat_time is None else _flag_time(spat_time, "--spat-time")
     out: list[ReceivedSpat] = []
     for path in paths:
-        decoded = read_message_file(path)
+        decoded = _message(path, "--spat")
         if not isinstance(decoded.message, Spat):
-            raise ReplayInputError(f"{path}: a MAP, expected a SPaT")
-        if spat_time is not None:
-            receive = parse_time(spat_time)
-        elif decoded.received_at_unix_s is not None:
-            receive = decoded.received_at_unix_s
-        else:
-            raise ReplayInputError(f"{path}: no receive time (no ODE envelope); give --spat-time")
-        out.append(ReceivedSpat(spat=decoded.message, receive_unix_s=receive))
+            raise ReplayInputError(f"--spat {path}: a MAP, expected a SPaT")
+        try:
+            if given is not None:
+                receive = given
+            elif decoded.received_at_unix_s is not None:
+                receive = decoded.received_at_unix_s
+            else:
+                raise ReplayInputError("no receive time (no ODE envelope); give --spat-time")
+            out.append(ReceivedSpat(spat=decoded.message, receive_unix_s=receive))
+        except GlosaError as exc:
+            raise ReplayInputError(f"--spat {path}: {exc}") from None
     return out
 
 
-def run_replay(args: argparse.Namespace, *, out: TextIO, err: TextIO | None = None) -> int:
-    """The ``replay`` subcommand: 0 on success, 2 for unusable input (message on stderr)."""
-    err = sys.stderr if err is None else err
+def _drive(path: str) -> list[DriveRow]:
+    """The drive CSV's fixes; unreadable or non-UTF-8 bytes name the file and the line."""
     try:
-        decoded = read_message_file(args.map)
-        if not isinstance(decoded.message, MapData):
-            raise ReplayInputError(f"{args.map}: a SPaT, expected a MAP")
-        spats = _spats(args.spat, args.spat_time)
-        with open(args.drive, encoding="utf-8-sig") as handle:
-            drive = read_drive(handle.read(), source=args.drive)
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except OSError as exc:
+        raise ReplayInputError(f"--drive {path}: {reason(exc)}") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ReplayInputError(
+            f"--drive {path} line {line}: byte 0x{data[exc.start]:02x} is not UTF-8 text"
+        ) from None
+    return read_drive(text, source=f"--drive {path}")
+
+
+def _write(rows: Sequence[Row], output_format: str, stream: TextIO) -> None:
+    if output_format == "csv":
+        write_csv(rows, stream)
+    else:
+        json.dump({"fixes": rows}, stream, indent=1)
+        stream.write("\n")
+
+
+def run_replay(args: argparse.Namespace, *, out: TextIO, err: TextIO | None = None) -> int:
+    """The ``replay`` subcommand; 0 on success.
+
+    Every input is read and checked first, then ``--out`` is opened, then the drive runs.
+
+    Raises
+    ------
+    ReplayInputError
+        An input file, a line of it, or a flag cannot be used; the message names it
+        (``glosa-core`` prints it as one line and exits with 2).
+    """
+    err = sys.stderr if err is None else err
+    map_message = _map(args.map)
+    spats = _spats(args.spat, args.spat_time)
+    drive = _drive(args.drive)
+    with naming(_FLAG_OF):
         config = AppConfig(
             max_spat_age_s=args.max_spat_age_s,
             yellow_s=args.yellow_s,
             lane_acquire_fixes=args.lane_acquire_fixes,
         )
-        rows = replay(drive, decoded.message, spats, config=config, progress=err)
-    except (GlosaError, OSError) as exc:
-        err.write(f"glosa-core replay: {exc}\n")
-        return 2
-    target = open(args.out, "w", encoding="utf-8", newline="") if args.out else None  # noqa: SIM115
+    target = open_output(args.out, "--out") if args.out else None
     try:
-        stream = target if target is not None else out
-        if args.format == "csv":
-            write_csv(rows, stream)
-        else:
-            json.dump({"fixes": rows}, stream, indent=1)
-            stream.write("\n")
+        rows = replay(drive, map_message, spats, config=config, progress=err)
+        _write(rows, args.format, target if target is not None else out)
     finally:
         if target is not None:
             target.close()

@@ -2,8 +2,10 @@
 and as JSON.
 
 :func:`sumo_eval_main` is the command's body; the package's ``glosa-core`` entry point
-hooks it in as the ``sumo-eval`` sub-command. Exit status 0 on success, 2 on bad
-arguments (argparse), 3 when SUMO is not installed (the ``sumo`` extra).
+hooks it in as the ``sumo-eval`` sub-command. Exit status 0 on success; 2 on bad arguments
+(argparse's usage, or one line naming the flag: every flag, ``--json`` and ``--workdir``
+included, is checked before SUMO is looked for or run); 3 when SUMO is not installed (the
+``sumo`` extra); 130 on ^C.
 """
 
 from __future__ import annotations
@@ -18,12 +20,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Final
 
+from glosa_core._command import CliError, check_output_path, naming, reason, run_command
 from glosa_core.glosa import GlosaOptions
 from glosa_core.sumo.advisors import DEFAULT_RANGE_M, BandTarget
 from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
 from glosa_core.sumo.scenario import (
     Scenario,
     actuated_scenario,
+    demand,
     fixed_time_scenario,
     write_scenario,
 )
@@ -33,6 +37,12 @@ __all__ = ["Row", "format_table", "mean_rows", "sumo_eval_main"]
 _DEFAULT_MODES: Final = (Mode.NONE, Mode.SUMO_GLOSA, Mode.GLOSA_CORE)
 _EXIT_NO_SUMO: Final = 3
 _MEAN_SEED: Final = -1  # the seed of a row that averages the seeds
+_FLAG_OF: Final = {  # the parameters of Scenario, RunConfig and demand by their flags
+    "main_vehicles": "--vehicles",
+    "range_m": "--range-m",
+    "step_length_s": "--step-length",
+    "seed": "--seeds",
+}
 _COLUMNS: Final = (
     ("scenario", "scenario", "{}"),
     ("mode", "mode", "{}"),
@@ -182,40 +192,44 @@ def _scenarios(name: str, vehicles: int) -> list[Scenario]:
     return out
 
 
-def sumo_eval_main(argv: Sequence[str] | None = None) -> int:
-    """Run the evaluation; returns the exit status.
-
-    Parameters
-    ----------
-    argv : sequence of str, optional
-        Arguments without the program name (``sys.argv[1:]`` when ``None``); ``--help``
-        lists them.
-
-    Returns
-    -------
-    int
-        0 on success, 3 when SUMO (the ``sumo`` extra) is missing.
-    """
-    args = _parser().parse_args(sys.argv[1:] if argv is None else list(argv))
-    try:
-        import libsumo  # noqa: F401  (only to fail early and clearly)
-    except ImportError:
-        print("sumo-eval needs the 'sumo' extra: pip install 'glosa-core[sumo]'", file=sys.stderr)
-        return _EXIT_NO_SUMO
-    config = RunConfig(
+def _config(args: argparse.Namespace) -> RunConfig:
+    return RunConfig(
         range_m=args.range_m,
         step_length_s=args.step_length,
         band_target=BandTarget(args.band_target),
         glosa_options=GlosaOptions.paper() if args.glosa_options == "paper" else GlosaOptions(),
     )
+
+
+def _workdir(path: Path) -> Path:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CliError(f"--workdir {path}: {reason(exc)}") from None
+    return path
+
+
+def _evaluate(argv: Sequence[str]) -> int:
+    args = _parser().parse_args(argv)
+    with naming(_FLAG_OF):  # every flag before SUMO runs
+        scenarios = _scenarios(args.scenario, args.vehicles)
+        config = _config(args)
+        for seed in args.seeds:
+            demand(scenarios[0], seed)  # refuses a seed outside demand's range
+    if args.json is not None:
+        check_output_path(args.json, "--json")
+    workdir = None if args.workdir is None else _workdir(args.workdir)
+    try:
+        import libsumo  # noqa: F401  (only to fail early and clearly)
+    except ImportError:
+        print("sumo-eval needs the 'sumo' extra: pip install 'glosa-core[sumo]'", file=sys.stderr)
+        return _EXIT_NO_SUMO
     modes = [Mode(m) for m in args.modes]
     rows: list[RunMetrics] = []
     with tempfile.TemporaryDirectory(prefix="glosa-sumo-") as tmp:
-        workdir = Path(tmp) if args.workdir is None else args.workdir
-        workdir.mkdir(parents=True, exist_ok=True)
-        for scenario in _scenarios(args.scenario, args.vehicles):
+        for scenario in scenarios:
             for seed in args.seeds:
-                files = write_scenario(scenario, seed, workdir)
+                files = write_scenario(scenario, seed, Path(tmp) if workdir is None else workdir)
                 rows.extend(run_mode(files, mode, config).metrics for mode in modes)
     means = mean_rows(rows)
     print(format_table([dataclasses.asdict(m) for m in rows] + means))
@@ -241,3 +255,23 @@ def sumo_eval_main(argv: Sequence[str] | None = None) -> int:
         }
         args.json.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     return 0
+
+
+def sumo_eval_main(argv: Sequence[str] | None = None) -> int:
+    """Run the evaluation; returns the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name (``sys.argv[1:]`` when ``None``); ``--help``
+        lists them.
+
+    Returns
+    -------
+    int
+        0 on success; 2 for a flag that cannot be used (one line on stderr naming it,
+        checked before anything runs); 3 when SUMO (the ``sumo`` extra) is missing; 130
+        on ^C. argparse's usage errors exit through ``SystemExit(2)``.
+    """
+    arguments = list(sys.argv[1:] if argv is None else argv)
+    return run_command("glosa-core sumo-eval", lambda: _evaluate(arguments))

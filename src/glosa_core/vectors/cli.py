@@ -1,15 +1,21 @@
 """``glosa-core vectors export | run-reference | check`` (outside the pure core: files,
-the date, printing)."""
+the date, printing).
+
+A file or directory that cannot be used raises :class:`~glosa_core._command.CliError` (or
+an OSError) naming it; ``glosa-core`` prints one line and exits with 2.
+"""
 
 from __future__ import annotations
 
 import argparse
 import datetime as dt
+import os
 import sys
 from typing import TextIO
 
+from glosa_core._command import CliError, check_output_path, describe
 from glosa_core.errors import InvalidInputError
-from glosa_core.vectors.model import VectorFile
+from glosa_core.vectors.model import JsonObject, VectorFile
 
 __all__ = ["add_vectors_parser", "run_check", "run_export", "run_reference_command"]
 
@@ -29,13 +35,40 @@ def run_export(directory: str, *, generated_on: str, out: TextIO) -> int:
     return 0
 
 
+def _in_file(path: str | os.PathLike[str], exc: InvalidInputError | OSError) -> CliError:
+    """An error about a file's content, as a CliError whose message starts with the file."""
+    text = describe(exc)
+    where = os.fspath(path)
+    return CliError(text if text.startswith(where) else f"{where}: {text}")
+
+
 def _vectors(directory: str | None, generated_on: str) -> tuple[VectorFile, ...]:
     from glosa_core.vectors.generate import build_vector_files
     from glosa_core.vectors.io import load_vector_files, read_example_map
 
     if directory is None:
         return build_vector_files(generated_on=generated_on, example_map=read_example_map())
-    return load_vector_files(directory)
+    try:
+        return load_vector_files(directory)
+    except (InvalidInputError, OSError) as exc:
+        raise _in_file(f"--vectors {directory}", exc) from None
+
+
+def _reference(files: tuple[VectorFile, ...], *, loaded_from: str | None) -> dict[str, JsonObject]:
+    """The reference's results; for files read from ``loaded_from``, a value the reference
+    cannot take (an unknown enumeration such as ``lane_filter``: ``ValueError``) is a
+    CliError naming the file, not a traceback."""
+    from glosa_core.vectors.reference import run_reference
+
+    if loaded_from is None:
+        return run_reference(files)
+    results: dict[str, JsonObject] = {}
+    for f in files:
+        try:
+            results.update(run_reference((f,)))
+        except ValueError as exc:  # InvalidInputError included
+            raise CliError(f"--vectors {loaded_from}: {f.file_name}: {exc}") from None
+    return results
 
 
 def run_reference_command(
@@ -44,9 +77,9 @@ def run_reference_command(
     """Write glosa_core's own outputs for every case as a results file."""
     from glosa_core import __version__
     from glosa_core.vectors.io import results_document, write_json
-    from glosa_core.vectors.reference import run_reference
 
-    results = run_reference(_vectors(vectors_dir, generated_on))
+    check_output_path(results_path, "results file")
+    results = _reference(_vectors(vectors_dir, generated_on), loaded_from=vectors_dir)
     write_json(results_path, results_document(f"glosa_core {__version__}", results))
     out.write(f"{results_path}: {len(results)} results\n")
     return 0
@@ -73,7 +106,11 @@ def run_check(
         if unknown:
             raise InvalidInputError("--area", f"one of {[f.area for f in files]}", unknown)
         files = tuple(f for f in files if f.area in areas)
-    report = check_results(files, load_results(results_path))
+    try:
+        results = load_results(results_path)
+    except (InvalidInputError, OSError) as exc:
+        raise _in_file(results_path, exc) from None
+    report = check_results(files, results)
     for line in format_report(report):
         out.write(line + "\n")
     return 0 if report.ok else 1
@@ -81,23 +118,19 @@ def run_check(
 
 def _dispatch(args: argparse.Namespace) -> int:
     date: str = args.date or _today()
-    try:
-        if args.vectors_command == "export":
-            return run_export(args.dir, generated_on=date, out=sys.stdout)
-        if args.vectors_command == "run-reference":
-            return run_reference_command(
-                args.out, vectors_dir=args.vectors, generated_on=date, out=sys.stdout
-            )
-        return run_check(
-            args.results,
-            vectors_dir=args.vectors,
-            generated_on=date,
-            out=sys.stdout,
-            areas=args.area,
+    if args.vectors_command == "export":
+        return run_export(args.dir, generated_on=date, out=sys.stdout)
+    if args.vectors_command == "run-reference":
+        return run_reference_command(
+            args.out, vectors_dir=args.vectors, generated_on=date, out=sys.stdout
         )
-    except (InvalidInputError, OSError) as exc:
-        sys.stderr.write(f"glosa-core vectors: {exc}\n")
-        return 2
+    return run_check(
+        args.results,
+        vectors_dir=args.vectors,
+        generated_on=date,
+        out=sys.stdout,
+        areas=args.area,
+    )
 
 
 def add_vectors_parser(
