@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from glosa_core import replay_log
+from glosa_core._command import run_command
 from glosa_core.replay import add_replay_arguments, run_replay
 from glosa_core.replay_log import parse_alias
 from tests._log_util import MAP_ID, SPAT_ID, VEHICLE_A, VEHICLE_B, SyntheticLog, write_synthetic_log
@@ -29,7 +30,9 @@ def _run(*argv: str, err: io.StringIO | None = None) -> tuple[int, str, str]:
     add_replay_arguments(parser)
     out = io.StringIO()
     err = io.StringIO() if err is None else err
-    code = run_replay(parser.parse_args(list(argv)), out=out, err=err)
+    args = parser.parse_args(list(argv))
+    stream = err
+    code = run_command("glosa-core replay", lambda: run_replay(args, out=out, err=stream), err=err)
     return code, out.getvalue(), err.getvalue()
 
 
