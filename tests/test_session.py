@@ -186,7 +186,9 @@ class ByHand:
         for ist in message.intersections:
             ist = _alias(ist)
             single = Spat(intersections=(ist,), moy=message.moy, name=message.name)
-            self.spats[(ist.id.region, ist.id.id)] = ReceivedSpat(spat=single, receive_unix_s=receive)
+            self.spats[(ist.id.region, ist.id.id)] = ReceivedSpat(
+                spat=single, receive_unix_s=receive
+            )
 
     def evaluate(self, fix: Fix) -> Evaluation:
         now = fix.time_unix_s
@@ -279,6 +281,7 @@ def test_resending_the_same_map_does_not_recompile() -> None:
         session = ObuSession(AppConfig(lane_acquire_fixes=1))
         first = session.receive(read_message(_map_bytes()), receive_unix_s=T0)
         assert len(first) == 1
+        assert isinstance(first[0], PreparedMap)
         compiled = first[0].compiled
         for k in range(1, 100):
             copy = read_map(_map_bytes())
@@ -436,6 +439,33 @@ def test_pruning_keeps_memory_bounded_over_a_long_stream() -> None:
     }
 
 
+def test_a_stale_entry_is_kept_for_the_retention_then_dropped() -> None:
+    """Past its age limit an entry still gives its *-stale reason for retention_s, then it
+    is dropped: map-stale becomes no-map, spat-stale becomes the reason of no SPaT."""
+    config = AppConfig(max_map_age_s=2.0, max_spat_age_s=0.5, lane_acquire_fixes=1)
+    with cached_compiles():
+        session = ObuSession(config, retention_s=1.0)
+        session.receive_map(example_map(), receive_unix_s=T0)
+        session.receive_spat(spat_at(T0), receive_unix_s=T0)
+        fresh = session.evaluate(fix_on_lane1(60.0, T0 + 0.4))
+        spat_stale = session.evaluate(fix_on_lane1(59.0, T0 + 1.5))
+        held = [len(session.spats)]
+        spat_gone = session.evaluate(fix_on_lane1(58.0, T0 + 1.6))
+        held.append(len(session.spats))
+        map_stale = session.evaluate(fix_on_lane1(57.0, T0 + 3.0))
+        held.append(len(session.maps))
+        map_gone = session.evaluate(fix_on_lane1(56.0, T0 + 3.1))
+        held.append(len(session.maps))
+    assert held == [1, 0, 1, 0]
+    assert fresh.reason is Reason.OK
+    assert spat_stale.reason is Reason.SPAT_STALE
+    assert spat_stale.spat_age_s == pytest.approx(1.5, abs=1e-3)
+    assert spat_gone.reason not in (Reason.OK, Reason.SPAT_STALE)
+    assert spat_gone.spat_age_s is None
+    assert map_stale.reason is Reason.MAP_STALE
+    assert map_gone.reason is Reason.NO_MAP
+
+
 def test_max_intersections_caps_a_flood_of_ids() -> None:
     """A flood of distinct ids at one instant (bad input) holds at most max_intersections,
     dropping the one received first."""
@@ -485,10 +515,10 @@ def test_receive_takes_decoded_messages_and_the_ode_receive_time() -> None:
             ),
             "message.edition",
         ),
-        (lambda s: s.receive_map(spat_at(T0), receive_unix_s=T0), "message"),  # type: ignore[arg-type]
-        (lambda s: s.receive_spat(example_map(), receive_unix_s=T0), "message"),  # type: ignore[arg-type]
+        (lambda s: s.receive_map(spat_at(T0), receive_unix_s=T0), "message"),
+        (lambda s: s.receive_spat(example_map(), receive_unix_s=T0), "message"),
         (lambda s: s.receive_spat(spat_at(T0), receive_unix_s=float("nan")), "receive_unix_s"),
-        (lambda s: s.evaluate("fix"), "fix"),  # type: ignore[arg-type]
+        (lambda s: s.evaluate("fix"), "fix"),
     ],
 )
 def test_bad_arguments_raise_invalid_input_naming_the_parameter(

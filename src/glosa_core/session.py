@@ -64,7 +64,7 @@ from __future__ import annotations
 import dataclasses
 import threading
 from collections.abc import Callable, Mapping
-from typing import Final, TypeVar, final
+from typing import Final, TypeVar, final, overload
 
 from glosa_core._check import check_finite, check_int, check_range
 from glosa_core.app import AppConfig, AppState, Evaluation, Fix, PreparedMap, ReceivedSpat, evaluate
@@ -244,6 +244,21 @@ class ObuSession:
         receive = check_finite("receive_unix_s", receive_unix_s)
         with self._lock:
             return self._receive_spat(message, receive)
+
+    @overload
+    def receive(
+        self, message: MapData, *, receive_unix_s: float | None = None
+    ) -> tuple[PreparedMap, ...]: ...
+
+    @overload
+    def receive(
+        self, message: Spat, *, receive_unix_s: float | None = None
+    ) -> tuple[ReceivedSpat, ...]: ...
+
+    @overload
+    def receive(
+        self, message: DecodedMessage, *, receive_unix_s: float | None = None
+    ) -> tuple[PreparedMap, ...] | tuple[ReceivedSpat, ...]: ...
 
     def receive(
         self,
