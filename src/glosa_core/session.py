@@ -43,8 +43,8 @@ and leaves a consistent session, and a fix is evaluated against the messages rec
 before the call took the lock. One session follows one vehicle (one ``AppState``): use one
 session per vehicle.
 
-Example
--------
+Examples
+--------
 >>> from importlib.resources import files
 >>> from glosa_core.app import Fix, Reason
 >>> from glosa_core.readers import read_message
