@@ -37,11 +37,11 @@ called by hand with every MAP received so far prepared by
 previous state, leaving out only the entries pruned as above (and the ones dropped beyond
 ``max_intersections``). ``tests/test_session.py`` checks it as a property.
 
-Thread safety: every method and property takes one internal lock, so a session may be
-shared by a receiving thread (messages) and a positioning thread (fixes); each call sees
-and leaves a consistent session, and a fix is evaluated against the messages received
-before the call took the lock. One session follows one vehicle (one ``AppState``): use one
-session per vehicle.
+Thread safety: every method, and every property that reads what they change, takes one
+internal lock, so a session may be shared by a receiving thread (messages) and a
+positioning thread (fixes); each call sees and leaves a consistent session, and a fix is
+evaluated against the messages received before the call took the lock. One session follows
+one vehicle (one ``AppState``): use one session per vehicle.
 
 Examples
 --------
