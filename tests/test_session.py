@@ -132,30 +132,27 @@ def spat_at(t_msg: float, ident: int = EXAMPLE_ID) -> Spat:
 
 _Event = tuple[str, float, int, float]  # (kind, time step s, variant, value)
 
-_EVENTS: Final = st.lists(
-    st.one_of(
-        st.tuples(
-            st.just("map"),
-            st.floats(0.0, 3.0),
-            st.integers(0, len(MAPS) - 1),
-            st.just(0.0),
-        ),
-        st.tuples(
-            st.just("spat"),
-            st.floats(0.0, 1.5),
-            st.sampled_from([EXAMPLE_ID, FAR_ID, ALIAS_ID, 4242]),
-            st.floats(-3.0, 1.5),  # message time minus receive time (clock offsets)
-        ),
-        st.tuples(
-            st.just("fix"),
-            st.floats(0.0, 1.0),
-            st.integers(0, 3),  # lateral offset, 0.6 m steps
-            st.floats(0.0, 150.0),  # distance to the stop line
-        ),
-    ),
-    min_size=1,
-    max_size=40,
+_MAP_EVENT: Final = st.tuples(
+    st.just("map"), st.floats(0.0, 3.0), st.sampled_from([0, 0, 1, 2]), st.just(0.0)
 )
+_SPAT_EVENT: Final = st.tuples(
+    st.just("spat"),
+    st.floats(0.0, 0.5),
+    st.sampled_from([EXAMPLE_ID, EXAMPLE_ID, ALIAS_ID, FAR_ID, 4242]),
+    # message time minus receive time: a usual lag, or clock offsets either way
+    st.one_of(st.floats(-0.3, 0.0), st.floats(-3.0, 1.5)),
+)
+_FIX_EVENT: Final = st.tuples(
+    st.just("fix"),
+    st.floats(0.0, 0.3),
+    st.sampled_from([0, 0, 0, 1, 2, 3]),  # lateral offset, 0.6 m steps
+    st.floats(0.0, 150.0),  # distance to the stop line
+)
+_EVENTS: Final = st.lists(
+    st.one_of(_MAP_EVENT, _SPAT_EVENT, _SPAT_EVENT, _FIX_EVENT, _FIX_EVENT, _FIX_EVENT),
+    min_size=1,
+    max_size=60,
+).map(lambda events: [("map", 0.0, 0, 0.0), *events])  # a stream starts with a MAP
 
 
 def _alias(ist: IntersectionState) -> IntersectionState:
@@ -207,7 +204,7 @@ class ByHand:
         (AppConfig(max_map_age_s=2.0, max_spat_age_s=0.5, lane_acquire_fixes=1), 0.5),
     ],
 )
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(events=_EVENTS)
 def test_session_gives_the_evaluations_of_evaluate_by_hand_over_everything_received(
     config: AppConfig, retention_s: float, events: list[_Event]
