@@ -426,3 +426,23 @@ def test_spats_only_for_other_intersections_are_no_spat_for_intersection() -> No
 def test_config_default_is_used_by_the_tests() -> None:
     # the helpers above rely on lane acquisition after one fix
     assert AppConfig(lane_acquire_fixes=1) == CONFIG
+
+
+def test_a_late_message_with_nothing_trusted_still_guards_against_the_next_one() -> None:
+    """Regression (found by the contradiction property): with no trusted reference (the
+    last message used had an end in the past), a red promising 6 s that arrives late
+    (out of order) used to be dropped unseen, so a second source's green 0.5 s later was
+    trusted and shown. The late red is never displayed, but it becomes the reference: the
+    green then breaks its promise and is refused."""
+    seq = [
+        (T0 + 0.5, spat(T0 + 0.5, (GREEN, -0.25, -0.25))),  # end passed: nothing trusted
+        (T0 + 0.25, spat(T0 + 0.25, (RED, 6.0, 6.0))),  # late, promises red until T0 + 6.25
+        (T0 + 0.75, spat(T0 + 0.75, (GREEN, 5.5, 5.5))),  # green before the red's end
+    ]
+    evs, state = _feed(seq)
+    _refused(evs[0], Reason.END_TIME_PASSED)
+    assert evs[1].reason in {Reason.SPAT_OUT_OF_ORDER, Reason.SPAT_CONFLICT}
+    _refused(evs[1], evs[1].reason)
+    _refused(evs[2], evs[2].reason)
+    assert evs[2].reason is not Reason.OK
+    assert state.untrusted_until_unix_s is not None

@@ -935,8 +935,6 @@ def _out_of_order(
     same_group = w.signal_group == group
     memory = w.timing_memory if same_group else None
     until = w.untrusted_until_unix_s if same_group else None
-    if memory is None and until is None:
-        return Reason.SPAT_OUT_OF_ORDER
     older = _movement_timing_core(
         ist,
         group,
@@ -951,7 +949,20 @@ def _out_of_order(
     if until is not None:
         w.untrusted_until_unix_s = _latest_end(until, older)  # its promises must expire too
         return Reason.SPAT_OUT_OF_ORDER
-    if memory is None or older.issue not in _COMPARABLE:
+    if older.issue not in _COMPARABLE:
+        return Reason.SPAT_OUT_OF_ORDER
+    if memory is None:
+        # Nothing trusted to compare with: the older state's promise becomes the reference
+        # that later states are checked against (it is never displayed), so a second
+        # source's opposite state cannot slip in behind it.
+        if older.issue is TimingIssue.NONE:
+            w.signal_group = group
+            w.timing_memory = TimingMemory(
+                state=older.state,
+                message_unix_s=older.message_unix_s,
+                min_end_unix_s=older.min_end_unix_s,
+                max_end_unix_s=older.max_end_unix_s,
+            )
         return Reason.SPAT_OUT_OF_ORDER
     previous = TimingMemory(
         state=older.state,
