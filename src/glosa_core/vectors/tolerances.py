@@ -1,0 +1,67 @@
+"""The tolerance of every quantity in the conformance vectors, written once (pure).
+
+Each bound is absolute. It is far below the resolution of the J2735 quantity it guards
+(0.1 s, 1 ms, 1 cm, 1e-7 degree, 0.02 m/s) and far above what double-precision rounding
+in any summation order can produce, so a port in IEEE double passes and a real mistake
+does not. ``docs/porting.md`` tabulates them with the reasoning; the vector files write the
+bound of each output field into every case (:data:`FIELD_TOLERANCES`).
+"""
+
+from __future__ import annotations
+
+from typing import Final
+
+from glosa_core.frame import FAST_VS_PROJ_ATOL_M
+
+__all__ = [
+    "ANGLE_ATOL_DEG",
+    "ENU_ATOL_M",
+    "FIELD_TOLERANCES",
+    "LATLON_ATOL_DEG",
+    "LENGTH_ATOL_M",
+    "OFFSET_ATOL_M",
+    "PROBABILITY_ATOL",
+    "SPEED_ATOL_MPS",
+    "TIME_ATOL_S",
+    "UNIX_TIME_ATOL_S",
+]
+
+TIME_ATOL_S: Final = 1e-6  # decoded TimeMarks and the times the algorithms return
+UNIX_TIME_ATOL_S: Final = 1e-4  # UNIX seconds (~1.7e9) resolve 2.4e-7 s in float64
+OFFSET_ATOL_M: Final = 1e-9  # integer cm summed, then / 100: exact up to rounding
+ENU_ATOL_M: Final = FAST_VS_PROJ_ATOL_M  # a closed-form port against PROJ (1 micrometre)
+LATLON_ATOL_DEG: Final = 1e-9  # about 0.1 mm, 1/100 of the J2735 unit
+LENGTH_ATOL_M: Final = 1e-6  # distances along and across lanes, stopping distances
+ANGLE_ATOL_DEG: Final = 1e-6
+SPEED_ATOL_MPS: Final = 1e-6
+PROBABILITY_ATOL: Final = 1e-9
+
+FIELD_TOLERANCES: Final[dict[str, float]] = {
+    "time_s": TIME_ATOL_S,
+    "until_s": TIME_ATOL_S,
+    "since_s": TIME_ATOL_S,
+    "unix_s": UNIX_TIME_ATOL_S,
+    "xy_m": OFFSET_ATOL_M,
+    "width_m": OFFSET_ATOL_M,
+    "elevation_m": OFFSET_ATOL_M,
+    "east_m": ENU_ATOL_M,
+    "north_m": ENU_ATOL_M,
+    "up_m": ENU_ATOL_M,
+    "lat_deg": LATLON_ATOL_DEG,
+    "lon_deg": LATLON_ATOL_DEG,
+    "h_m": ENU_ATOL_M,
+    "distance_to_stop_m": LENGTH_ATOL_M,
+    "straight_to_stop_m": LENGTH_ATOL_M,
+    "lateral_offset_m": LENGTH_ATOL_M,
+    "heading_error_deg": ANGLE_ATOL_DEG,
+    "node_distance_m": LENGTH_ATOL_M,
+    "stopping_distance_m": LENGTH_ATOL_M,
+    "time_to_line_s": TIME_ATOL_S,
+    "min_speed_mps": SPEED_ATOL_MPS,
+    "max_speed_mps": SPEED_ATOL_MPS,
+    "time_to_green_s": TIME_ATOL_S,
+    "window_start_s": TIME_ATOL_S,
+    "window_end_s": TIME_ATOL_S,
+    "likely_confidence": PROBABILITY_ATOL,
+}
+"""Per output field; fields not listed (booleans, enums, ids, marks) are exact."""
