@@ -292,9 +292,9 @@ def test_hand_derived_values() -> None:
 
 def test_generation_refuses_a_case_list_that_disagrees_with_the_library() -> None:
     from glosa_core.errors import InvalidInputError
-    from glosa_core.vectors.generate import _Builder
+    from glosa_core.vectors.families._common import Builder
 
-    b = _Builder(area="timemark")
+    b = Builder(area="timemark")
     with pytest.raises(InvalidInputError, match="refused"):
         b.add("x", "an ordinary mark", "time_mark_seconds", {"mark_ds": 5, "edition": "2016"},
               error=True)  # fmt: skip
@@ -490,7 +490,8 @@ def test_mutant_glosa_band_ignoring_the_speed_limit_fails_the_clamped_cases() ->
     clamped = {
         c.id
         for c in _file("glosa").cases
-        if c.expected.get("max_speed_mps") == c.inputs.get("speed_limit_mps")
+        if "speed_limit_mps" in c.inputs
+        and c.expected.get("max_speed_mps") == c.inputs["speed_limit_mps"]
     }
     assert len(clamped) >= 8
     failed = set(report.failed_ids)

@@ -21,8 +21,7 @@ import pyproj
 from glosa_core.errors import InvalidInputError
 from glosa_core.mapdata import MapData
 from glosa_core.vectors.families import geometry, glosa, lanematch, rlvw, timemark
-from glosa_core.vectors.families._common import ERROR_FIELD
-from glosa_core.vectors.families._common import Builder as _Builder
+from glosa_core.vectors.families._common import ERROR_FIELD, Builder
 from glosa_core.vectors.families.maps import synthetic_geometry
 from glosa_core.vectors.model import VECTOR_FORMAT_VERSION, FieldSpec, Provenance, VectorFile
 from glosa_core.vectors.tolerances import (
@@ -112,7 +111,7 @@ def build_vector_files(*, generated_on: str, example_map: MapData) -> tuple[Vect
         raise InvalidInputError("generated_on", "a non-empty date string", generated_on)
     example = example_map.intersections[0]
     both = ("2016", "2023")
-    builders = {area: _Builder(area=area) for area in AREAS}
+    builders = {area: Builder(area=area) for area in AREAS}
     timemark.build(builders["timemark"])
     geometry.build(builders["geometry"])
     lanematch.build(builders["lanematch"], example)

@@ -39,7 +39,12 @@ from glosa_core.mapdata import (
     Position3D,
 )
 from glosa_core.rlvw import rlvw_assessment, rlvw_warning
-from glosa_core.signal import MovementPhaseState, SignalColor, signal_color
+from glosa_core.signal import (
+    MovementPhaseState,
+    SignalColor,
+    signal_color,
+    time_interval_confidence_probability,
+)
 from glosa_core.timemark import (
     encode_time_mark,
     message_time_unix,
@@ -59,6 +64,7 @@ from glosa_core.vectors.model import (
 __all__ = [
     "REFERENCE_FUNCTIONS",
     "CompiledMaps",
+    "Evaluator",
     "evaluate_case",
     "geometry_from_json",
     "geometry_to_json",
@@ -311,6 +317,7 @@ def _compiled(
 # ---------------------------------------------------------------------------------------
 
 Evaluator = Callable[[JsonObject, Mapping[str, JsonValue], CompiledMaps], JsonObject]
+"""One function under test: (inputs, the file's MAPs, compiled-MAP cache) -> outputs."""
 
 
 def _time_mark_seconds(i: JsonObject, _m: Mapping[str, JsonValue], _c: CompiledMaps) -> JsonObject:
@@ -535,6 +542,10 @@ def _glosa_band(i: JsonObject, _m: Mapping[str, JsonValue], _c: CompiledMaps) ->
     }
 
 
+def _confidence(i: JsonObject, _m: Mapping[str, JsonValue], _c: CompiledMaps) -> JsonObject:
+    return {"likely_confidence": time_interval_confidence_probability(_int(i, "code"))}
+
+
 REFERENCE_FUNCTIONS: Final[dict[str, Evaluator]] = {
     "time_mark_seconds": _time_mark_seconds,
     "seconds_until": _seconds_until,
@@ -551,6 +562,7 @@ REFERENCE_FUNCTIONS: Final[dict[str, Evaluator]] = {
     "rlvw_assessment": _rlvw_assessment,
     "glosa_advice": _glosa_advice,
     "glosa_band": _glosa_band,
+    "time_interval_confidence_probability": _confidence,
 }
 """The vector ``function`` names and glosa_core's evaluator for each."""
 
@@ -560,6 +572,8 @@ def evaluate_case(
     inputs: JsonObject,
     maps: Mapping[str, JsonValue],
     cache: CompiledMaps | None = None,
+    *,
+    functions: Mapping[str, Evaluator] | None = None,
 ) -> JsonObject:
     """glosa_core's outputs for one case, encoded as the vectors write them.
 
@@ -573,6 +587,9 @@ def evaluate_case(
         The vector file's MAPs by name (lane-matching and placement cases).
     cache : dict, optional
         Compiled MAPs to reuse across calls (filled as needed).
+    functions : mapping, optional
+        Evaluators to use instead of :data:`REFERENCE_FUNCTIONS` (a wrapped reference:
+        the tests plant behaviour changes this way and check that the vectors catch them).
 
     Returns
     -------
@@ -588,18 +605,22 @@ def evaluate_case(
     >>> evaluate_case("time_mark_seconds", {"mark_ds": 36002, "edition": "2016"}, {})
     {'error': 'invalid-input'}
     """
-    evaluator = REFERENCE_FUNCTIONS.get(function)
+    table = REFERENCE_FUNCTIONS if functions is None else functions
+    evaluator = table.get(function)
     if evaluator is None:
-        raise InvalidInputError("function", f"one of {sorted(REFERENCE_FUNCTIONS)}", function)
+        raise InvalidInputError("function", f"one of {sorted(table)}", function)
     try:
         return evaluator(inputs, maps, {} if cache is None else cache)
     except InvalidInputError:
         return {"error": ERROR_INVALID_INPUT}
 
 
-def run_reference(files: tuple[VectorFile, ...]) -> dict[str, JsonObject]:
+def run_reference(
+    files: tuple[VectorFile, ...], *, functions: Mapping[str, Evaluator] | None = None
+) -> dict[str, JsonObject]:
     """glosa_core's outputs for every case of ``files``: a results mapping (case id ->
-    outputs) for :func:`~glosa_core.vectors.check.check_results`.
+    outputs) for :func:`~glosa_core.vectors.check.check_results`. ``functions`` replaces
+    evaluators as in :func:`evaluate_case`.
 
     >>> from glosa_core.vectors.check import check_results
     >>> from glosa_core.vectors.generate import build_vector_files
@@ -612,5 +633,7 @@ def run_reference(files: tuple[VectorFile, ...]) -> dict[str, JsonObject]:
     for f in files:
         cache: CompiledMaps = {}
         for case in f.cases:
-            out[case.id] = evaluate_case(case.function, case.inputs, f.maps, cache)
+            out[case.id] = evaluate_case(
+                case.function, case.inputs, f.maps, cache, functions=functions
+            )
     return out

@@ -33,7 +33,7 @@ ENU_ATOL_M: Final = FAST_VS_PROJ_ATOL_M  # a closed-form port against PROJ (1 mi
 LATLON_ATOL_DEG: Final = 1e-9  # about 0.1 mm, 1/100 of the J2735 unit
 LENGTH_ATOL_M: Final = 1e-6  # distances along and across lanes, stopping distances
 ANGLE_ATOL_DEG: Final = 1e-6
-SPEED_ATOL_MPS: Final = 1e-6
+SPEED_ATOL_MPS: Final = 1e-9  # band roots without cancellation: ~1e-14 m/s in double
 PROBABILITY_ATOL: Final = 1e-9
 
 FIELD_TOLERANCES: Final[dict[str, float]] = {

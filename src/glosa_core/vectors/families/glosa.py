@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Final
+from collections.abc import Callable
+from typing import Final, Protocol
 
 from glosa_core.vectors.families._common import GREEN, RED, YELLOW, Builder, field_spec
 from glosa_core.vectors.model import FieldSpec, JsonObject, JsonValue
@@ -34,6 +35,32 @@ _ROBUST: Final[JsonObject] = {
 }
 _PAPER: Final[JsonObject] = {**_ROBUST, "timing": "min-end-time", "use_acceleration": False}
 _ROBUST_CONSTANT: Final[JsonObject] = {**_ROBUST, "use_acceleration": False}
+
+
+class _Advice(Protocol):
+    def __call__(
+        self,
+        name: str,
+        what: str,
+        phase: int,
+        d: JsonValue,
+        v: JsonValue,
+        *,
+        limit: JsonValue = ...,
+        min_end: JsonValue = ...,
+        max_end: JsonValue = ...,
+        likely: JsonValue = ...,
+        conf: JsonValue = ...,
+        next_green: JsonValue = ...,
+        yellow: JsonValue = ...,
+        red: JsonValue = ...,
+        green: JsonValue = ...,
+        options: JsonObject = ...,
+        error: bool = ...,
+    ) -> None: ...
+
+
+_Band = Callable[[str, str, float, float, JsonValue, JsonValue, float, JsonObject], None]
 
 
 def build(b: Builder) -> None:
@@ -552,3 +579,92 @@ def build(b: Builder) -> None:
     )
     band("window-end-zero", "window [0, 0]: no band", 200.0, 10.0, 0.0, 0.0, 25.0, _PAPER)
     band("open-window", "window [10, inf]", 200.0, 10.0, 10.0, "inf", 25.0, _PAPER)
+
+    _issue_15_cases(b, g, band)
+
+
+def _issue_15_cases(b: Builder, g: _Advice, band: _Band) -> None:
+    # Cases that catch behaviour changes the first vectors let pass (issue 15, item 2).
+    g(
+        "g11-green-yellow-in-warning",
+        "G11 green, 60 m at 10 m/s, 5 s + yellow 3 s: not warned (60 < 80)",
+        GREEN,
+        60.0,
+        10.0,
+        min_end=5.0,
+        yellow=3.0,
+    )
+    g(
+        "g14-red-at-rest-beyond-near-line",
+        "G14 at rest 50 m before the line on red (near_line_m 30): not waiting",
+        RED,
+        50.0,
+        0.0,
+        min_end=20.0,
+    )
+    g(
+        "g13-red-next-green-with-max-end",
+        "G13 red, next green 12 s wins over maxEnd 20 s",
+        RED,
+        150.0,
+        10.0,
+        min_end=5.0,
+        max_end=20.0,
+        next_green=12.0,
+        green=20.0,
+    )
+    g(
+        "g15-green-following-green-before-min-end",
+        "G15 green, following green 3 s is before minEnd 5 s: no band",
+        GREEN,
+        300.0,
+        10.0,
+        min_end=5.0,
+        next_green=3.0,
+        green=20.0,
+    )
+    g(
+        "g15-green-following-green-stale",
+        "G15 green, following green 1 s in the past (for 40 s): stale, no band",
+        GREEN,
+        300.0,
+        10.0,
+        min_end=5.0,
+        next_green=-1.0,
+        green=40.0,
+    )
+    band(
+        "single-point",
+        "window [10, 10], constant speed: the band is the point [20, 20]",
+        200.0,
+        10.0,
+        10.0,
+        10.0,
+        25.0,
+        _PAPER,
+    )
+    band(
+        "large-t-small-d",
+        "30 m in [1000, 2000] s from 2 m/s, v_min 0.01: roots without cancellation",
+        30.0,
+        2.0,
+        1000.0,
+        2000.0,
+        13.9,
+        {**_ROBUST, "min_advisory_speed_mps": 0.01},
+    )
+    for code in range(16):
+        b.add(
+            f"code-{code}",
+            f"TimeIntervalConfidence {code}: its probability",
+            "time_interval_confidence_probability",
+            {"code": code},
+        )
+    for code in (-1, 16):
+        b.add(
+            f"code-{code}",
+            f"TimeIntervalConfidence {code} is refused",
+            "time_interval_confidence_probability",
+            {"code": code},
+            error=True,
+        )

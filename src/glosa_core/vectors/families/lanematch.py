@@ -8,7 +8,11 @@ from typing import Final
 from glosa_core.geometry import compile_intersection
 from glosa_core.mapdata import IntersectionGeometry
 from glosa_core.vectors.families._common import Builder, field_spec
-from glosa_core.vectors.families.maps import egress_only_geometry, synthetic_geometry
+from glosa_core.vectors.families.maps import (
+    directions_geometry,
+    egress_only_geometry,
+    synthetic_geometry,
+)
 from glosa_core.vectors.model import FieldSpec
 from glosa_core.vectors.reference import geometry_to_json
 
@@ -213,6 +217,58 @@ def build(b: Builder, example: IntersectionGeometry) -> None:
         20.0,
         0.0,
         90.0,
+    )
+
+    # Issue 15: direction of travel from the path bits, the width-gate edge, a runner-up
+    # reported on a MATCHED result.
+    b.maps["directions"] = geometry_to_json(directions_geometry())
+    r(
+        b,
+        "both-path-bits",
+        "lane with both path bits: travelled towards node 0, like an ingress lane",
+        "directions",
+        -30.0,
+        0.0,
+        90.0,
+        lane_filter="all",
+    )
+    r(
+        b,
+        "both-path-bits-ingress-filter",
+        "lane with both path bits passes the ingress filter",
+        "directions",
+        -30.0,
+        0.0,
+        90.0,
+    )
+    r(
+        b,
+        "neither-path-bit",
+        "lane with neither path bit: travelled away from node 0, like an egress lane",
+        "directions",
+        -30.0,
+        20.0,
+        270.0,
+        lane_filter="all",
+    )
+    r(
+        b,
+        "width-gate-edge",
+        "exactly half a lane width (1.83 m) from lane 1: inside the gate",
+        syn,
+        -30.0,
+        0.0,
+        90.0,
+    )
+    r(
+        b,
+        "runner-up-matched",
+        "lanes 1 and 2 in the gate (width factor 2), lane 2 0.52 m farther: MATCHED, runner-up 2",
+        syn,
+        -30.0,
+        -3.4,
+        90.0,
+        width_factor=2.0,
     )
 
     c = _closest

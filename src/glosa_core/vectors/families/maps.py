@@ -18,7 +18,7 @@ from glosa_core.mapdata import (
     Position3D,
 )
 
-__all__ = ["REF", "egress_only_geometry", "synthetic_geometry"]
+__all__ = ["REF", "directions_geometry", "egress_only_geometry", "synthetic_geometry"]
 
 REF: Final = Position3D(lat_e7=395952649, lon_e7=-1050914122, elevation_dm=16770)
 _IN: Final = LaneDirection.INGRESS_PATH
@@ -107,4 +107,21 @@ def egress_only_geometry() -> IntersectionGeometry:
     lane = Lane(lane_id=1, direction=_OUT, nodes=(Node.xy(1000, 0), Node.xy(4000, 0)))
     return IntersectionGeometry(
         id=IntersectionReferenceId(id=9002), revision=0, ref_point=REF, lanes=(lane,)
+    )
+
+
+def directions_geometry() -> IntersectionGeometry:
+    """Lane 1 with both path bits (west leg, y = 0), lane 2 with neither (y = +20 m).
+
+    >>> [lane.direction for lane in directions_geometry().lanes]  # doctest: +ELLIPSIS
+    [<LaneDirection...: 3>, <LaneDirection: 0>]
+    """
+    lanes = (
+        Lane(lane_id=1, direction=_IN | _OUT, nodes=(Node.xy(-1000, 0), Node.xy(-4000, 0))),
+        Lane(
+            lane_id=2, direction=LaneDirection(0), nodes=(Node.xy(-1000, 2000), Node.xy(-4000, 0))
+        ),
+    )
+    return IntersectionGeometry(
+        id=IntersectionReferenceId(id=9003), revision=0, ref_point=REF, lanes=lanes
     )

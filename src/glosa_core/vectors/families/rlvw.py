@@ -259,3 +259,22 @@ def build(b: Builder) -> None:
         -0.1,
         error=True,
     )
+    # Precision (issue 15): 1e-6 m from the boundary, well above double rounding (1e-14 m)
+    # and below float32's resolution at 80-100 m (7.6e-6 m): a float32 port fails.
+    w(
+        "r1-green-just-over",
+        "R1 green: 80.000001 > 10 (5 + 3): warn (a float32 port rounds to 80)",
+        GREEN,
+        80.000001,
+        10.0,
+        5.0,
+        3.0,
+    )
+    w(
+        "r3-red-just-under",
+        "R3 red: 99.999999 < 10 x 10: warn (a float32 port rounds to 100)",
+        RED,
+        99.999999,
+        10.0,
+        10.0,
+    )

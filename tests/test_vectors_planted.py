@@ -1,0 +1,247 @@
+"""Planted behaviour changes that the pure vectors must catch (issue 15, item 2).
+
+Each test wraps one reference evaluator (``run_reference(..., functions=...)``), plants
+one realistic porting bug in the wrapper, and checks that the checker fails, on the cases
+written to catch it. A behaviour change that passes every case would be a hole in the
+conformance suite.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from functools import cache
+from typing import Final
+
+import numpy as np
+
+from glosa_core.signal import TIME_INTERVAL_CONFIDENCE_PERCENT
+from glosa_core.vectors import (
+    REFERENCE_FUNCTIONS,
+    JsonObject,
+    JsonValue,
+    VectorFile,
+    build_vector_files,
+    check_results,
+)
+from glosa_core.vectors.io import read_example_map
+from glosa_core.vectors.reference import CompiledMaps, Evaluator
+
+_DATE: Final = "2026-12-12"
+
+
+@cache
+def _files() -> tuple[VectorFile, ...]:
+    return build_vector_files(generated_on=_DATE, example_map=read_example_map())
+
+
+def _failed_with(function: str, wrapper: Evaluator) -> set[str]:
+    """The ids of the failing cases when ``function`` is replaced by ``wrapper``."""
+    from glosa_core.vectors import run_reference
+
+    functions = {**REFERENCE_FUNCTIONS, function: wrapper}
+    report = check_results(_files(), run_reference(_files(), functions=functions))
+    return set(report.failed_ids)
+
+
+def _ref(function: str) -> Evaluator:
+    return REFERENCE_FUNCTIONS[function]
+
+
+def _map_edit(edit: Callable[[JsonObject], None]) -> Evaluator:
+    """A ``match_lane`` whose MAP lanes are changed by ``edit`` before matching."""
+    import copy
+
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], _c: CompiledMaps) -> JsonObject:
+        maps = copy.deepcopy(dict(m))
+        for raw in maps.values():
+            assert isinstance(raw, dict)
+            lanes = raw["lanes"]
+            assert isinstance(lanes, list)
+            for lane in lanes:
+                assert isinstance(lane, dict)
+                edit(lane)
+        return _ref("match_lane")(i, maps, {})
+
+    return wrapper
+
+
+# ---------------------------------------------------------------------------------------
+# Lanes and matching
+# ---------------------------------------------------------------------------------------
+
+
+def test_planted_both_path_bits_read_as_egress_is_caught() -> None:
+    def edit(lane: JsonObject) -> None:
+        if lane["ingress_path"] and lane["egress_path"]:
+            lane["ingress_path"] = False
+
+    failed = _failed_with("match_lane", _map_edit(edit))
+    assert "lanematch.match_lane.both-path-bits" in failed
+    assert "lanematch.match_lane.both-path-bits-ingress-filter" in failed
+
+
+def test_planted_neither_path_bit_read_as_ingress_is_caught() -> None:
+    def edit(lane: JsonObject) -> None:
+        if not lane["ingress_path"] and not lane["egress_path"]:
+            lane["ingress_path"] = True
+
+    assert "lanematch.match_lane.neither-path-bit" in _failed_with("match_lane", _map_edit(edit))
+
+
+def test_planted_strict_width_gate_is_caught() -> None:
+    """``d < half width`` instead of ``<=``: the gate shrunk by one part in 1e12."""
+
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
+        factor = i["width_factor"]
+        assert isinstance(factor, float)
+        return _ref("match_lane")({**i, "width_factor": factor * (1.0 - 1e-12)}, m, c)
+
+    assert "lanematch.match_lane.width-gate-edge" in _failed_with("match_lane", wrapper)
+
+
+def test_planted_runner_up_only_when_ambiguous_is_caught() -> None:
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
+        out = _ref("match_lane")(i, m, c)
+        if out.get("status") == "MATCHED":
+            out["runner_up_lane_id"] = -1
+        return out
+
+    assert _failed_with("match_lane", wrapper) == {"lanematch.match_lane.runner-up-matched"}
+
+
+# ---------------------------------------------------------------------------------------
+# GLOSA
+# ---------------------------------------------------------------------------------------
+
+
+def _advice_with(change: Callable[[JsonObject], JsonObject]) -> Evaluator:
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
+        return _ref("glosa_advice")(change(dict(i)), m, c)
+
+    return wrapper
+
+
+def test_planted_glosa_warning_without_yellow_is_caught() -> None:
+    failed = _failed_with("glosa_advice", _advice_with(lambda i: {**i, "yellow_s": None}))
+    assert "glosa.glosa_advice.g11-green-yellow-in-warning" in failed
+
+
+def test_planted_waiting_at_red_at_any_distance_is_caught() -> None:
+    def change(i: JsonObject) -> JsonObject:
+        options = i["options"]
+        assert isinstance(options, dict)
+        return {**i, "options": {**options, "near_line_m": 1.0e9}}
+
+    failed = _failed_with("glosa_advice", _advice_with(change))
+    assert "glosa.glosa_advice.g14-red-at-rest-beyond-near-line" in failed
+
+
+def test_planted_max_end_preferred_to_next_green_is_caught() -> None:
+    def change(i: JsonObject) -> JsonObject:
+        if i["max_end_s"] is not None and i["next_green_s"] is not None:
+            return {**i, "next_green_s": None}
+        return i
+
+    failed = _failed_with("glosa_advice", _advice_with(change))
+    assert "glosa.glosa_advice.g13-red-next-green-with-max-end" in failed
+
+
+def test_planted_following_green_unchecked_is_caught() -> None:
+    """A port that takes any following green on green (before minEnd, or in the past)."""
+
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
+        out = _ref("glosa_advice")(i, m, c)
+        nxt, green = i["next_green_s"], i["green_s"]
+        if i["phase_state"] != 6 or not isinstance(nxt, float) or not isinstance(green, float):
+            return out
+        band = _ref("glosa_band")(
+            {
+                "distance_m": i["distance_m"],
+                "speed_mps": i["speed_mps"],
+                "window_start_s": max(nxt, 0.0),
+                "window_end_s": nxt + green,
+                "speed_limit_mps": i["speed_limit_mps"],
+                "options": i["options"],
+            },
+            m,
+            c,
+        )
+        if out["reason"] == "no-feasible-band" and band["min_speed_mps"] != -1:
+            out = {**out, **band, "state": 3, "reason": "band-for-following-green"}
+        return out
+
+    failed = _failed_with("glosa_advice", wrapper)
+    assert "glosa.glosa_advice.g15-green-following-green-before-min-end" in failed
+    assert "glosa.glosa_advice.g15-green-following-green-stale" in failed
+
+
+def test_planted_single_point_band_refused_is_caught() -> None:
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
+        out = _ref("glosa_band")(i, m, c)
+        if out["min_speed_mps"] != -1 and out["min_speed_mps"] == out["max_speed_mps"]:
+            return {"min_speed_mps": -1, "max_speed_mps": -1}
+        return out
+
+    assert "glosa.glosa_band.single-point" in _failed_with("glosa_band", wrapper)
+
+
+def test_planted_confidence_table_interpolated_is_caught() -> None:
+    """A port that interpolates 21 % .. 100 % linearly instead of the table."""
+
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
+        code = i["code"]
+        assert isinstance(code, int)
+        if not 0 <= code <= 15:
+            return _ref("time_interval_confidence_probability")(i, m, c)
+        return {"likely_confidence": 0.21 + code * (1.0 - 0.21) / 15.0}
+
+    failed = _failed_with("time_interval_confidence_probability", wrapper)
+    wrong = {
+        f"glosa.time_interval_confidence_probability.code-{k}"
+        for k, pct in enumerate(TIME_INTERVAL_CONFIDENCE_PERCENT)
+        if abs(0.21 + k * 0.79 / 15.0 - pct / 100.0) > 1e-9
+    }
+    assert len(wrong) >= 12
+    assert failed == wrong
+
+
+# ---------------------------------------------------------------------------------------
+# Precision: float32 arithmetic in RLVW and GLOSA
+# ---------------------------------------------------------------------------------------
+
+
+def _f32(value: JsonValue) -> JsonValue:
+    if isinstance(value, float) and math.isfinite(value):
+        return float(np.float32(value))
+    if isinstance(value, dict):
+        return {k: _f32(v) for k, v in value.items()}
+    return value
+
+
+def _float32(function: str) -> Evaluator:
+    """The reference with every float input and output rounded to float32."""
+
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
+        inputs = _f32(i)
+        assert isinstance(inputs, dict)
+        out = _f32(_ref(function)(inputs, m, c))
+        assert isinstance(out, dict)
+        return out
+
+    return wrapper
+
+
+def test_planted_float32_rlvw_is_caught() -> None:
+    failed = _failed_with("rlvw_warning", _float32("rlvw_warning"))
+    assert {"rlvw.rlvw_warning.r1-green-just-over", "rlvw.rlvw_warning.r3-red-just-under"} <= (
+        failed
+    )
+
+
+def test_planted_float32_glosa_is_caught() -> None:
+    advice = _failed_with("glosa_advice", _float32("glosa_advice"))
+    band = _failed_with("glosa_band", _float32("glosa_band"))
+    assert "glosa.glosa_advice.g9-green-paper" in advice  # 13.9 is not a float32
+    assert {"glosa.glosa_band.slow-down", "glosa.glosa_band.accelerate-to-limit"} <= band
+    assert len(advice) >= 10
