@@ -8,12 +8,14 @@ conformance suite.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable, Mapping
 from functools import cache
 from typing import Final
 
 import numpy as np
+import pytest
 
 from glosa_core.signal import TIME_INTERVAL_CONFIDENCE_PERCENT
 from glosa_core.vectors import (
@@ -48,22 +50,148 @@ def _ref(function: str) -> Evaluator:
     return REFERENCE_FUNCTIONS[function]
 
 
-def _map_edit(edit: Callable[[JsonObject], None]) -> Evaluator:
-    """A ``match_lane`` whose MAP lanes are changed by ``edit`` before matching."""
-    import copy
+def _map_edit(edit: Callable[[JsonObject], None], function: str = "match_lane") -> Evaluator:
+    """``function`` on MAPs whose lanes are changed by ``edit`` first."""
+
+    def edit_all(raw: JsonObject) -> None:
+        for lane in _lanes(raw):
+            edit(lane)
+
+    return _maps_edit(edit_all, function)
+
+
+def _lanes(raw: JsonObject) -> list[JsonObject]:
+    lanes = raw["lanes"]
+    assert isinstance(lanes, list)
+    out = []
+    for lane in lanes:
+        assert isinstance(lane, dict)
+        out.append(lane)
+    return out
+
+
+def _maps_edit(edit: Callable[[JsonObject], object], function: str) -> Evaluator:
+    """``function`` on MAPs changed by ``edit`` (each MAP, in place, on a copy)."""
 
     def wrapper(i: JsonObject, m: Mapping[str, JsonValue], _c: CompiledMaps) -> JsonObject:
         maps = copy.deepcopy(dict(m))
         for raw in maps.values():
             assert isinstance(raw, dict)
-            lanes = raw["lanes"]
-            assert isinstance(lanes, list)
-            for lane in lanes:
-                assert isinstance(lane, dict)
-                edit(lane)
-        return _ref("match_lane")(i, maps, {})
+            edit(raw)
+        return _ref(function)(i, maps, {})
 
     return wrapper
+
+
+def _nodes(lane: JsonObject) -> list[JsonObject]:
+    nodes = lane["nodes"]
+    if nodes is None:
+        return []
+    assert isinstance(nodes, list)
+    return [n for n in nodes if isinstance(n, dict)]
+
+
+def _int(value: JsonValue) -> int:
+    assert isinstance(value, int)
+    return value
+
+
+# ---------------------------------------------------------------------------------------
+# Lane placement
+# ---------------------------------------------------------------------------------------
+
+
+def test_planted_xy_sum_not_restarted_after_latlon_is_caught() -> None:
+    """A port that keeps summing XY offsets across a node-LatLon (emulated: the sum before
+    the LatLon node is added to the next XY node)."""
+
+    def edit(lane: JsonObject) -> None:
+        sx = sy = 0
+        carry: tuple[int, int] | None = None
+        for node in _nodes(lane):
+            if node["kind"] == "node-LatLon":
+                carry = (sx, sy)
+                continue
+            if node["x_cm"] is None or node["y_cm"] is None:
+                return
+            if carry is not None:
+                node["x_cm"] = _int(node["x_cm"]) + carry[0]
+                node["y_cm"] = _int(node["y_cm"]) + carry[1]
+                carry = None
+            sx += _int(node["x_cm"])
+            sy += _int(node["y_cm"])
+
+    failed = _failed_with("lane_placement", _map_edit(edit, "lane_placement"))
+    assert "geometry.lane_placement.latlon-after-xy" in failed
+
+
+def test_planted_computed_lane_of_a_computed_lane_placed_is_caught() -> None:
+    """A port that chains computed lanes (emulated: the reference's reference, offsets
+    added) instead of reporting ``reference-lane-computed``."""
+
+    def edit(raw: JsonObject) -> None:
+        by_id = {_int(lane["lane_id"]): lane for lane in _lanes(raw)}
+        for lane in _lanes(raw):
+            comp = lane["computed"]
+            if not isinstance(comp, dict):
+                continue
+            ref = by_id.get(_int(comp["reference_lane_id"]))
+            if ref is not None and isinstance(ref["computed"], dict):
+                inner = ref["computed"]
+                comp["reference_lane_id"] = inner["reference_lane_id"]
+                comp["offset_x_cm"] = _int(comp["offset_x_cm"]) + _int(inner["offset_x_cm"])
+                comp["offset_y_cm"] = _int(comp["offset_y_cm"]) + _int(inner["offset_y_cm"])
+
+    failed = _failed_with("lane_placement", _maps_edit(edit, "lane_placement"))
+    assert "geometry.lane_placement.computed-of-computed" in failed
+
+
+def test_planted_wrong_not_placed_status_names_are_caught() -> None:
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
+        out = _ref("lane_placement")(i, m, c)
+        if out["status"] not in ("placed", "unknown-offset"):
+            out["status"] = "reference-lane-not-placed"
+        return out
+
+    failed = _failed_with("lane_placement", wrapper)
+    assert {
+        "geometry.lane_placement.computed-of-computed",
+        "geometry.lane_placement.missing-reference",
+    } <= failed
+
+
+def test_planted_running_width_clamped_is_caught() -> None:
+    """A port that clamps the running width at 0 (emulated: widths rewritten so the
+    reference's running sum is the clamped one), instead of only the reported width."""
+
+    def edit(raw: JsonObject) -> None:
+        default = raw["lane_width_cm"]
+        for lane in _lanes(raw):
+            width = 366 if default is None else _int(default)
+            for node in _nodes(lane):
+                d = node["d_width_cm"]
+                if d is None:
+                    continue
+                clamped = max(width + _int(d), 0)
+                node["d_width_cm"] = clamped - width
+                width = clamped
+
+    failed = _failed_with("lane_placement", _maps_edit(edit, "lane_placement"))
+    assert "geometry.lane_placement.negative-running-width" in failed
+
+
+def test_planted_unknown_reference_elevation_as_zero_is_caught() -> None:
+    def edit(raw: JsonObject) -> None:
+        ref = raw["ref_point"]
+        assert isinstance(ref, dict)
+        if ref["elevation_dm"] is None:
+            ref["elevation_dm"] = 0
+
+    failed = _failed_with("lane_placement", _maps_edit(edit, "lane_placement"))
+    assert {
+        "geometry.lane_placement.unknown-ref-elevation",
+        "geometry.lane_placement.unknown-ref-elevation-latlon",
+    } <= failed
 
 
 # ---------------------------------------------------------------------------------------
@@ -100,6 +228,65 @@ def test_planted_strict_width_gate_is_caught() -> None:
     assert "lanematch.match_lane.width-gate-edge" in _failed_with("match_lane", wrapper)
 
 
+def _scaled(name: str, factor: float) -> Evaluator:
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
+        value = i[name]
+        assert isinstance(value, float)
+        return _ref("match_lane")({**i, name: value * factor}, m, c)
+
+    return wrapper
+
+
+def test_planted_strict_search_radius_is_caught() -> None:
+    """``d < radius`` instead of ``<=``: the radius shrunk by one part in 1e12."""
+    failed = _failed_with("match_lane", _scaled("search_radius_m", 1.0 - 1e-12))
+    assert "lanematch.match_lane.search-radius-edge" in failed
+
+
+def test_planted_ambiguity_margin_inclusive_is_caught() -> None:
+    """``gap <= margin`` is ambiguous instead of ``gap < margin``."""
+    failed = _failed_with("match_lane", _scaled("ambiguity_margin_m", 1.0 + 1e-12))
+    assert "lanematch.match_lane.ambiguity-margin-edge" in failed
+
+
+def test_planted_lane_tie_to_the_last_lane_is_caught() -> None:
+    """A port that lets the later lane win a tie (emulated: lanes in reverse order)."""
+
+    def edit(raw: JsonObject) -> None:
+        lanes = raw["lanes"]
+        assert isinstance(lanes, list)
+        lanes.reverse()
+
+    failed = _failed_with("match_lane", _maps_edit(edit, "match_lane"))
+    assert "lanematch.match_lane.lane-tie-first-lane" in failed
+
+
+def test_planted_vertex_tie_to_the_last_segment_is_caught(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A port whose nearest-segment search keeps the later of two equidistant segments."""
+    from glosa_core import lanematch
+
+    original = lanematch._nearest_on_lane
+
+    def last_wins(
+        segs: tuple[tuple[int, float, float, float, float, float], ...], e: float, n: float
+    ) -> tuple[float, int, float]:
+        best = original(segs, e, n)
+        for row in reversed(segs):
+            one = original((row,), e, n)
+            if one[0] == best[0]:
+                return one
+        return best
+
+    monkeypatch.setattr(lanematch, "_nearest_on_lane", last_wins)
+    failed = _failed_with("match_lane", _ref("match_lane"))
+    assert {
+        "lanematch.match_lane.vertex-tie-first-segment",
+        "lanematch.match_lane.vertex-tie-first-segment-heading",
+    } <= failed
+
+
 def test_planted_runner_up_only_when_ambiguous_is_caught() -> None:
     def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
         out = _ref("match_lane")(i, m, c)
@@ -107,7 +294,10 @@ def test_planted_runner_up_only_when_ambiguous_is_caught() -> None:
             out["runner_up_lane_id"] = -1
         return out
 
-    assert _failed_with("match_lane", wrapper) == {"lanematch.match_lane.runner-up-matched"}
+    assert _failed_with("match_lane", wrapper) == {
+        "lanematch.match_lane.runner-up-matched",
+        "lanematch.match_lane.ambiguity-margin-edge",
+    }
 
 
 # ---------------------------------------------------------------------------------------

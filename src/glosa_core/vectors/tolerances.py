@@ -24,6 +24,7 @@ __all__ = [
     "SPEED_ATOL_MPS",
     "TIME_ATOL_S",
     "UNIX_TIME_ATOL_S",
+    "tolerance_for",
 ]
 
 TIME_ATOL_S: Final = 1e-6  # decoded TimeMarks and the times the algorithms return
@@ -65,3 +66,20 @@ FIELD_TOLERANCES: Final[dict[str, float]] = {
     "likely_confidence": PROBABILITY_ATOL,
 }
 """Per output field; fields not listed (booleans, enums, ids, marks) are exact."""
+
+_FUNCTION_FIELD_TOLERANCES: Final[dict[tuple[str, str], float]] = {
+    # A placed lane's positions go through the local frame (node-LatLon anchors, computed
+    # lanes' rotation): the frame's bound, not the integer-cm bound of node offsets.
+    ("lane_placement", "xy_m"): ENU_ATOL_M,
+}
+
+
+def tolerance_for(function: str, field: str) -> float:
+    """The tolerance of output ``field`` of ``function`` (0 for exact fields).
+
+    >>> tolerance_for("node_offsets_to_enu", "xy_m"), tolerance_for("lane_placement", "xy_m")
+    (1e-09, 1e-06)
+    >>> tolerance_for("rlvw_warning", "warning")
+    0.0
+    """
+    return _FUNCTION_FIELD_TOLERANCES.get((function, field), FIELD_TOLERANCES.get(field, 0.0))

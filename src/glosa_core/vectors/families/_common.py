@@ -8,7 +8,7 @@ from typing import Final, final
 from glosa_core.errors import InvalidInputError
 from glosa_core.vectors.model import ERROR_INVALID_INPUT, FieldSpec, JsonObject, VectorCase
 from glosa_core.vectors.reference import CompiledMaps, evaluate_case
-from glosa_core.vectors.tolerances import FIELD_TOLERANCES
+from glosa_core.vectors.tolerances import tolerance_for
 
 __all__ = ["ERROR_FIELD", "GREEN", "RED", "YELLOW", "Builder", "field_spec"]
 
@@ -52,7 +52,7 @@ class Builder:
         refused = expected.get("error") == ERROR_INVALID_INPUT
         if refused != error:  # the case list and the library disagree: say so loudly
             raise InvalidInputError(case_id, "refused" if error else "accepted", inputs)
-        tolerance = {k: (0.0 if k == "error" else FIELD_TOLERANCES.get(k, 0.0)) for k in expected}
+        tolerance = {k: tolerance_for(function, k) for k in expected}
         self.cases.append(
             VectorCase(
                 id=case_id,

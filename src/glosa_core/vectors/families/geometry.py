@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Final
 
 from glosa_core.vectors.families._common import Builder, field_spec
-from glosa_core.vectors.families.maps import REF, synthetic_geometry
+from glosa_core.vectors.families.maps import REF, placement_geometry, synthetic_geometry
 from glosa_core.vectors.model import FieldSpec, JsonObject, JsonValue
 from glosa_core.vectors.reference import geometry_to_json
 
@@ -68,6 +68,30 @@ def build(b: Builder) -> None:
             f"synthetic lane {lane_id}: {what}",
             "lane_placement",
             {"map": "synthetic", "lane_id": lane_id},
+        )
+
+    # Issue 15: a node-LatLon after XY nodes, a computed lane of a computed lane, the
+    # other not-placed statuses, negative running widths, an unknown reference elevation.
+    b.maps["placement"] = geometry_to_json(placement_geometry())
+    b.maps["placement-no-elevation"] = geometry_to_json(
+        placement_geometry(ref_elevation_known=False)
+    )
+    corner_cases = [
+        ("placement", 1, "latlon-after-xy", "XY, XY, node-LatLon, XY: the XY sum restarts"),
+        ("placement", 2, "computed-of-computed", "computed from a computed lane: not placed"),
+        ("placement", 3, "computed-once", "computed from a node lane: placed"),
+        ("placement", 4, "negative-running-width", "running width -34 cm, then +66 cm"),
+        ("placement", 5, "missing-reference", "computed from a lane the MAP lacks"),
+        ("placement", 6, "reference-not-placed", "computed from a lane with an unknown offset"),
+        ("placement-no-elevation", 4, "unknown-ref-elevation", "no reference elevation"),
+        ("placement-no-elevation", 1, "unknown-ref-elevation-latlon", "no elevation, LatLon"),
+    ]
+    for map_name, lane_id, name, what in corner_cases:
+        b.add(
+            name,
+            f"{map_name} lane {lane_id}: {what}",
+            "lane_placement",
+            {"map": map_name, "lane_id": lane_id},
         )
 
     ref: JsonObject = {

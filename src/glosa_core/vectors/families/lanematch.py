@@ -9,6 +9,7 @@ from glosa_core.geometry import compile_intersection
 from glosa_core.mapdata import IntersectionGeometry
 from glosa_core.vectors.families._common import Builder, field_spec
 from glosa_core.vectors.families.maps import (
+    boundaries_geometry,
     directions_geometry,
     egress_only_geometry,
     synthetic_geometry,
@@ -48,6 +49,7 @@ def _robust(
     width_factor: float = 1.0,
     heading_tolerance_deg: float = 45.0,
     search_radius_m: float = 6.0,
+    ambiguity_margin_m: float = 0.1,
     error: bool = False,
 ) -> None:
     b.add(
@@ -63,7 +65,7 @@ def _robust(
             "lane_filter": lane_filter,
             "heading_tolerance_deg": heading_tolerance_deg,
             "width_factor": width_factor,
-            "ambiguity_margin_m": 0.1,
+            "ambiguity_margin_m": ambiguity_margin_m,
         },
         error=error,
     )
@@ -269,6 +271,58 @@ def build(b: Builder, example: IntersectionGeometry) -> None:
         -3.4,
         90.0,
         width_factor=2.0,
+    )
+
+    bnd = "boundaries"
+    b.maps[bnd] = geometry_to_json(boundaries_geometry())
+    r(
+        b,
+        "search-radius-edge",
+        "exactly 6 m (the search radius) from lane 1, width factor 10: still near",
+        bnd,
+        -30.0,
+        6.0,
+        90.0,
+        width_factor=10.0,
+    )
+    r(
+        b,
+        "ambiguity-margin-edge",
+        "runner-up exactly the margin (0.125 m) farther: MATCHED, not AMBIGUOUS",
+        bnd,
+        -30.0,
+        -1.9375,
+        90.0,
+        width_factor=2.0,
+        ambiguity_margin_m=0.125,
+    )
+    r(
+        b,
+        "lane-tie-first-lane",
+        "equidistant (2 m) from lanes 1 and 2: the first lane, AMBIGUOUS",
+        bnd,
+        -30.0,
+        -2.0,
+        90.0,
+        width_factor=2.0,
+    )
+    r(
+        b,
+        "vertex-tie-first-segment",
+        "outside lane 3's corner, equidistant from both segments: the first (node 0)",
+        bnd,
+        -31.0,
+        19.0,
+        None,
+    )
+    r(
+        b,
+        "vertex-tie-first-segment-heading",
+        "the same corner, heading 135: the first segment's heading error (+45)",
+        bnd,
+        -31.0,
+        19.0,
+        135.0,
     )
 
     c = _closest

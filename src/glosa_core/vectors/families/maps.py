@@ -18,7 +18,14 @@ from glosa_core.mapdata import (
     Position3D,
 )
 
-__all__ = ["REF", "directions_geometry", "egress_only_geometry", "synthetic_geometry"]
+__all__ = [
+    "REF",
+    "boundaries_geometry",
+    "directions_geometry",
+    "egress_only_geometry",
+    "placement_geometry",
+    "synthetic_geometry",
+]
 
 REF: Final = Position3D(lat_e7=395952649, lon_e7=-1050914122, elevation_dm=16770)
 _IN: Final = LaneDirection.INGRESS_PATH
@@ -124,4 +131,92 @@ def directions_geometry() -> IntersectionGeometry:
     )
     return IntersectionGeometry(
         id=IntersectionReferenceId(id=9003), revision=0, ref_point=REF, lanes=lanes
+    )
+
+
+def placement_geometry(*, ref_elevation_known: bool = True) -> IntersectionGeometry:
+    """Placement corner cases (issue 15).
+
+    Lane 1: two XY nodes, a node-LatLon, then an XY node (the XY sum restarts at the
+    LatLon node). Lane 2: computed from lane 3, itself computed from lane 4 (not placed:
+    ``reference-lane-computed``). Lane 4: the running width goes negative at node 1
+    (-34 cm, reported 0) and back to +66 cm at node 2 (reported 0.66 m, the running value
+    is not clamped); elevation +5 dm from node 1 on. Lane 5: computed from missing lane 99.
+    Lane 6: computed from lane 7, whose offset is unknown. With ``ref_elevation_known``
+    false the reference point has no elevation (elevations unknown).
+
+    >>> [lane.lane_id for lane in placement_geometry().lanes]
+    [1, 2, 3, 4, 5, 6, 7]
+    """
+    xy = Node.xy
+    lanes = (
+        Lane(
+            lane_id=1,
+            direction=_IN,
+            nodes=(
+                xy(-1000, 300),
+                xy(-2000, 0),
+                Node(kind=NodeKind.LAT_LON, lat_e7=REF.lat_e7 + 900, lon_e7=REF.lon_e7 - 6000),
+                xy(-1500, 0),
+            ),
+        ),
+        Lane(
+            lane_id=2,
+            direction=_IN,
+            computed=ComputedLane(reference_lane_id=3, offset_x_cm=0, offset_y_cm=-366),
+        ),
+        Lane(
+            lane_id=3,
+            direction=_IN,
+            computed=ComputedLane(reference_lane_id=4, offset_x_cm=0, offset_y_cm=-366),
+        ),
+        Lane(
+            lane_id=4,
+            direction=_IN,
+            nodes=(
+                xy(-1000, -1500),
+                xy(-2000, 0, d_width_cm=-400, d_elevation_dm=5),
+                xy(-2000, 0, d_width_cm=100),
+            ),
+        ),
+        Lane(
+            lane_id=5,
+            direction=_IN,
+            computed=ComputedLane(reference_lane_id=99, offset_x_cm=0, offset_y_cm=-366),
+        ),
+        Lane(
+            lane_id=6,
+            direction=_IN,
+            computed=ComputedLane(reference_lane_id=7, offset_x_cm=0, offset_y_cm=-366),
+        ),
+        Lane(
+            lane_id=7,
+            direction=_IN,
+            nodes=(Node(kind=NodeKind.XY2, x_cm=0, y_cm=None), xy(-4000, 0)),
+        ),
+    )
+    ref = REF if ref_elevation_known else Position3D(lat_e7=REF.lat_e7, lon_e7=REF.lon_e7)
+    return IntersectionGeometry(
+        id=IntersectionReferenceId(id=9004), revision=0, ref_point=ref, lanes=lanes
+    )
+
+
+def boundaries_geometry() -> IntersectionGeometry:
+    """Lanes at binary-exact positions, for the matcher's boundaries and ties (issue 15).
+
+    Lanes 1 and 2 run west from x = -10 m at y = 0 and y = -4 m; lane 3 is an L from
+    (-10, 20) west to (-30, 20), then north to (-30, 40). Every distance the cases use is
+    exact in binary floating point.
+
+    >>> [lane.lane_id for lane in boundaries_geometry().lanes]
+    [1, 2, 3]
+    """
+    xy = Node.xy
+    lanes = (
+        Lane(lane_id=1, direction=_IN, nodes=(xy(-1000, 0), xy(-4000, 0))),
+        Lane(lane_id=2, direction=_IN, nodes=(xy(-1000, -400), xy(-4000, 0))),
+        Lane(lane_id=3, direction=_IN, nodes=(xy(-1000, 2000), xy(-2000, 0), xy(0, 2000))),
+    )
+    return IntersectionGeometry(
+        id=IntersectionReferenceId(id=9005), revision=0, ref_point=REF, lanes=lanes
     )
