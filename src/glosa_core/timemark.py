@@ -28,6 +28,16 @@ cases the text does not cover are decided here:
   ``[-past_tolerance_s, 3600 - past_tolerance_s)``.
 * startTime lies in the past by nature: :func:`seconds_since` resolves it backwards and
   returns values in ``[-future_tolerance_s, 3600 - future_tolerance_s)``.
+* While now is inside a positive leap second (``now_s`` in ``[3600, 3601)``) the current
+  hour is 3601 s long, and both ranges end at ``3601 - tolerance`` instead: a mark of the
+  next hour a moment ahead is a small negative :func:`seconds_since`, as at any other time.
+
+Integer nanoseconds. Every difference is rounded to the nanosecond first
+(``round(x * 1e9)``, to nearest, ties to even: ``llrint`` in C), and the hour rule's
+comparisons and the result are computed on those integers. A boundary therefore holds for
+the decimal values the caller means: mark 44 at now 64.4 s is exactly 60 s past (in double
+arithmetic 4.4 - 64.4 is -60.00000000000001). :func:`encode_time_mark` likewise rounds
+now + offset to the nanosecond before rounding half up to the tenth.
 
 :data:`DEFAULT_PAST_TOLERANCE_S` is 60 s, chosen for safety: a tolerance that is too small
 turns a green that ended a moment ago into a green lasting another hour, which would
@@ -91,6 +101,20 @@ MOY_INVALID: Final = 527040  # "the value 527040 shall be used for invalid"
 DSECOND_LEAP_FIRST: Final = 60000  # 60000..60999: a leap second
 DSECOND_LEAP_LAST: Final = 60999
 DSECOND_UNAVAILABLE: Final = 65535
+_NS_PER_S: Final = 1_000_000_000
+_NS_PER_DS: Final = 100_000_000
+_HOUR_NS: Final = 3600 * _NS_PER_S
+_LEAP_HOUR_NS: Final = 3601 * _NS_PER_S
+
+
+def _ns(x_s: float) -> int:
+    # Seconds to integer nanoseconds: to nearest, ties to even (C: llrint(x_s * 1e9)).
+    return round(x_s * 1e9)
+
+
+def _s(x_ns: int) -> float:
+    # Integer nanoseconds back to seconds (the double nearest to the decimal value).
+    return x_ns / 1e9
 
 
 def time_mark_max(edition: J2735Edition) -> int:
@@ -171,13 +195,14 @@ def _check_now(now_s: float) -> float:
     return check_range("now_s", now_s, 0.0, _LEAP_HOUR_S, hi_open=True)
 
 
-def _wrap(delta_s: float, tolerance_s: float, hour_s: float) -> float:
-    """Fold ``delta_s`` (one hour wide at most) into ``[-tolerance_s, hour_s - tolerance_s)``."""
-    if delta_s < -tolerance_s:
-        return delta_s + hour_s
-    if delta_s >= hour_s - tolerance_s:
-        return delta_s - hour_s
-    return delta_s
+def _wrap(delta_ns: int, tolerance_ns: int, hour_ns: int) -> int:
+    """Fold ``delta_ns`` (one hour wide at most) into ``[-tolerance_ns, hour_ns - tolerance_ns)``,
+    all in integer nanoseconds."""
+    if delta_ns < -tolerance_ns:
+        return delta_ns + hour_ns
+    if delta_ns >= hour_ns - tolerance_ns:
+        return delta_ns - hour_ns
+    return delta_ns
 
 
 def seconds_until(
@@ -207,7 +232,8 @@ def seconds_until(
     -------
     float or None
         Seconds in ``[-past_tolerance_s, 3600 - past_tolerance_s)`` (an hour that ends in
-        a leap second is 3601 s long when now is inside it); ``math.inf`` for the 2016
+        a leap second is 3601 s long when now is inside it), to the nanosecond, the fold
+        decided on the difference rounded to the nanosecond; ``math.inf`` for the 2016
         indefinite mark; ``None`` for unknown. A 2023 leap-second mark is always in the
         current hour.
 
@@ -226,6 +252,8 @@ def seconds_until(
     20.0
     >>> seconds_until(35999, 0.2, edition=ed)  # 0.3 s ago, not 3599.7 s ahead
     -0.3
+    >>> seconds_until(44, 64.4, edition=ed)  # exactly 60 s past: within the tolerance
+    -60.0
     """
     t = time_mark_seconds(mark_ds, edition=edition)
     now = _check_now(now_s)
@@ -237,10 +265,11 @@ def _until(t: float | None, now: float, tol: float) -> float | None:
     # seconds_until after its checks: t from time_mark_seconds, now in [0, 3601).
     if t is None or t == math.inf:
         return t
+    delta = _ns(t - now)
     if t >= HOUR_S:  # 2023 leap-second mark: the end of the current hour
-        return _round_ds(t - now)
-    hour = _LEAP_HOUR_S if now >= HOUR_S else HOUR_S
-    return _round_ds(_wrap(t - now, tol, hour))
+        return _s(delta)
+    hour = _LEAP_HOUR_NS if now >= HOUR_S else _HOUR_NS
+    return _s(_wrap(delta, _ns(tol), hour))
 
 
 def _seconds_until_checked_now(
@@ -287,7 +316,9 @@ def seconds_since(
     -------
     float or None
         Seconds in ``[-future_tolerance_s, 3600 - future_tolerance_s)`` (an hour ago at
-        most); ``-math.inf`` for the 2016 mark 36000 (a start more than an hour ahead);
+        most; ``3601 - future_tolerance_s`` while now is inside a leap second), decided
+        in integer nanoseconds as :func:`seconds_until`; ``-math.inf`` for the 2016 mark
+        36000 (a start more than an hour ahead);
         ``None`` for unknown.
 
     Raises
@@ -302,6 +333,8 @@ def seconds_since(
     15.0
     >>> seconds_since(1000, 150.0, edition=ed)
     50.0
+    >>> seconds_since(0, 3600.5, edition=ed)  # in a leap second: next hour's 0, 0.5 s ahead
+    -0.5
     """
     t = time_mark_seconds(mark_ds, edition=edition)
     now = _check_now(now_s)
@@ -310,25 +343,21 @@ def seconds_since(
         return None
     if t == math.inf:
         return -math.inf
+    delta = _ns(now - t)
+    tol_ns = _ns(tol)
     if t >= HOUR_S:  # a 2023 leap second: this hour's, or else the previous hour's
-        delta = now - t
-        return _round_ds(delta if delta >= -tol else delta + _LEAP_HOUR_S)
-    if now >= HOUR_S:  # inside this hour's leap second: every ordinary mark is behind us
-        return _round_ds(now - t)
-    return _round_ds(_wrap(now - t, tol, HOUR_S))
-
-
-def _round_ds(x: float) -> float:
-    # Results are differences of tenths and of the caller's now; rounding to the nanosecond
-    # removes binary noise such as 136.82400000000007 without touching real precision.
-    return round(x, 9)
+        return _s(delta if delta >= -tol_ns else delta + _LEAP_HOUR_NS)
+    # Inside this hour's leap second the hour is 3601 s long (the same rule as seconds_until).
+    hour = _LEAP_HOUR_NS if now >= HOUR_S else _HOUR_NS
+    return _s(_wrap(delta, tol_ns, hour))
 
 
 def encode_time_mark(seconds_from_now: float, now_s: float, *, edition: J2735Edition) -> int:
     """The TimeMark a roadside unit sends for an event ``seconds_from_now`` after now.
 
-    The producer's side of :func:`seconds_until`: the absolute time is rounded to the
-    nearest tenth (half up) and folded into the hour, so decoding recovers the offset
+    The producer's side of :func:`seconds_until`: the absolute time (now + offset, rounded
+    to the nanosecond first, so 2.3 + 0.05 is 2.35 s) is rounded to the nearest tenth (half
+    up) and folded into the hour, so decoding recovers the offset
     within 0.05 s. ``seconds_from_now`` may be negative (a startTime).
 
     Parameters
@@ -373,8 +402,8 @@ def encode_time_mark(seconds_from_now: float, now_s: float, *, edition: J2735Edi
         raise InvalidInputError(
             "seconds_from_now", "< 3600 s (J2735-2023 has no 'over an hour' mark)", offset
         )
-    tenths = math.floor((now + offset) * 10.0 + 0.5)
-    return int(tenths % 36000)
+    tenths = (_ns(now + offset) + _NS_PER_DS // 2) // _NS_PER_DS  # half up, integer (floor)
+    return tenths % 36000
 
 
 def seconds_of_hour(unix_s: float) -> float:
@@ -554,13 +583,15 @@ def seconds_until_array(
     now = _now_array(now_s)
     tol = check_range("past_tolerance_s", past_tolerance_s, 0.0, 1800.0)
     t, now = np.broadcast_arrays(t, now)
-    hour = np.where(now >= HOUR_S, _LEAP_HOUR_S, HOUR_S)
-    delta = t - now
+    # In nanoseconds, as the scalar: integer-valued doubles (exact below 2**53 ns).
+    hour = np.where(now >= HOUR_S, float(_LEAP_HOUR_NS), float(_HOUR_NS))
+    delta = np.rint((t - now) * 1e9)
+    tol_ns = float(_ns(tol))
     wrapped = np.where(
-        delta < -tol, delta + hour, np.where(delta >= hour - tol, delta - hour, delta)
+        delta < -tol_ns, delta + hour, np.where(delta >= hour - tol_ns, delta - hour, delta)
     )
     out = np.where(t >= HOUR_S, delta, wrapped)  # leap marks; inf stays inf, NaN stays NaN
-    return np.asarray(np.round(out, 9), dtype=np.float64)
+    return np.asarray(out / 1e9, dtype=np.float64)
 
 
 def seconds_since_array(
@@ -579,17 +610,15 @@ def seconds_since_array(
     now = _now_array(now_s)
     tol = check_range("future_tolerance_s", future_tolerance_s, 0.0, 1800.0)
     t, now = np.broadcast_arrays(t, now)
-    delta = now - t
+    hour = np.where(now >= HOUR_S, float(_LEAP_HOUR_NS), float(_HOUR_NS))
+    delta = np.rint((now - t) * 1e9)
+    tol_ns = float(_ns(tol))
     ordinary = np.where(
-        now >= HOUR_S,
-        delta,
-        np.where(
-            delta < -tol, delta + HOUR_S, np.where(delta >= HOUR_S - tol, delta - HOUR_S, delta)
-        ),
+        delta < -tol_ns, delta + hour, np.where(delta >= hour - tol_ns, delta - hour, delta)
     )
-    leap = np.where(delta >= -tol, delta, delta + _LEAP_HOUR_S)
-    out = np.where(np.isinf(t), -np.inf, np.where(t >= HOUR_S, leap, ordinary))
-    return np.asarray(np.round(out, 9), dtype=np.float64)
+    leap = np.where(delta >= -tol_ns, delta, delta + float(_LEAP_HOUR_NS))
+    out = np.where(np.isinf(t), -np.inf, np.where(t >= HOUR_S, leap, ordinary) / 1e9)
+    return np.asarray(out, dtype=np.float64)
 
 
 def _now_array(now_s: npt.ArrayLike) -> FloatArray:

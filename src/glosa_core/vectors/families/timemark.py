@@ -128,6 +128,13 @@ def build(b: Builder) -> None:
         100,
         3600.5,
     )
+    until("past-at-tolerance-decimal", "mark 44 at 64.4: exactly 60 s past: -60", 44, 64.4)
+    until(
+        "rollover-past-beyond-tolerance-decimal",
+        "mark 43 at 64.4: 60.1 s past: next hour (rollover)",
+        43,
+        64.4,
+    )
     until("now-negative", "now -0.1 is refused", 100, -0.1, error=True)
     until("now-3601", "now 3601 is refused", 100, 3601.0, error=True)
     until("tolerance-too-large", "tolerance 1800.1 is refused", 100, 0.0, tol=1800.1, error=True)
@@ -168,6 +175,21 @@ def build(b: Builder) -> None:
     )
     since("now-in-leap-second", "now 3600.4, mark 35990: 1.4 s ago", 35990, 3600.4)
     since("e2023-unknown", "2023 36111: unknown (null)", 36111, 100.0, "2023")
+    # Issue 15: boundaries decided on decimal values (integer nanoseconds), and the
+    # 3601-s hour while now is inside a leap second.
+    since("future-at-tolerance-decimal", "mark 1244 at 64.4: exactly 60 s ahead: -60", 1244, 64.4)
+    since(
+        "rollover-now-in-leap-second-next-hour",
+        "now 3600.5 (in a leap second), mark 0: the next hour's, 0.5 s ahead (rollover)",
+        0,
+        3600.5,
+    )
+    since(
+        "now-in-leap-second-early-mark",
+        "now 3600.5 (in a leap second), mark 35000: 100.5 s ago",
+        35000,
+        3600.5,
+    )
 
     def encode(
         name: str, what: str, offset: float, now: float, ed: str = "2016", *, error: bool = False
@@ -186,6 +208,10 @@ def build(b: Builder) -> None:
     encode("negative-offset", "a startTime 10 s ago", -10.0, 5.0)
     encode("e2016-hour-ahead", "2016: an hour ahead is 36000", 3600.0, 10.0)
     encode("e2023-hour-ahead", "2023: an hour ahead is refused", 3600.0, 10.0, "2023", error=True)
+    encode("half-up-decimal", "rounds half up on the decimal sum: 0.05 s after 2.3 s", 0.05, 2.3)
+    encode("half-up-decimal-late", "0.05 s after 3599.9 s: 36000 folds to 0", 0.05, 3599.9)
+    encode("hour-ago", "exactly an hour ago: the mark of now", -3600.0, 10.0)
+    encode("beyond-hour-ago", "more than an hour ago is refused", -3600.1, 10.0, error=True)
     encode("now-3600", "now 3600 is refused", 1.0, 3600.0, error=True)
 
     def mtime(
@@ -240,6 +266,20 @@ def build(b: Builder) -> None:
         None,
         60500,
         1733852090.0,
+    )
+    mtime(
+        "moy-beyond-common-year",
+        "moy 525600 received 2025-06-01: 2024-12-31T00:00 (2024 has the minute)",
+        525600,
+        0,
+        1748736000.0,
+    )
+    mtime(
+        "moy-runs-into-next-year",
+        "moy 526000 received 2025-12-31T12:00Z: 2026-01-01T06:40 (2025 lacks the minute)",
+        526000,
+        0,
+        1767182400.0,
     )
     mtime("timestamp-reserved", "timeStamp 61000 is reserved", None, 61000, recv, error=True)
     mtime("moy-out-of-range", "moy 527041 is refused", 527041, 1000, recv, error=True)
