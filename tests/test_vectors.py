@@ -506,7 +506,7 @@ def test_mutant_glosa_band_ignoring_the_speed_limit_fails_the_clamped_cases() ->
 
 def _closest_node_skipping_node0(case: VectorCase, f: VectorFile) -> JsonObject | None:
     # The paper's matcher, brute force, that never looks at node 0 of a lane.
-    if case.function != "match_lane_closest_node":
+    if case.function != "match_lane_closest_node" or "error" in case.expected:
         return None
     raw = f.maps[str(case.inputs["map"])]
     assert isinstance(raw, dict)

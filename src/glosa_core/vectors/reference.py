@@ -9,8 +9,9 @@ its own functions (``docs/porting.md``).
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Callable, Mapping
-from typing import Final
+from typing import Final, TypeVar
 
 from glosa_core._check import check_int
 from glosa_core.edition import J2735Edition
@@ -130,6 +131,19 @@ def _list(inputs: Mapping[str, JsonValue], name: str) -> list[JsonValue]:
     return value
 
 
+_E = TypeVar("_E", bound=enum.Enum)
+
+
+def _enum(cls: type[_E], inputs: Mapping[str, JsonValue], name: str) -> _E:
+    """A string input naming a value of ``cls``; any other value is refused (invalid input,
+    never a traceback)."""
+    text = _str(inputs, name)
+    try:
+        return cls(text)
+    except ValueError:
+        raise InvalidInputError(name, f"one of {[m.value for m in cls]}", text) from None
+
+
 def _edition(inputs: Mapping[str, JsonValue]) -> J2735Edition:
     text = _str(inputs, "edition")
     try:
@@ -224,7 +238,7 @@ def _node_from_json(raw: JsonValue) -> Node:
     if not isinstance(raw, dict):
         raise InvalidInputError("nodes[]", "an object", raw)
     return Node(
-        kind=NodeKind(_str(raw, "kind")),
+        kind=_enum(NodeKind, raw, "kind"),
         x_cm=_opt_int(raw, "x_cm"),
         y_cm=_opt_int(raw, "y_cm"),
         lat_e7=_opt_int(raw, "lat_e7"),
@@ -269,7 +283,7 @@ def _lane_from_json(raw: JsonValue) -> Lane:
     return Lane(
         lane_id=_int(raw, "lane_id"),
         direction=direction,
-        lane_type=LaneType(_str(raw, "lane_type")),
+        lane_type=_enum(LaneType, raw, "lane_type"),
         nodes=nodes,
         computed=computed,
         connections=tuple(connections),
@@ -394,7 +408,7 @@ def _frame(i: JsonObject) -> LocalFrame:
         lat_deg=_int(i, "ref_lat_e7") / 1e7,
         lon_deg=_int(i, "ref_lon_e7") / 1e7,
         h_m=0.0 if elevation_dm is None else elevation_dm / 10.0,
-        plane=HorizontalPlane(_str(i, "plane")),
+        plane=_enum(HorizontalPlane, i, "plane"),
     )
 
 
@@ -419,7 +433,7 @@ def _match_lane(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> J
         _num(i, "east_m"),
         _num(i, "north_m"),
         _opt_num(i, "heading_deg"),
-        lane_filter=LaneFilter(_str(i, "lane_filter")),
+        lane_filter=_enum(LaneFilter, i, "lane_filter"),
         heading_tolerance_deg=_num(i, "heading_tolerance_deg"),
         width_factor=_num(i, "width_factor"),
         ambiguity_margin_m=_num(i, "ambiguity_margin_m"),
@@ -442,7 +456,7 @@ def _closest_node(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) ->
         _compiled(i, m, c),
         _num(i, "east_m"),
         _num(i, "north_m"),
-        lane_filter=LaneFilter(_str(i, "lane_filter")),
+        lane_filter=_enum(LaneFilter, i, "lane_filter"),
     )
     return {
         "status": r.status.name,
@@ -488,7 +502,7 @@ def _rlvw_assessment(i: JsonObject, _m: Mapping[str, JsonValue], _c: CompiledMap
 def _options(i: JsonObject) -> GlosaOptions:
     o = _obj(i, "options")
     return GlosaOptions(
-        timing=TimingPolicy(_str(o, "timing")),
+        timing=_enum(TimingPolicy, o, "timing"),
         use_acceleration=_bool(o, "use_acceleration"),
         accel_mps2=_num(o, "accel_mps2"),
         decel_mps2=_num(o, "decel_mps2"),

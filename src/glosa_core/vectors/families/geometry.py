@@ -11,6 +11,9 @@ from glosa_core.vectors.reference import geometry_to_json
 
 __all__ = ["FIELDS", "build"]
 
+_REF_LAT: Final = REF.lat_e7
+_REF_LON: Final = REF.lon_e7
+
 FIELDS: Final[dict[str, FieldSpec]] = {
     "xy_m": field_spec("m", "[[east, north], ...] node positions in the local frame"),
     "status": field_spec("-", "PlacementStatus value"),
@@ -145,6 +148,20 @@ def build(b: Builder) -> None:
         "latitude beyond 90 degrees is refused",
         "local_frame_to_enu",
         {**ref, "plane": "ellipsoid", "lat_e7": 900000010, "lon_e7": 0, "elevation_dm": None},
+        error=True,
+    )
+    b.add(
+        "plane-unknown",
+        'plane "geoid" is not a plane ("ellipsoid", "reference-elevation"): refused',
+        "local_frame_to_enu",
+        {**ref, "plane": "geoid", "lat_e7": _REF_LAT, "lon_e7": _REF_LON, "elevation_dm": None},
+        error=True,
+    )
+    b.add(
+        "empty",
+        "an empty offset list is refused (a lane has at least one node)",
+        "node_offsets_to_enu",
+        {"offsets_cm": []},
         error=True,
     )
     for name, what, e, n, u in [

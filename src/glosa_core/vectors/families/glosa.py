@@ -181,6 +181,14 @@ def build(b: Builder) -> None:
         max_end=25.0,
     )
     g("g5-waiting-unknown", "G5 at rest on red, timing unknown: time to green -1", RED, 10.0, 0.0)
+    g(
+        "g5-waiting-stale",
+        "G5 at rest on red, minEnd 1 s in the past: still waiting, time to green -1",
+        RED,
+        10.0,
+        0.0,
+        min_end=-1.0,
+    )
     g("g6-stationary-green", "G6 at rest near the line on green", GREEN, 20.0, 0.2, min_end=10.0)
     g("g7-unknown-green", "G7 green, minEndTime unknown", GREEN, 100.0, 10.0)
     g(
@@ -490,6 +498,16 @@ def build(b: Builder) -> None:
         "nan",
         10.0,
         min_end=10.0,
+        error=True,
+    )
+    g(
+        "invalid-timing-policy",
+        'timing "likely" is not a policy ("min-end-time", "robust"): refused',
+        GREEN,
+        100.0,
+        10.0,
+        min_end=10.0,
+        options={**_ROBUST, "timing": "likely"},
         error=True,
     )
 

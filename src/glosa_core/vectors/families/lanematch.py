@@ -79,12 +79,15 @@ def _closest(
     east_m: float,
     north_m: float,
     lane_filter: str = "all",
+    *,
+    error: bool = False,
 ) -> None:
     b.add(
         name,
         what,
         "match_lane_closest_node",
         {"map": map_name, "east_m": east_m, "north_m": north_m, "lane_filter": lane_filter},
+        error=error,
     )
 
 
@@ -325,7 +328,29 @@ def build(b: Builder, example: IntersectionGeometry) -> None:
         135.0,
     )
 
+    r(
+        b,
+        "lane-filter-unknown",
+        'lane_filter "egress" is not a filter ("ingress", "all"): refused',
+        syn,
+        -30.0,
+        -1.83,
+        90.0,
+        lane_filter="egress",
+        error=True,
+    )
+
     c = _closest
+    c(
+        b,
+        "lane-filter-unknown",
+        'lane_filter "egress" is refused',
+        syn,
+        -11.0,
+        -2.0,
+        "egress",
+        error=True,
+    )
     c(b, "node-0", "nearest is node 0 of lane 1", syn, -11.0, -2.0)
     c(b, "node-1", "nearest is node 1 of lane 1", syn, -49.0, -1.5)
     c(b, "tie-first-lane", "equidistant from node 0 of lanes 1 and 3: first lane", syn, -10.0, 0.0)
