@@ -84,7 +84,9 @@ def _num(value: JsonValue) -> float:
 def test_exported_files_read_back_equal(tmp_path: Path) -> None:
     """Writing and reading a vector file is lossless (JSON round trip of every case)."""
     write_vector_files(tmp_path, _files())
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f"{a}.v1.json" for a in AREAS)
+    schemas = ["results.v1.schema.json", "vectors.v1.schema.json"]
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == sorted([*(f"{a}.v1.json" for a in AREAS), *schemas])
     loaded = load_vector_files(tmp_path)
     by_area = {f.area: f for f in loaded}
     for f in _files():

@@ -12,21 +12,40 @@ counts. A case passes when every expected field matches:
 * "not applicable": ``-1`` (``null`` accepted too) or ``null``, as the field's
   :attr:`~glosa_core.vectors.model.FieldSpec.not_applicable` says;
 * ``{"error": "invalid-input"}`` where the inputs must be refused; an ``error`` output
-  where none is expected is a failure.
+  where none is expected is a failure, and so is an output field the file does not
+  define (a misspelt name: expected ``"(absent)"``). Other fields of the file's table that
+  a case does not expect are ignored.
 
 A case missing from the results fails (field ``(case)``).
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
 from typing import Final, final
 
-from glosa_core.vectors.model import JsonObject, JsonValue, VectorFile
+from glosa_core.errors import InvalidInputError
+from glosa_core.vectors.model import (
+    VECTOR_FORMAT_VERSION,
+    JsonObject,
+    JsonValue,
+    VectorFile,
+    json_text,
+)
 
-__all__ = ["CheckReport", "FieldFailure", "check_results", "format_report"]
+__all__ = [
+    "CHECK_RECORD_FORMAT",
+    "CheckReport",
+    "FieldFailure",
+    "check_record",
+    "check_results",
+    "format_report",
+    "select_cases",
+    "vector_set_digest",
+]
 
 _MISSING: Final = "(missing)"
 _ABSENT: Final = "(absent)"
@@ -102,11 +121,13 @@ def _check_case(
     tolerance: Mapping[str, float],
     got: JsonObject,
     minus_one_fields: frozenset[str],
+    known_fields: frozenset[str],
 ) -> list[FieldFailure]:
     out = []
     names = list(expected)
     if "error" in got and "error" not in expected:
         names.append("error")
+    names.extend(sorted(n for n in got if n not in known_fields and n not in expected))
     for name in names:
         tol = tolerance.get(name, 0.0)
         exp: JsonValue = expected.get(name, _ABSENT)
@@ -143,6 +164,7 @@ def check_results(files: tuple[VectorFile, ...], results: Mapping[str, JsonObjec
     known: set[str] = set()
     for f in files:
         minus_one = frozenset(n for n, s in f.fields.items() if s.not_applicable == -1)
+        known_fields = frozenset(f.fields)
         for case in f.cases:
             known.add(case.id)
             got = results.get(case.id)
@@ -158,7 +180,9 @@ def check_results(files: tuple[VectorFile, ...], results: Mapping[str, JsonObjec
                 )
                 failed += 1
                 continue
-            case_failures = _check_case(case.id, case.expected, case.tolerance, got, minus_one)
+            case_failures = _check_case(
+                case.id, case.expected, case.tolerance, got, minus_one, known_fields
+            )
             failures.extend(case_failures)
             if case_failures:
                 failed += 1
@@ -203,3 +227,122 @@ def format_report(report: CheckReport) -> list[str]:
         lines.append(f"note: {len(report.unknown_ids)} result(s) for unknown case ids ignored")
     lines.append(f"{report.passed} passed, {report.failed} failed")
     return lines
+
+
+def select_cases(files: tuple[VectorFile, ...], only: Sequence[str]) -> tuple[VectorFile, ...]:
+    """Narrow ``files`` to what ``only`` names: a file (``rlvw.v1.json`` or its area
+    ``rlvw``) keeps all its cases, a function (``glosa_band``) its cases in any file. An
+    empty ``only`` keeps everything; files left without cases are dropped.
+
+    Raises
+    ------
+    InvalidInputError
+        For a name that is neither a file, an area nor a function of ``files``.
+
+    Examples
+    --------
+    >>> from glosa_core.vectors.generate import build_vector_files
+    >>> from glosa_core.vectors.io import read_example_map
+    >>> files = build_vector_files(generated_on="2026-12-12", example_map=read_example_map())
+    >>> [(f.area, len(f.cases)) for f in select_cases(files, ["glosa_band", "rlvw"])]
+    [('rlvw', 63), ('glosa', 10)]
+    """
+    if not only:
+        return files
+    whole = {f.file_name for f in files} | {f.area for f in files}
+    functions = {c.function for f in files for c in f.cases}
+    unknown = sorted(set(only) - whole - functions)
+    if unknown:
+        allowed = f"a file {sorted(f.file_name for f in files)} or function {sorted(functions)}"
+        raise InvalidInputError("--only", allowed, unknown)
+    out = []
+    for f in files:
+        if f.file_name in only or f.area in only:
+            out.append(f)
+            continue
+        cases = tuple(c for c in f.cases if c.function in only)
+        if cases:
+            out.append(replace(f, cases=cases))
+    return tuple(out)
+
+
+def vector_set_digest(files: tuple[VectorFile, ...]) -> tuple[str, dict[str, str]]:
+    """SHA-256 (hex) of the vector set and of each file, over the text ``export`` writes
+    (:func:`~glosa_core.vectors.model.json_text`): the set's digest is of the files' texts
+    concatenated in file-name order."""
+    texts = {f.file_name: json_text(f.to_json()).encode("utf-8") for f in files}
+    per_file = {name: hashlib.sha256(text).hexdigest() for name, text in sorted(texts.items())}
+    whole = hashlib.sha256(b"".join(texts[name] for name in sorted(texts))).hexdigest()
+    return whole, per_file
+
+
+CHECK_RECORD_FORMAT: Final = "glosa-core-vector-check"
+
+
+def check_record(
+    files: tuple[VectorFile, ...],
+    report: CheckReport,
+    *,
+    implementation: str,
+    only: Sequence[str] = (),
+    vector_set: tuple[VectorFile, ...] | None = None,
+) -> JsonObject:
+    """The machine-readable record of a check (``vectors check --format json``).
+
+    Keys: ``format``, ``format_version``, ``implementation`` (from the results file),
+    ``vector_set`` (``glosa_core_version``, ``format_version``, ``generated_on``,
+    ``sha256`` and per-file ``files``), ``only``, ``ok``, ``passed``, ``failed``,
+    ``counts`` (``files`` and ``functions``: ``cases``, ``passed``, ``failed`` each),
+    ``failures`` (``case_id``, ``file``, ``function``, ``field``, ``expected``, ``got``,
+    ``tolerance``) and ``unknown_ids``. ``files`` are the checked files (after
+    :func:`select_cases`); ``vector_set`` the whole set they come from, whose digests the
+    record gives (default ``files``).
+    """
+    where = {c.id: (f.file_name, c.function) for f in files for c in f.cases}
+    failed = set(report.failed_ids)
+    by_file: dict[str, dict[str, int]] = {}
+    by_function: dict[str, dict[str, int]] = {}
+    for f in files:
+        for c in f.cases:
+            for table, key in ((by_file, f.file_name), (by_function, c.function)):
+                row = table.setdefault(key, {"cases": 0, "passed": 0, "failed": 0})
+                row["cases"] += 1
+                row["failed" if c.id in failed else "passed"] += 1
+    whole = files if vector_set is None else vector_set
+    digest, per_file = vector_set_digest(whole)
+    first = whole[0].provenance if whole else None
+    counts: JsonObject = {
+        "files": {k: dict(v) for k, v in by_file.items()},
+        "functions": {k: dict(v) for k, v in by_function.items()},
+    }
+    failures: list[JsonValue] = [
+        {
+            "case_id": x.case_id,
+            "file": where[x.case_id][0],
+            "function": where[x.case_id][1],
+            "field": x.field,
+            "expected": x.expected,
+            "got": x.got,
+            "tolerance": x.tolerance,
+        }
+        for x in report.failures
+    ]
+    return {
+        "format": CHECK_RECORD_FORMAT,
+        "format_version": VECTOR_FORMAT_VERSION,
+        "implementation": implementation,
+        "vector_set": {
+            "glosa_core_version": None if first is None else first.glosa_core_version,
+            "format_version": VECTOR_FORMAT_VERSION,
+            "generated_on": None if first is None else first.generated_on,
+            "sha256": digest,
+            "files": [{"file": name, "sha256": h} for name, h in per_file.items()],
+        },
+        "only": list(only),
+        "ok": report.ok,
+        "passed": report.passed,
+        "failed": report.failed,
+        "counts": counts,
+        "failures": failures,
+        "unknown_ids": list(report.unknown_ids),
+    }

@@ -59,13 +59,18 @@ def run_check(
     generated_on: str,
     out: TextIO,
     areas: list[str] | None = None,
+    only: list[str] | None = None,
+    output_format: str = "text",
 ) -> int:
     """Check a results file; print failures and ``N passed, M failed``; 1 on any failure.
 
-    ``areas`` restricts the check to those vector files (a port in progress).
+    ``areas`` restricts the check to those vector files (a port in progress); ``only`` to
+    files or functions by name. ``output_format`` ``"json"`` prints the machine-readable
+    record (:func:`~glosa_core.vectors.check.check_record`) instead of the lines.
     """
-    from glosa_core.vectors.check import check_results, format_report
-    from glosa_core.vectors.io import load_results
+    from glosa_core.vectors.check import check_record, check_results, format_report, select_cases
+    from glosa_core.vectors.io import load_results_document
+    from glosa_core.vectors.model import json_text
 
     files = _vectors(vectors_dir, generated_on)
     if areas:
@@ -73,9 +78,22 @@ def run_check(
         if unknown:
             raise InvalidInputError("--area", f"one of {[f.area for f in files]}", unknown)
         files = tuple(f for f in files if f.area in areas)
-    report = check_results(files, load_results(results_path))
-    for line in format_report(report):
-        out.write(line + "\n")
+    whole = files
+    files = select_cases(files, only or [])
+    implementation, results = load_results_document(results_path)
+    if only:  # results for cases left out are not "unknown ids"
+        every = {c.id for f in whole for c in f.cases}
+        chosen = {c.id for f in files for c in f.cases}
+        results = {k: v for k, v in results.items() if k in chosen or k not in every}
+    report = check_results(files, results)
+    if output_format == "json":
+        record = check_record(
+            files, report, implementation=implementation, only=only or [], vector_set=whole
+        )
+        out.write(json_text(record))
+    else:
+        for line in format_report(report):
+            out.write(line + "\n")
     return 0 if report.ok else 1
 
 
@@ -94,6 +112,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             generated_on=date,
             out=sys.stdout,
             areas=args.area,
+            only=args.only,
+            output_format=args.format,
         )
     except (InvalidInputError, OSError) as exc:
         sys.stderr.write(f"glosa-core vectors: {exc}\n")
@@ -122,6 +142,18 @@ def add_vectors_parser(
         action="append",
         metavar="AREA",
         help="check only this area's cases (repeatable); default: every area",
+    )
+    chk.add_argument(
+        "--only",
+        action="append",
+        metavar="FILE|FUNCTION",
+        help="check only this file (rlvw.v1.json or rlvw) or function (repeatable)",
+    )
+    chk.add_argument(
+        "--format",
+        choices=("text", "json"),
+        default="text",
+        help="text: failure lines and a summary; json: a machine-readable record",
     )
     chk.add_argument("--date", help=argparse.SUPPRESS)
     vec.set_defaults(func=_dispatch)

@@ -16,11 +16,14 @@ from glosa_core.vectors.model import (
     JsonObject,
     JsonValue,
     VectorFile,
+    check_keys,
+    json_text,
     vector_file_from_json,
 )
 
 __all__ = [
     "load_results",
+    "load_results_document",
     "load_vector_files",
     "read_example_map",
     "results_document",
@@ -29,6 +32,7 @@ __all__ = [
 ]
 
 _MAX_FILE_BYTES = 64 << 20  # vector and results files are a few hundred kB
+_RESULTS_KEYS = frozenset({"format", "format_version", "implementation", "results"})
 
 
 def read_example_map() -> MapData:
@@ -43,22 +47,44 @@ def _read_json(path: str | os.PathLike[str]) -> JsonValue:
     if len(data) > _MAX_FILE_BYTES:
         raise InvalidInputError(str(path), f"at most {_MAX_FILE_BYTES} bytes", "larger")
     try:
-        doc: JsonValue = json.loads(data)
+        doc: JsonValue = json.loads(data, parse_constant=_refuse_constant)
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise InvalidInputError(str(path), "a JSON document", str(exc)) from None
+    except _NonStandardJsonError as exc:
+        raise InvalidInputError(
+            str(path), 'standard JSON (write "inf", "-inf", "nan" as strings)', exc.args[0]
+        ) from None
     return doc
 
 
+class _NonStandardJsonError(Exception):
+    """NaN, Infinity or -Infinity in a JSON text (Python's json accepts them; JSON does not)."""
+
+
+def _refuse_constant(name: str) -> JsonValue:
+    raise _NonStandardJsonError(name)
+
+
 def write_json(path: str | os.PathLike[str], doc: JsonValue) -> None:
-    """Write ``doc`` as UTF-8 JSON, indented, keys in insertion order, no NaN/inf."""
-    text = json.dumps(doc, indent=1, ensure_ascii=False, allow_nan=False)
-    Path(path).write_text(text + "\n", encoding="utf-8")
+    """Write ``doc`` as UTF-8 JSON (:func:`~glosa_core.vectors.model.json_text`)."""
+    Path(path).write_text(json_text(doc), encoding="utf-8")
 
 
 def write_vector_files(
     directory: str | os.PathLike[str], files: tuple[VectorFile, ...]
 ) -> list[Path]:
-    """Write each file as ``<area>.v<version>.json`` into ``directory`` (created)."""
+    """Write each file as ``<area>.v<version>.json`` into ``directory`` (created), and the
+    JSON Schemas of the vector files and of the results file beside them
+    (``vectors.v1.schema.json``, ``results.v1.schema.json``). Returns the vector files'
+    paths."""
+    from glosa_core.vectors.reference import REFERENCE_FUNCTIONS
+    from glosa_core.vectors.schema import (
+        RESULTS_SCHEMA_FILE,
+        VECTOR_SCHEMA_FILE,
+        results_schema,
+        vector_file_schema,
+    )
+
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -66,6 +92,9 @@ def write_vector_files(
         path = out / f.file_name
         write_json(path, f.to_json())
         paths.append(path)
+    areas = tuple(f.area for f in files)
+    write_json(out / VECTOR_SCHEMA_FILE, vector_file_schema(tuple(REFERENCE_FUNCTIONS), areas))
+    write_json(out / RESULTS_SCHEMA_FILE, results_schema())
     return paths
 
 
@@ -91,11 +120,18 @@ def results_document(implementation: str, results: dict[str, JsonObject]) -> Jso
 
 def load_results(path: str | os.PathLike[str]) -> dict[str, JsonObject]:
     """The ``results`` mapping (case id -> outputs) of a results file."""
+    return load_results_document(path)[1]
+
+
+def load_results_document(path: str | os.PathLike[str]) -> tuple[str, dict[str, JsonObject]]:
+    """``(implementation, results)`` of a results file, read strictly (exactly the keys
+    ``format``, ``format_version``, ``implementation``, ``results``; standard JSON)."""
     doc = _read_json(path)
     if not isinstance(doc, dict) or doc.get("format") != RESULTS_FORMAT:
         raise InvalidInputError(
             "results file", f'an object with "format": "{RESULTS_FORMAT}"', str(path)
         )
+    check_keys("results file", doc, _RESULTS_KEYS)
     if doc.get("format_version") != VECTOR_FORMAT_VERSION:
         raise InvalidInputError(
             "format_version", str(VECTOR_FORMAT_VERSION), doc.get("format_version")
@@ -108,4 +144,7 @@ def load_results(path: str | os.PathLike[str]) -> dict[str, JsonObject]:
         if not isinstance(outputs, dict):
             raise InvalidInputError(f"results[{case_id}]", "an object of outputs", outputs)
         out[case_id] = outputs
-    return out
+    implementation = doc.get("implementation")
+    if not isinstance(implementation, str):
+        raise InvalidInputError("implementation", "a string", implementation)
+    return implementation, out

@@ -17,6 +17,7 @@ says which, for every output field.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Final, Literal, TypeAlias, final
@@ -34,8 +35,10 @@ __all__ = [
     "Provenance",
     "VectorCase",
     "VectorFile",
+    "check_keys",
     "decode_float",
     "encode_float",
+    "json_text",
     "vector_file_from_json",
 ]
 
@@ -49,6 +52,16 @@ ERROR_INVALID_INPUT: Final = "invalid-input"
 """The ``error`` output of a case whose inputs the function must refuse."""
 
 NotApplicable: TypeAlias = Literal[-1] | None
+
+
+def json_text(doc: JsonValue) -> str:
+    """``doc`` as the vector files write it: indented by 1, keys in insertion order, UTF-8
+    characters kept, no NaN/Infinity, a final newline. SHA-256 digests are of this text.
+
+    >>> json_text({"a": [1, "inf"]})
+    '{\\n "a": [\\n  1,\\n  "inf"\\n ]\\n}\\n'
+    """
+    return json.dumps(doc, indent=1, ensure_ascii=False, allow_nan=False) + "\n"
 
 
 def encode_float(x: float) -> float | str:
@@ -217,6 +230,90 @@ def _str(path: str, value: JsonValue) -> str:
     return value
 
 
+def check_keys(path: str, obj: JsonObject, allowed: frozenset[str] | set[str]) -> None:
+    """Refuse an object whose keys are not exactly ``allowed`` (strict reading: an unknown
+    key is a typo or another format, a missing one an incomplete file).
+
+    >>> try:
+    ...     check_keys("cases[0]", {"id": "x", "idd": 1}, {"id"})
+    ... except InvalidInputError as exc:
+    ...     print(exc)
+    cases[0] must be only the keys ['id'] (unknown: ['idd']), got ['id', 'idd']
+    """
+    keys = set(obj)
+    if keys != set(allowed):
+        unknown, missing = sorted(keys - set(allowed)), sorted(set(allowed) - keys)
+        what = f"unknown: {unknown}" if unknown else f"missing: {missing}"
+        raise InvalidInputError(path, f"only the keys {sorted(allowed)} ({what})", sorted(keys))
+
+
+_TOP_KEYS: Final = frozenset({"provenance", "area", "fields", "maps", "cases"})
+_PROVENANCE_KEYS: Final = frozenset(
+    {
+        "format",
+        "format_version",
+        "glosa_core_version",
+        "numpy_version",
+        "pyproj_version",
+        "proj_version",
+        "j2735_editions",
+        "generated_on",
+    }
+)
+_FIELD_KEYS: Final = frozenset({"unit", "description", "not_applicable"})
+_CASE_KEYS: Final = frozenset({"id", "description", "function", "inputs", "expected", "tolerance"})
+_OPTIONS_KEYS: Final = frozenset(
+    {
+        "timing",
+        "use_acceleration",
+        "accel_mps2",
+        "decel_mps2",
+        "min_advisory_speed_mps",
+        "standstill_speed_mps",
+        "near_line_m",
+    }
+)
+
+
+def _check_inputs(path: str, function: str, inputs: JsonObject) -> None:
+    from glosa_core.vectors.schema import FUNCTION_INPUTS
+
+    names = FUNCTION_INPUTS.get(function)
+    if names is None:
+        raise InvalidInputError(f"{path}.function", f"one of {sorted(FUNCTION_INPUTS)}", function)
+    check_keys(f"{path}.inputs", inputs, frozenset(names))
+    if "options" in inputs:
+        check_keys(f"{path}.inputs.options", _obj(f"{path}.inputs.options", inputs["options"]),
+                   _OPTIONS_KEYS)  # fmt: skip
+
+
+def _check_map(path: str, raw: JsonValue) -> None:
+    from glosa_core.vectors.schema import MAP_KEYS
+
+    m = _obj(path, raw)
+    check_keys(path, m, MAP_KEYS["map"])
+    check_keys(
+        f"{path}.ref_point", _obj(f"{path}.ref_point", m["ref_point"]), MAP_KEYS["ref_point"]
+    )
+    lanes = m["lanes"]
+    if not isinstance(lanes, list):
+        raise InvalidInputError(f"{path}.lanes", "a list", lanes)
+    for k, raw_lane in enumerate(lanes):
+        lp = f"{path}.lanes[{k}]"
+        lane = _obj(lp, raw_lane)
+        check_keys(lp, lane, MAP_KEYS["lane"])
+        nodes = lane["nodes"]
+        for j, node in enumerate(nodes if isinstance(nodes, list) else []):
+            check_keys(f"{lp}.nodes[{j}]", _obj(f"{lp}.nodes[{j}]", node), MAP_KEYS["node"])
+        if lane["computed"] is not None:
+            check_keys(f"{lp}.computed", _obj(f"{lp}.computed", lane["computed"]),
+                       MAP_KEYS["computed"])  # fmt: skip
+        conns = lane["connections"]
+        for j, conn in enumerate(conns if isinstance(conns, list) else []):
+            cp = f"{lp}.connections[{j}]"
+            check_keys(cp, _obj(cp, conn), MAP_KEYS["connection"])
+
+
 def _tolerances(path: str, value: JsonValue) -> dict[str, float]:
     return {k: decode_float(f"{path}.{k}", v) for k, v in _obj(path, value).items()}
 
@@ -224,10 +321,15 @@ def _tolerances(path: str, value: JsonValue) -> dict[str, float]:
 def vector_file_from_json(doc: JsonValue) -> VectorFile:
     """Read back a vector file written by :meth:`VectorFile.to_json`.
 
+    Reading is strict: every object must have exactly the keys of the format (the JSON
+    Schema ``vectors.v1.schema.json``), case inputs exactly those of their function
+    (:data:`~glosa_core.vectors.schema.FUNCTION_INPUTS`), MAPs exactly the MAP keys.
+
     Raises
     ------
     InvalidInputError
-        For a document that is not a vector file of this format version.
+        For a document that is not a vector file of this format version, naming the path
+        of the first wrong value or key.
 
     Examples
     --------
@@ -239,7 +341,9 @@ def vector_file_from_json(doc: JsonValue) -> VectorFile:
     True
     """
     top = _obj("(document)", doc)
+    check_keys("(document)", top, _TOP_KEYS)
     prov = _obj("provenance", top.get("provenance"))
+    check_keys("provenance", prov, _PROVENANCE_KEYS)
     if prov.get("format") != VECTOR_FORMAT:
         raise InvalidInputError("provenance.format", repr(VECTOR_FORMAT), prov.get("format"))
     version = prov.get("format_version")
@@ -260,6 +364,7 @@ def vector_file_from_json(doc: JsonValue) -> VectorFile:
     fields: dict[str, FieldSpec] = {}
     for name, raw in _obj("fields", top.get("fields")).items():
         spec = _obj(f"fields.{name}", raw)
+        check_keys(f"fields.{name}", spec, _FIELD_KEYS)
         na = spec.get("not_applicable")
         if na != -1 and na is not None:
             raise InvalidInputError(f"fields.{name}.not_applicable", "-1 or null", na)
@@ -274,20 +379,27 @@ def vector_file_from_json(doc: JsonValue) -> VectorFile:
     cases = []
     for k, raw in enumerate(raw_cases):
         c = _obj(f"cases[{k}]", raw)
+        check_keys(f"cases[{k}]", c, _CASE_KEYS)
+        function = _str(f"cases[{k}].function", c.get("function"))
+        inputs = _obj(f"cases[{k}].inputs", c.get("inputs"))
+        _check_inputs(f"cases[{k}]", function, inputs)
         cases.append(
             VectorCase(
                 id=_str(f"cases[{k}].id", c.get("id")),
                 description=_str(f"cases[{k}].description", c.get("description")),
-                function=_str(f"cases[{k}].function", c.get("function")),
-                inputs=_obj(f"cases[{k}].inputs", c.get("inputs")),
+                function=function,
+                inputs=inputs,
                 expected=_obj(f"cases[{k}].expected", c.get("expected")),
                 tolerance=_tolerances(f"cases[{k}].tolerance", c.get("tolerance")),
             )
         )
+    maps = _obj("maps", top.get("maps"))
+    for name, raw_map in maps.items():
+        _check_map(f"maps.{name}", raw_map)
     return VectorFile(
         area=_str("area", top.get("area")),
         provenance=provenance,
         fields=fields,
-        maps=_obj("maps", top.get("maps", {})),
+        maps=maps,
         cases=tuple(cases),
     )
