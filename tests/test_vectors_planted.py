@@ -435,3 +435,27 @@ def test_planted_float32_glosa_is_caught() -> None:
     assert "glosa.glosa_advice.g9-green-paper" in advice  # 13.9 is not a float32
     assert {"glosa.glosa_band.slow-down", "glosa.glosa_band.accelerate-to-limit"} <= band
     assert len(advice) >= 10
+
+
+def test_naive_band_roots_differ_from_the_reference_below_the_speed_tolerance() -> None:
+    """Why no vector catches a port that writes the band's quadratic roots naively (with
+    cancellation): in double, over d <= 100 m, v <= 15 m/s and windows up to an hour (the
+    most a TimeMark names), it differs by less than 1e-12 m/s, far inside SPEED_ATOL_MPS.
+    The cancellation-free form matters for float32 ports, which the speeds do catch."""
+    from glosa_core._kinematics import target_speed_for_arrival_mps
+    from glosa_core.vectors.tolerances import SPEED_ATOL_MPS
+
+    def naive(d: float, v0: float, t: float, a: float, b: float) -> float:
+        if v0 * t <= d:
+            p, c = v0 + a * t, v0 * v0 + 2.0 * a * d
+            return p - math.sqrt(max(p * p - c, 0.0))
+        p, c = v0 - b * t, v0 * v0 - 2.0 * b * d
+        return p + math.sqrt(max(p * p - c, 0.0))
+
+    worst = 0.0
+    for d in (1.0, 5.0, 30.0, 100.0):
+        for v0 in (0.0, 2.0, 10.0, 15.0):
+            for t in (100.0, 1000.0, 2000.0, 3600.0):
+                ref = target_speed_for_arrival_mps(d, v0, t, 1.0, 1.5)
+                worst = max(worst, abs(naive(d, v0, t, 1.0, 1.5) - ref))
+    assert 0.0 < worst < 1e-12 < SPEED_ATOL_MPS
