@@ -84,7 +84,9 @@ def _num(value: JsonValue) -> float:
 def test_exported_files_read_back_equal(tmp_path: Path) -> None:
     """Writing and reading a vector file is lossless (JSON round trip of every case)."""
     write_vector_files(tmp_path, _files())
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f"{a}.v1.json" for a in AREAS)
+    schemas = ["results.v1.schema.json", "vectors.v1.schema.json"]
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == sorted([*(f"{a}.v1.json" for a in AREAS), *schemas])
     loaded = load_vector_files(tmp_path)
     by_area = {f.area: f for f in loaded}
     for f in _files():
@@ -292,9 +294,9 @@ def test_hand_derived_values() -> None:
 
 def test_generation_refuses_a_case_list_that_disagrees_with_the_library() -> None:
     from glosa_core.errors import InvalidInputError
-    from glosa_core.vectors.generate import _Builder
+    from glosa_core.vectors.families._common import Builder
 
-    b = _Builder(area="timemark")
+    b = Builder(area="timemark")
     with pytest.raises(InvalidInputError, match="refused"):
         b.add("x", "an ordinary mark", "time_mark_seconds", {"mark_ds": 5, "edition": "2016"},
               error=True)  # fmt: skip
@@ -490,7 +492,8 @@ def test_mutant_glosa_band_ignoring_the_speed_limit_fails_the_clamped_cases() ->
     clamped = {
         c.id
         for c in _file("glosa").cases
-        if c.expected.get("max_speed_mps") == c.inputs.get("speed_limit_mps")
+        if "speed_limit_mps" in c.inputs
+        and c.expected.get("max_speed_mps") == c.inputs["speed_limit_mps"]
     }
     assert len(clamped) >= 8
     failed = set(report.failed_ids)
@@ -505,7 +508,7 @@ def test_mutant_glosa_band_ignoring_the_speed_limit_fails_the_clamped_cases() ->
 
 def _closest_node_skipping_node0(case: VectorCase, f: VectorFile) -> JsonObject | None:
     # The paper's matcher, brute force, that never looks at node 0 of a lane.
-    if case.function != "match_lane_closest_node":
+    if case.function != "match_lane_closest_node" or "error" in case.expected:
         return None
     raw = f.maps[str(case.inputs["map"])]
     assert isinstance(raw, dict)

@@ -9,8 +9,9 @@ its own functions (``docs/porting.md``).
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Callable, Mapping
-from typing import Final
+from typing import Final, TypeVar
 
 from glosa_core._check import check_int
 from glosa_core.edition import J2735Edition
@@ -39,7 +40,12 @@ from glosa_core.mapdata import (
     Position3D,
 )
 from glosa_core.rlvw import rlvw_assessment, rlvw_warning
-from glosa_core.signal import MovementPhaseState, SignalColor, signal_color
+from glosa_core.signal import (
+    MovementPhaseState,
+    SignalColor,
+    signal_color,
+    time_interval_confidence_probability,
+)
 from glosa_core.timemark import (
     encode_time_mark,
     message_time_unix,
@@ -59,6 +65,7 @@ from glosa_core.vectors.model import (
 __all__ = [
     "REFERENCE_FUNCTIONS",
     "CompiledMaps",
+    "Evaluator",
     "evaluate_case",
     "geometry_from_json",
     "geometry_to_json",
@@ -122,6 +129,19 @@ def _list(inputs: Mapping[str, JsonValue], name: str) -> list[JsonValue]:
     if not isinstance(value, list):
         raise InvalidInputError(name, "a list", value)
     return value
+
+
+_E = TypeVar("_E", bound=enum.Enum)
+
+
+def _enum(cls: type[_E], inputs: Mapping[str, JsonValue], name: str) -> _E:
+    """A string input naming a value of ``cls``; any other value is refused (invalid input,
+    never a traceback)."""
+    text = _str(inputs, name)
+    try:
+        return cls(text)
+    except ValueError:
+        raise InvalidInputError(name, f"one of {[m.value for m in cls]}", text) from None
 
 
 def _edition(inputs: Mapping[str, JsonValue]) -> J2735Edition:
@@ -218,7 +238,7 @@ def _node_from_json(raw: JsonValue) -> Node:
     if not isinstance(raw, dict):
         raise InvalidInputError("nodes[]", "an object", raw)
     return Node(
-        kind=NodeKind(_str(raw, "kind")),
+        kind=_enum(NodeKind, raw, "kind"),
         x_cm=_opt_int(raw, "x_cm"),
         y_cm=_opt_int(raw, "y_cm"),
         lat_e7=_opt_int(raw, "lat_e7"),
@@ -263,7 +283,7 @@ def _lane_from_json(raw: JsonValue) -> Lane:
     return Lane(
         lane_id=_int(raw, "lane_id"),
         direction=direction,
-        lane_type=LaneType(_str(raw, "lane_type")),
+        lane_type=_enum(LaneType, raw, "lane_type"),
         nodes=nodes,
         computed=computed,
         connections=tuple(connections),
@@ -311,6 +331,7 @@ def _compiled(
 # ---------------------------------------------------------------------------------------
 
 Evaluator = Callable[[JsonObject, Mapping[str, JsonValue], CompiledMaps], JsonObject]
+"""One function under test: (inputs, the file's MAPs, compiled-MAP cache) -> outputs."""
 
 
 def _time_mark_seconds(i: JsonObject, _m: Mapping[str, JsonValue], _c: CompiledMaps) -> JsonObject:
@@ -387,7 +408,7 @@ def _frame(i: JsonObject) -> LocalFrame:
         lat_deg=_int(i, "ref_lat_e7") / 1e7,
         lon_deg=_int(i, "ref_lon_e7") / 1e7,
         h_m=0.0 if elevation_dm is None else elevation_dm / 10.0,
-        plane=HorizontalPlane(_str(i, "plane")),
+        plane=_enum(HorizontalPlane, i, "plane"),
     )
 
 
@@ -412,7 +433,7 @@ def _match_lane(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> J
         _num(i, "east_m"),
         _num(i, "north_m"),
         _opt_num(i, "heading_deg"),
-        lane_filter=LaneFilter(_str(i, "lane_filter")),
+        lane_filter=_enum(LaneFilter, i, "lane_filter"),
         heading_tolerance_deg=_num(i, "heading_tolerance_deg"),
         width_factor=_num(i, "width_factor"),
         ambiguity_margin_m=_num(i, "ambiguity_margin_m"),
@@ -435,7 +456,7 @@ def _closest_node(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) ->
         _compiled(i, m, c),
         _num(i, "east_m"),
         _num(i, "north_m"),
-        lane_filter=LaneFilter(_str(i, "lane_filter")),
+        lane_filter=_enum(LaneFilter, i, "lane_filter"),
     )
     return {
         "status": r.status.name,
@@ -481,7 +502,7 @@ def _rlvw_assessment(i: JsonObject, _m: Mapping[str, JsonValue], _c: CompiledMap
 def _options(i: JsonObject) -> GlosaOptions:
     o = _obj(i, "options")
     return GlosaOptions(
-        timing=TimingPolicy(_str(o, "timing")),
+        timing=_enum(TimingPolicy, o, "timing"),
         use_acceleration=_bool(o, "use_acceleration"),
         accel_mps2=_num(o, "accel_mps2"),
         decel_mps2=_num(o, "decel_mps2"),
@@ -535,6 +556,10 @@ def _glosa_band(i: JsonObject, _m: Mapping[str, JsonValue], _c: CompiledMaps) ->
     }
 
 
+def _confidence(i: JsonObject, _m: Mapping[str, JsonValue], _c: CompiledMaps) -> JsonObject:
+    return {"likely_confidence": time_interval_confidence_probability(_int(i, "code"))}
+
+
 REFERENCE_FUNCTIONS: Final[dict[str, Evaluator]] = {
     "time_mark_seconds": _time_mark_seconds,
     "seconds_until": _seconds_until,
@@ -551,6 +576,7 @@ REFERENCE_FUNCTIONS: Final[dict[str, Evaluator]] = {
     "rlvw_assessment": _rlvw_assessment,
     "glosa_advice": _glosa_advice,
     "glosa_band": _glosa_band,
+    "time_interval_confidence_probability": _confidence,
 }
 """The vector ``function`` names and glosa_core's evaluator for each."""
 
@@ -560,6 +586,8 @@ def evaluate_case(
     inputs: JsonObject,
     maps: Mapping[str, JsonValue],
     cache: CompiledMaps | None = None,
+    *,
+    functions: Mapping[str, Evaluator] | None = None,
 ) -> JsonObject:
     """glosa_core's outputs for one case, encoded as the vectors write them.
 
@@ -573,6 +601,9 @@ def evaluate_case(
         The vector file's MAPs by name (lane-matching and placement cases).
     cache : dict, optional
         Compiled MAPs to reuse across calls (filled as needed).
+    functions : mapping, optional
+        Evaluators to use instead of :data:`REFERENCE_FUNCTIONS` (a wrapped reference:
+        the tests plant behaviour changes this way and check that the vectors catch them).
 
     Returns
     -------
@@ -588,18 +619,22 @@ def evaluate_case(
     >>> evaluate_case("time_mark_seconds", {"mark_ds": 36002, "edition": "2016"}, {})
     {'error': 'invalid-input'}
     """
-    evaluator = REFERENCE_FUNCTIONS.get(function)
+    table = REFERENCE_FUNCTIONS if functions is None else functions
+    evaluator = table.get(function)
     if evaluator is None:
-        raise InvalidInputError("function", f"one of {sorted(REFERENCE_FUNCTIONS)}", function)
+        raise InvalidInputError("function", f"one of {sorted(table)}", function)
     try:
         return evaluator(inputs, maps, {} if cache is None else cache)
     except InvalidInputError:
         return {"error": ERROR_INVALID_INPUT}
 
 
-def run_reference(files: tuple[VectorFile, ...]) -> dict[str, JsonObject]:
+def run_reference(
+    files: tuple[VectorFile, ...], *, functions: Mapping[str, Evaluator] | None = None
+) -> dict[str, JsonObject]:
     """glosa_core's outputs for every case of ``files``: a results mapping (case id ->
-    outputs) for :func:`~glosa_core.vectors.check.check_results`.
+    outputs) for :func:`~glosa_core.vectors.check.check_results`. ``functions`` replaces
+    evaluators as in :func:`evaluate_case`.
 
     >>> from glosa_core.vectors.check import check_results
     >>> from glosa_core.vectors.generate import build_vector_files
@@ -612,5 +647,7 @@ def run_reference(files: tuple[VectorFile, ...]) -> dict[str, JsonObject]:
     for f in files:
         cache: CompiledMaps = {}
         for case in f.cases:
-            out[case.id] = evaluate_case(case.function, case.inputs, f.maps, cache)
+            out[case.id] = evaluate_case(
+                case.function, case.inputs, f.maps, cache, functions=functions
+            )
     return out
