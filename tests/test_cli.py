@@ -448,19 +448,22 @@ def test_vectors_bad_json_in_a_vector_file_names_the_file(
     assert line.startswith(f"glosa-core vectors: --vectors {directory}: {broken} must be a JSON")
 
 
-def test_vectors_run_reference_on_an_unknown_lane_filter_is_one_line_naming_the_file(
+def test_vectors_run_reference_on_an_unknown_lane_filter_gives_invalid_input_not_a_traceback(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    """An unknown enumeration value in a case is an input the reference refuses: the
+    case's result is ``invalid-input`` (as a port reports it), the run goes on."""
     directory = _exported(tmp_path, capsys)
     path = directory / "lanematch.v1.json"
     doc = json.loads(path.read_text(encoding="utf-8"))
     case = next(c for c in doc["cases"] if "lane_filter" in c["inputs"])
     case["inputs"]["lane_filter"] = "bogus"
     path.write_text(json.dumps(doc), encoding="utf-8")
-    line = _error_line(capsys, "vectors", "run-reference", str(tmp_path / "r.json"), "--vectors",
-                       str(directory))  # fmt: skip
-    assert line.startswith(f"glosa-core vectors: --vectors {directory}: lanematch.v1.json: ")
-    assert "bogus" in line
+    out = tmp_path / "r.json"
+    assert main(["vectors", "run-reference", str(out), "--vectors", str(directory)]) == 0
+    assert capsys.readouterr().err == ""
+    results = json.loads(out.read_text(encoding="utf-8"))["results"]
+    assert results[case["id"]] == {"error": "invalid-input"}
 
 
 # --- the handler, ^C, a closed pipe, --version ---------------------------------------
