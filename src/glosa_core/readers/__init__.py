@@ -9,8 +9,9 @@ and :func:`read_spat` return the message itself and refuse the other type;
 
 Forms and detection (see ``docs/readers.md``):
 
-* text starting with ``<``: asn1c XER, parsed safely (no DTD, no entities, bounded size
-  and depth), bare or inside the ODE ``OdeAsn1Data`` envelope;
+* text whose first character after a UTF-8 BOM and blanks is ``<``: asn1c XER, parsed
+  safely (no DTD, no entities, allowed encodings only, bounded size and depth), bare or
+  inside the ODE ``OdeAsn1Data`` envelope;
 * a mapping (or JSON text) with ``metadata`` and ``payload``: USDOT ODE JSON (schema 6 or
   8);
 * a mapping containing a ``tuple`` or ``bytes`` value: asn1tools;
@@ -23,7 +24,7 @@ names the J2735 field, from the message body (``intersections[0].laneSet[3]...``
 from __future__ import annotations
 
 import enum
-import json
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Final, final
@@ -42,6 +43,7 @@ from glosa_core.readers._envelope import (
     read_ode_metadata,
 )
 from glosa_core.readers._jer import read_frame_or_body
+from glosa_core.readers._json import decode_text, parse_json
 from glosa_core.readers._ode import read_ode
 from glosa_core.readers._xer import DEFAULT_MAX_XML_BYTES, DEFAULT_MAX_XML_DEPTH, parse_xer
 from glosa_core.spat import Spat
@@ -115,29 +117,17 @@ class DecodedMessage:
             check_int("ode_schema_version", self.ode_schema_version, 0, 1_000_000)
 
 
-def _text(data: str | bytes, max_bytes: int) -> str:
-    if len(data) > max_bytes:
-        raise DecodeError("(document)", f"at most {max_bytes} bytes", len(data))
-    if isinstance(data, bytes):
-        try:
-            return data.decode("utf-8-sig")
-        except UnicodeDecodeError as exc:
-            raise DecodeError("(document)", "UTF-8 text", str(exc)) from None
-    return data.removeprefix("\ufeff")
+# Form detection: a UTF-8 BOM, then blanks (the whitespace of both JSON and XML), then
+# "<" means XML. Matched in place, so no copy of the input is made.
+_XML_START_BYTES: Final = re.compile(rb"(?:\xef\xbb\xbf)?[ \t\r\n]*<")
+_XML_START_TEXT: Final = re.compile("\ufeff?[ \t\r\n]*<")
 
 
-def _reject_constant(name: str) -> object:
-    raise ValueError(f"{name} is not a JSON number")
+_CSV_TEXT: Final = "a str (decoded text; glosa_core.files.read_map_csv_file reads a file)"
 
 
-def _parse_json(text: str) -> Mapping[str, object]:
-    try:
-        tree: object = json.loads(text, parse_constant=_reject_constant)
-    except (ValueError, RecursionError) as exc:
-        raise DecodeError("(document)", "a JSON object", str(exc)[:200]) from None
-    if not isinstance(tree, dict):
-        raise DecodeError("(document)", "a JSON object", type(tree).__name__)
-    return tree
+def _parse_json(text: str, max_depth: int = DEFAULT_MAX_XML_DEPTH) -> Mapping[str, object]:
+    return parse_json(text, max_depth)
 
 
 def _read_xer(
@@ -224,7 +214,8 @@ def read_message(
     max_bytes : int
         Largest text input, bytes (characters for ``str``); larger input is refused.
     max_depth : int
-        Deepest XML element nesting; deeper XML is refused.
+        Deepest nesting of XML elements, or of JSON arrays and objects; deeper text is
+        refused before (JSON) or while (XML) it is parsed.
 
     Returns
     -------
@@ -272,13 +263,15 @@ def read_message(
         raise InvalidInputError("data", "str, bytes or a Mapping", type(data).__name__)
     if form is MessageForm.ASN1TOOLS:
         raise InvalidInputError("form", "a Mapping for ASN1TOOLS (asn1tools values)", "text")
+    if len(data) > max_bytes:
+        raise DecodeError("(document)", f"at most {max_bytes} bytes", len(data))
     if isinstance(data, bytes):
-        is_xml = data[:64].lstrip().removeprefix(b"\xef\xbb\xbf").startswith(b"<")
+        is_xml = _XML_START_BYTES.match(data) is not None
     else:
-        is_xml = data[:64].lstrip().removeprefix("\ufeff").startswith("<")
+        is_xml = _XML_START_TEXT.match(data) is not None
     if form is MessageForm.ASN1C_XER or (form is None and is_xml):
         return _read_xer(data, edition, max_bytes, max_depth)
-    return _read_tree(_parse_json(_text(data, max_bytes)), form, edition)
+    return _read_tree(parse_json(decode_text(data, max_bytes), max_depth), form, edition)
 
 
 def read_map(
@@ -336,6 +329,10 @@ def read_map_csv(text: str, *, edition: J2735Edition = DEFAULT_EDITION) -> list[
     >>> read_map_csv("")
     []
     """
+    if not isinstance(text, str):
+        raise InvalidInputError("text", _CSV_TEXT, type(text).__name__)
+    if not isinstance(edition, J2735Edition):
+        raise InvalidInputError("edition", "a J2735Edition", edition)
     maps: list[MapData] = []
     for number, line in enumerate(text.splitlines(), start=1):
         if not line.strip():

@@ -5,8 +5,9 @@ with a :class:`Dialect` that says which syntactic spellings the form uses:
 
 * SEQUENCE: a ``Mapping`` keyed by the ASN.1 field name (ODE aliases accepted in the ODE
   dialect, e.g. ``shareWith`` for ``sharedWith``).
-* SEQUENCE OF: a ``list`` (JSON forms, asn1tools); in XER a list of the repeated items or,
-  for one item, a one-key mapping ``{ItemType: item}``; in ODE a one-key wrapper mapping
+* SEQUENCE OF: a ``list`` (JSON forms, asn1tools); in XER an :class:`XerList` of the
+  repeated items (each item's element name must be the item type) or, for one item, a
+  one-key mapping ``{ItemType: item}``; in ODE a one-key wrapper mapping
   ``{"GenericLane": [...]}`` or a bare list.
 * CHOICE: a one-key mapping ``{alternative: value}`` (XER, JER, ODE; ODE drops the dashes
   and schema 6 writes the other alternatives as ``null``) or a tuple
@@ -64,12 +65,17 @@ from glosa_core.spat import (
 )
 from glosa_core.timemark import time_mark_max
 
-__all__ = ["Dialect", "XerText", "build_map", "build_spat"]
+__all__ = ["Dialect", "XerList", "XerText", "build_map", "build_spat", "xer_int"]
 
 _T = TypeVar("_T")
 _B = TypeVar("_B", bound=BitString)
 
+# An XER INTEGER: at most 20 digits (every J2735 integer fits in 11), so the text is never
+# long enough for int() to be slow or to refuse it (Python refuses above 4300 digits).
 _INT_TEXT: Final = re.compile(r"[+-]?[0-9]{1,20}")
+_SURROGATE: Final = re.compile("[\ud800-\udfff]")
+# ODE degrees and metres are far below this; larger numbers are refused unconverted.
+_ODE_NUMBER_MAX: Final = 1e15
 _HEX_TEXT: Final = re.compile(r"(?:[0-9A-Fa-f]{2})*")
 _E7_PER_DEG: Final = Decimal(10_000_000)  # 1/10 micro-degree per degree (DE_Latitude)
 _DM_PER_M: Final = Decimal(10)  # 0.1 m per metre (DE_Elevation)
@@ -80,6 +86,10 @@ _LON_WIRE: Final = (-1800000000, 1800000001)
 _ELEVATION_WIRE: Final = (-4096, 61439)
 _ELEVATION_UNKNOWN: Final = -4096
 _SPEED_ADVICE_UNAVAILABLE: Final = 501
+_ODE_STATUS_EXPECTED: Final = (
+    "an object of the named status booleans (ODE schemas 6 and 8); the older one-name "
+    "string form loses bits and is refused"
+)
 _SIGNAL_GROUP_UNKNOWN: Final = 0
 
 
@@ -87,6 +97,29 @@ class XerText(str):
     """The text of an XER leaf element (distinguishes XER text from a JSON string)."""
 
     __slots__ = ()
+
+
+@final
+class XerList(list[object]):
+    """The children of an XER element whose child names repeat (a SEQUENCE OF), with
+    their element names in ``tags``."""
+
+    __slots__ = ("tags",)
+
+    def __init__(self, items: list[object], tags: tuple[str, ...]) -> None:
+        super().__init__(items)
+        self.tags = tags
+
+
+def xer_int(text: str) -> int | None:
+    """The value of XER INTEGER text (surrounding blanks allowed), or ``None`` if it is
+    not one: a sign and 1..20 ASCII digits.
+
+    >>> xer_int(" -12 "), xer_int("1" * 21), xer_int("١٢")
+    (-12, None, None)
+    """
+    stripped = text.strip()
+    return int(stripped) if _INT_TEXT.fullmatch(stripped) else None
 
 
 @final
@@ -375,6 +408,8 @@ def _join(path: str, name: str) -> str:
 
 def _mapping(value: object, path: str) -> Mapping[str, object]:
     if not isinstance(value, Mapping):
+        if isinstance(value, XerList):  # a field repeated, or several items: never a SEQUENCE
+            raise DecodeError(path, "a SEQUENCE (elements of distinct names)", value.tags)
         raise DecodeError(path, "a SEQUENCE (mapping)", value)
     return value
 
@@ -413,10 +448,10 @@ def _ode_degrees(
 
 def _int(value: object, path: str, lo: int, hi: int, d: Dialect) -> int:
     if isinstance(value, XerText) and d.xer:
-        text = value.strip()
-        if not _INT_TEXT.fullmatch(text):
+        parsed = xer_int(value)
+        if parsed is None:
             raise DecodeError(path, f"an INTEGER in {lo}..{hi}", str(value))
-        number = int(text)
+        number = parsed
     elif isinstance(value, int) and not isinstance(value, bool):
         number = value
     else:
@@ -442,6 +477,8 @@ def _req_int(
 def _text(value: object, path: str, max_len: int) -> str:
     if not isinstance(value, str) or not 1 <= len(value) <= max_len:
         raise DecodeError(path, f"a string of 1..{max_len} characters", value)
+    if _SURROGATE.search(value):  # a JSON "\ud800" escape: not text, cannot be encoded
+        raise DecodeError(path, "text without lone surrogates", value)
     return str(value)
 
 
@@ -469,12 +506,19 @@ def _seq_of(value: object, path: str, item: str, d: Dialect) -> list[object]:
     """A SEQUENCE OF within its SIZE, unwrapping XER's ``{ItemType: ...}`` and ODE's
     wrapper objects."""
     items: list[object] | None = None
-    if isinstance(value, list):
+    if isinstance(value, XerList) and d.xer:
+        for i, tag in enumerate(value.tags):
+            if tag != item:
+                raise DecodeError(f"{path}[{i}]", f"a {item} element", tag)
+        items = value
+    elif isinstance(value, list):
         items = value
     elif isinstance(value, Mapping) and len(value) == 1 and (d.xer or d.ode):
         ((key, inner),) = value.items()
-        if d.xer and key == item:
-            items = inner if isinstance(inner, list) else [inner]
+        if d.xer:
+            if key != item:
+                raise DecodeError(f"{path}[0]", f"a {item} element", key)
+            items = [inner]
         elif d.ode and isinstance(inner, list):
             items = inner
     lo, hi = _SEQ_SIZES[item]
@@ -589,8 +633,12 @@ def _degrees_to_units(value: object, path: str, per_degree: Decimal) -> int:
     """ODE degrees (or metres) -> exact J2735 integer units; refuses inexact values."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise DecodeError(path, "a number", value)
+    if not abs(value) <= _ODE_NUMBER_MAX:  # also NaN; never converts a huge int to text
+        raise DecodeError(path, f"a finite number of magnitude <= {_ODE_NUMBER_MAX:g}", value)
     try:
-        scaled = Decimal(repr(value)) * per_degree
+        # The shortest decimal that round-trips: the number as the sender wrote it.
+        exact = Decimal(int(value)) if isinstance(value, int) else Decimal(float.__repr__(value))
+        scaled = exact * per_degree
     except InvalidOperation as exc:
         raise DecodeError(path, "a finite number", value) from exc
     if not scaled.is_finite() or scaled != scaled.to_integral_value():
@@ -956,13 +1004,13 @@ def _intersection_state(value: object, path: str, d: Dialect) -> IntersectionSta
     name = _opt_name(node, "name", path, d)
     ident = _reference_id(_required(node, "id", path, d), _join(path, "id"), d)
     revision = _req_int(node, "revision", path, 0, 127, d)
-    status = _flag(
-        IntersectionStatus,
-        _required(node, "status", path, d),
-        _join(path, "status"),
-        _STATUS_BITS,
-        d,
-    )
+    raw_status = _required(node, "status", path, d)
+    if d.ode and isinstance(raw_status, str):
+        # Early ODE versions wrote one IntersectionStatusObject name here, taken from the
+        # BIT STRING read as a number: at most one bit survives, and "all bits clear"
+        # became "manualControlIsEnabled". Schemas 6 and 8 write named booleans.
+        raise DecodeError(_join(path, "status"), _ODE_STATUS_EXPECTED, raw_status)
+    status = _flag(IntersectionStatus, raw_status, _join(path, "status"), _STATUS_BITS, d)
     moy = _opt_int(node, "moy", path, 0, 527040, d)
     stamp = _opt_int(node, "timeStamp", path, 0, 65535, d)
     enabled: tuple[int, ...] = ()

@@ -13,7 +13,7 @@ from typing import Final
 
 from glosa_core.errors import DecodeError
 from glosa_core.mapdata import MapData
-from glosa_core.readers._build import Dialect, XerText, build_map, build_spat
+from glosa_core.readers._build import Dialect, XerText, build_map, build_spat, xer_int
 from glosa_core.spat import Spat
 
 __all__ = [
@@ -36,9 +36,11 @@ OdeMetadata = tuple[float | None, int | None]
 
 
 def _message_id(value: object, d: Dialect) -> int:
-    if isinstance(value, XerText) and d.xer and value.isascii() and value.isdigit():
-        return int(value)
-    if isinstance(value, int) and not isinstance(value, bool):
+    if isinstance(value, XerText) and d.xer:
+        number = xer_int(value)
+        if number is not None:
+            return number
+    elif isinstance(value, int) and not isinstance(value, bool):
         return value
     raise DecodeError("messageId", "18 (MapData) or 19 (SPAT)", value)
 
@@ -106,13 +108,8 @@ def read_ode_metadata(metadata: object, d: Dialect) -> OdeMetadata:
     version: int | None
     if version_raw is None or version_raw == "":
         version = None
-    elif (
-        isinstance(version_raw, XerText)
-        and d.xer
-        and version_raw.isascii()
-        and version_raw.isdigit()
-    ):
-        version = int(version_raw)
+    elif isinstance(version_raw, XerText) and d.xer and xer_int(version_raw) is not None:
+        version = xer_int(version_raw)
     elif isinstance(version_raw, int) and not isinstance(version_raw, bool):
         version = version_raw
     else:

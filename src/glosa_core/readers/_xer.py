@@ -7,22 +7,29 @@ XML received over the air is untrusted. The parser:
   reference, and never reads parameter entities;
 * refuses input longer than ``max_bytes`` before parsing, and elements nested deeper than
   ``max_depth`` while parsing;
+* reads ``bytes`` only in an allowed, ASCII-compatible encoding (UTF-8, US-ASCII or
+  ISO-8859-1, all built into expat), chosen from the byte-order mark or the XML
+  declaration and then imposed on expat, so no Python codec is ever looked up by a name
+  the sender wrote (``utf-7``, ``rot13``, ``zlib`` ... are refused, not decoded); ``str``
+  is already decoded, so its declaration is ignored, and a lone surrogate is refused;
 * adds no run-time dependency (``xml.parsers.expat`` is part of CPython).
 
 The tree it returns is the normalised tree of ``_build``: an element with child elements
-becomes a mapping (distinct child names) or a list (a repeated child name: SEQUENCE OF);
-a leaf becomes :class:`~glosa_core.readers._build.XerText`.
+becomes a mapping (distinct child names) or a :class:`~glosa_core.readers._build.XerList`
+(a repeated child name: SEQUENCE OF), which keeps the children's element names; a leaf
+becomes :class:`~glosa_core.readers._build.XerText`.
 """
 
 from __future__ import annotations
 
+import re
 from typing import Final, final
 from xml.parsers import expat
 
 from glosa_core.errors import DecodeError
-from glosa_core.readers._build import XerText
+from glosa_core.readers._build import XerList, XerText
 
-__all__ = ["DEFAULT_MAX_XML_BYTES", "DEFAULT_MAX_XML_DEPTH", "parse_xer"]
+__all__ = ["DEFAULT_MAX_XML_BYTES", "DEFAULT_MAX_XML_DEPTH", "XML_ENCODINGS", "parse_xer"]
 
 DEFAULT_MAX_XML_BYTES: Final = 4 * 1024 * 1024
 """Largest XML document read, in bytes (characters for ``str``): 4 MiB, about 60 times the
@@ -31,6 +38,28 @@ DEFAULT_MAX_XML_BYTES: Final = 4 * 1024 * 1024
 DEFAULT_MAX_XML_DEPTH: Final = 64
 """Deepest element nesting read: the deepest J2735 MAP or SPaT path in XER, inside the ODE
 envelope, is about 16 elements."""
+
+XML_ENCODINGS: Final = {
+    "UTF-8": "UTF-8",
+    "UTF8": "UTF-8",
+    "US-ASCII": "US-ASCII",
+    "ASCII": "US-ASCII",
+    "ISO-8859-1": "ISO-8859-1",
+    "ISO_8859-1": "ISO-8859-1",
+    "ISO8859-1": "ISO-8859-1",
+    "LATIN1": "ISO-8859-1",
+    "LATIN-1": "ISO-8859-1",
+    "L1": "ISO-8859-1",
+}
+"""Declared XML encoding (upper case) -> the expat encoding it is read in. Anything else
+is refused: these are the encodings expat decodes itself, and all are ASCII-compatible."""
+
+_UTF8_BOM: Final = b"\xef\xbb\xbf"
+_OTHER_BOMS: Final = (b"\x00\x00\xfe\xff", b"\xff\xfe", b"\xfe\xff")  # UTF-32/16
+# The XML declaration (it must open the document) and its encoding pseudo-attribute.
+_DECLARATION: Final = re.compile(rb"<\?xml[ \t\r\n][^>]{0,200}?\?>")
+_ENCODING: Final = re.compile(rb"[ \t\r\n]encoding[ \t\r\n]*=[ \t\r\n]*(?:\"([^\"]*)\"|'([^']*)')")
+_SURROGATE: Final = re.compile("[\ud800-\udfff]")
 
 
 @final
@@ -90,7 +119,8 @@ class _TreeBuilder:
             tags = [t for t, _ in children]
             distinct = len(set(tags)) == len(tags)
             # Distinct names: a SEQUENCE; a repeated name: the items of a SEQUENCE OF.
-            value = dict(children) if distinct else [v for _, v in children]
+            values = [v for _, v in children]
+            value = dict(children) if distinct else XerList(values, tuple(tags))
         else:
             value = XerText("".join(text).strip())
         if self.stack:
@@ -103,6 +133,27 @@ class _TreeBuilder:
             self.stack[-1][2].append(data)
 
 
+def _encoding(data: bytes) -> str:
+    """The expat encoding of XML bytes: UTF-8 unless the declaration names another
+    allowed one; DecodeError for any other BOM or declared name."""
+    if data.startswith(_OTHER_BOMS):
+        raise DecodeError("(document)", "XML in UTF-8 (a UTF-16 or UTF-32 BOM found)", data[:4])
+    bom = data.startswith(_UTF8_BOM)
+    declaration = _DECLARATION.match(data, 3 if bom else 0)
+    if declaration is None:
+        return "UTF-8"  # the XML default; a misplaced declaration is an expat error
+    found = _ENCODING.search(declaration.group())
+    if found is None:
+        return "UTF-8"
+    raw = found.group(1) if found.group(1) is not None else found.group(2)
+    name = raw.decode("ascii", "replace").upper()
+    encoding = XML_ENCODINGS.get(name)
+    if encoding is None or (bom and encoding != "UTF-8"):
+        expected = "UTF-8 (a UTF-8 BOM)" if bom else "UTF-8, US-ASCII or ISO-8859-1"
+        raise DecodeError("(document)", f"an XML encoding of {expected}", raw.decode("latin-1"))
+    return encoding
+
+
 def parse_xer(
     data: str | bytes,
     *,
@@ -112,8 +163,17 @@ def parse_xer(
     """Parse an XML document into ``(root tag, normalised tree)``; DecodeError if refused."""
     if len(data) > max_bytes:
         raise DecodeError("(document)", f"at most {max_bytes} bytes of XML", len(data))
+    if isinstance(data, str):
+        lone = _SURROGATE.search(data)
+        if lone is not None:
+            raise DecodeError("(document)", "text without lone surrogates", lone.group())
+        # Already decoded: expat reads it as the UTF-8 it is passed in, whatever the
+        # declaration says.
+        raw, encoding = data.encode("utf-8"), "UTF-8"
+    else:
+        raw, encoding = data, _encoding(data)
     builder = _TreeBuilder(max_depth)
-    parser = expat.ParserCreate()
+    parser = expat.ParserCreate(encoding=encoding)
     parser.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
     parser.StartDoctypeDeclHandler = _refuse_doctype
     parser.EntityDeclHandler = _refuse_entity
@@ -125,7 +185,7 @@ def parse_xer(
     parser.CharacterDataHandler = builder.text
     parser.buffer_text = True
     try:
-        parser.Parse(data, True)
+        parser.Parse(raw, True)
     except _RefusedError as exc:
         raise DecodeError(exc.path, exc.expected, exc.value) from None
     except expat.ExpatError as exc:
