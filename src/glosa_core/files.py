@@ -10,7 +10,7 @@ import os
 
 from glosa_core._check import check_int
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
-from glosa_core.errors import DecodeError
+from glosa_core.errors import DecodeError, InvalidInputError
 from glosa_core.mapdata import MapData
 from glosa_core.readers import (
     DEFAULT_MAX_INPUT_BYTES,
@@ -24,6 +24,9 @@ __all__ = ["read_map_csv_file", "read_message_file"]
 
 
 def _read_bounded(path: str | os.PathLike[str], max_bytes: int) -> bytes:
+    # An int would be opened as a file descriptor, bytes as a path in another encoding.
+    if not isinstance(path, str | os.PathLike):
+        raise InvalidInputError("path", "a str or os.PathLike file name", type(path).__name__)
     check_int("max_bytes", max_bytes, 1, 1 << 40)
     with open(path, "rb") as handle:
         data = handle.read(max_bytes + 1)
@@ -54,6 +57,9 @@ def read_message_file(
     ------
     DecodeError
         The message is malformed or too large.
+    InvalidInputError
+        An argument has the wrong type or is out of its domain (``path`` not a str or
+        os.PathLike, ``max_bytes`` not in 1..2^40).
     OSError
         The file cannot be opened.
 
@@ -81,6 +87,7 @@ def read_map_csv_file(
     """The MAPs of a multi-MAP CSV file (``MAP,<ms offset>,<json>`` a line, UTF-8).
 
     See :func:`glosa_core.readers.read_map_csv`; ``max_bytes`` bounds the file (256 MiB).
+    Raises as :func:`read_message_file` does.
 
     >>> import tempfile, pathlib
     >>> with tempfile.TemporaryDirectory() as tmp:

@@ -45,10 +45,16 @@ from glosa_core.readers._envelope import (
 from glosa_core.readers._jer import read_frame_or_body
 from glosa_core.readers._json import decode_text, parse_json
 from glosa_core.readers._ode import read_ode
-from glosa_core.readers._xer import DEFAULT_MAX_XML_BYTES, DEFAULT_MAX_XML_DEPTH, parse_xer
+from glosa_core.readers._xer import (
+    DEFAULT_MAX_ELEMENTS,
+    DEFAULT_MAX_XML_BYTES,
+    DEFAULT_MAX_XML_DEPTH,
+    parse_xer,
+)
 from glosa_core.spat import Spat
 
 __all__ = [
+    "DEFAULT_MAX_ELEMENTS",
     "DEFAULT_MAX_INPUT_BYTES",
     "DEFAULT_MAX_XML_DEPTH",
     "DecodedMessage",
@@ -126,15 +132,17 @@ _XML_START_TEXT: Final = re.compile("\ufeff?[ \t\r\n]*<")
 _CSV_TEXT: Final = "a str (decoded text; glosa_core.files.read_map_csv_file reads a file)"
 
 
-def _parse_json(text: str, max_depth: int = DEFAULT_MAX_XML_DEPTH) -> Mapping[str, object]:
-    return parse_json(text, max_depth)
+def _parse_json(text: str) -> Mapping[str, object]:
+    return parse_json(text, DEFAULT_MAX_XML_DEPTH, DEFAULT_MAX_ELEMENTS)
 
 
 def _read_xer(
-    data: str | bytes, edition: J2735Edition, max_bytes: int, max_depth: int
+    data: str | bytes, edition: J2735Edition, max_bytes: int, max_depth: int, max_elements: int
 ) -> DecodedMessage:
     d = Dialect(xer=True, edition=edition)
-    root, tree = parse_xer(data, max_bytes=max_bytes, max_depth=max_depth)
+    root, tree = parse_xer(
+        data, max_bytes=max_bytes, max_depth=max_depth, max_elements=max_elements
+    )
     received: float | None = None
     version: int | None = None
     if root == "OdeAsn1Data":
@@ -198,6 +206,7 @@ def read_message(
     edition: J2735Edition = DEFAULT_EDITION,
     max_bytes: int = DEFAULT_MAX_INPUT_BYTES,
     max_depth: int = DEFAULT_MAX_XML_DEPTH,
+    max_elements: int = DEFAULT_MAX_ELEMENTS,
 ) -> DecodedMessage:
     """Read a decoded MAP or SPaT message in any supported form.
 
@@ -216,6 +225,9 @@ def read_message(
     max_depth : int
         Deepest nesting of XML elements, or of JSON arrays and objects; deeper text is
         refused before (JSON) or while (XML) it is parsed.
+    max_elements : int
+        Most XML elements and attributes, or JSON values, in the text; more is refused
+        before parsing. Neither bound applies to an already-parsed mapping.
 
     Returns
     -------
@@ -255,6 +267,7 @@ def read_message(
         raise InvalidInputError("form", "a MessageForm or None", form)
     check_int("max_bytes", max_bytes, 1, 1 << 40)
     check_int("max_depth", max_depth, 1, 10_000)
+    check_int("max_elements", max_elements, 1, 100_000_000)
     if isinstance(data, Mapping):
         if form is MessageForm.ASN1C_XER:
             raise InvalidInputError("form", "XML text for ASN1C_XER", type(data).__name__)
@@ -270,8 +283,9 @@ def read_message(
     else:
         is_xml = _XML_START_TEXT.match(data) is not None
     if form is MessageForm.ASN1C_XER or (form is None and is_xml):
-        return _read_xer(data, edition, max_bytes, max_depth)
-    return _read_tree(parse_json(decode_text(data, max_bytes), max_depth), form, edition)
+        return _read_xer(data, edition, max_bytes, max_depth, max_elements)
+    tree = parse_json(decode_text(data, max_bytes), max_depth, max_elements)
+    return _read_tree(tree, form, edition)
 
 
 def read_map(

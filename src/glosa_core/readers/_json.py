@@ -7,9 +7,11 @@ JSON received from a roadside unit or read from a log is untrusted. Before
 * decoded as UTF-8 (``bytes``; a UTF-8 byte-order mark is dropped) or checked to be
   encodable (``str``: a lone surrogate is refused);
 * scanned, in linear time and bounded memory, for the nesting depth of its arrays and
-  objects outside strings: deeper than ``max_depth`` is refused before parsing. The C
-  scanner of :mod:`json` recurses once per level; with a raised interpreter recursion
-  limit a deep document would overflow the C stack, so the limit is never relied on.
+  objects and for its number of values, outside strings: deeper than ``max_depth`` or
+  more than ``max_elements`` values is refused before parsing. The C scanner of
+  :mod:`json` recurses once per level; with a raised interpreter recursion limit a deep
+  document would overflow the C stack, so that limit is never relied on. The value count
+  bounds the memory the parsed tree takes (about 100 bytes a value).
 
 While parsing, ``NaN`` and ``Infinity`` are refused, and so is an object with a duplicate
 key (RFC 8259 says names SHOULD be unique; a receiver that keeps the last one reads
@@ -28,11 +30,12 @@ import numpy.typing as npt
 
 from glosa_core.errors import DecodeError
 
-__all__ = ["decode_text", "json_depth_exceeds", "parse_json"]
+__all__ = ["decode_text", "json_shape_refusal", "parse_json"]
 
 _SURROGATE: Final = re.compile("[\ud800-\udfff]")
 _CHUNK_BYTES: Final = 1 << 18  # bytes scanned per step of the depth scan: 256 KiB
 _QUOTE: Final = 0x22
+_COMMA: Final = 0x2C
 # +1 for an opening bracket, -1 for a closing one, 0 for any other byte. UTF-8 encodes
 # every non-ASCII character with bytes >= 0x80, so no other character can look like one.
 _STEP: Final = np.zeros(256, dtype=np.int8)
@@ -55,39 +58,56 @@ def decode_text(data: str | bytes, max_bytes: int) -> str:
     return data.removeprefix("\ufeff")
 
 
-def json_depth_exceeds(text: str, max_depth: int) -> int | None:
-    """The nesting depth of ``text``'s arrays and objects if it exceeds ``max_depth``,
-    else ``None``. Linear time; memory bounded by one 256 KiB chunk beyond the text.
-
-    Escapes are removed first (``\\\\`` then ``\\"``, left to right, as a JSON parser
-    reads them), so every remaining ``"`` opens or closes a string; a bracket is counted
-    only where an even number of quotes precedes it. For valid JSON the result is exact;
-    for invalid JSON it may be anything, and the parser refuses the text anyway.
-
-    >>> json_depth_exceeds('{"a": [[1, "]]]["], {}]}', 2)
-    3
-    >>> json_depth_exceeds('{"a": [[1, "]]]["], {}]}', 3) is None
-    True
-    """
-    if text.count("[") + text.count("{") <= max_depth:
-        return None  # cannot be deeper than the number of opening brackets
-    plain = text.replace("\\\\", "").replace('\\"', "")
-    raw = plain.encode("utf-8", "surrogatepass")
+def _scan(raw: bytes) -> tuple[int, int]:
+    """``(deepest nesting, values)`` of JSON text encoded as UTF-8, outside strings, where
+    values is the number of brackets and commas plus one, at least the number of values."""
     depth = 0
     deepest = 0
     quotes = 0
+    separators = 0
     for start in range(0, len(raw), _CHUNK_BYTES):
         chunk: npt.NDArray[np.uint8] = np.frombuffer(
             raw, dtype=np.uint8, count=min(_CHUNK_BYTES, len(raw) - start), offset=start
         )
-        inside = (np.cumsum(chunk == _QUOTE, dtype=np.int64) + quotes) & 1
-        steps = np.where(inside == 0, _STEP[chunk], np.int8(0))
+        is_quote = chunk == _QUOTE
+        outside = ((np.cumsum(is_quote, dtype=np.int64) + quotes) & 1) == 0
+        steps = np.where(outside, _STEP[chunk], np.int8(0))
         levels = np.cumsum(steps, dtype=np.int64) + depth
         deepest = max(deepest, int(levels.max()))
         depth = int(levels[-1])
-        quotes += int(np.count_nonzero(chunk == _QUOTE))
-        if deepest > max_depth:
-            return deepest
+        quotes += int(np.count_nonzero(is_quote))
+        separators += int(np.count_nonzero(outside & (_STEP[chunk] > 0)))
+        separators += int(np.count_nonzero(outside & (chunk == _COMMA)))
+    return deepest, separators + 1
+
+
+def json_shape_refusal(text: str, max_depth: int, max_elements: int) -> DecodeError | None:
+    """Why ``text`` is refused before parsing (too deep, too many values), or ``None``.
+
+    The nesting depth of arrays and objects is counted outside strings, and so are the
+    values (bounded by one plus the number of opening brackets and commas). Linear time;
+    memory bounded by one 256 KiB chunk beyond the text. Escapes are removed first
+    (``\\\\`` then ``\\"``, left to right, as a JSON parser reads them), so every
+    remaining ``"`` opens or closes a string. For valid JSON the depth is exact, and the
+    value count is exact but for one extra per empty array or object; for invalid JSON
+    they may be anything, and the parser refuses the text anyway.
+
+    >>> print(json_shape_refusal('{"a": [[1, "]]]["], {}]}', 2, 100))
+    (document): expected JSON nested at most 2 deep, got 3
+    >>> print(json_shape_refusal('{"a": [[1, "]]]["], {}]}', 3, 100))
+    None
+    >>> print(json_shape_refusal('[1, 2, 3, 4]', 3, 4))
+    (document): expected at most 4 JSON values, got 5
+    """
+    brackets = text.count("[") + text.count("{")
+    if brackets <= max_depth and brackets + text.count(",") + 1 <= max_elements:
+        return None  # the counts including strings are already small enough
+    plain = text.replace("\\\\", "").replace('\\"', "")
+    deepest, values = _scan(plain.encode("utf-8", "surrogatepass"))
+    if deepest > max_depth:
+        return DecodeError("(document)", f"JSON nested at most {max_depth} deep", deepest)
+    if values > max_elements:
+        return DecodeError("(document)", f"at most {max_elements} JSON values", values)
     return None
 
 
@@ -132,11 +152,12 @@ def _duplicate_path(tree: object) -> tuple[str, str] | None:
     return None
 
 
-def parse_json(text: str, max_depth: int) -> Mapping[str, object]:
-    """A JSON object from text; DecodeError if too deep, malformed or not an object."""
-    found = json_depth_exceeds(text, max_depth)
-    if found is not None:
-        raise DecodeError("(document)", f"JSON nested at most {max_depth} deep", found)
+def parse_json(text: str, max_depth: int, max_elements: int) -> Mapping[str, object]:
+    """A JSON object from text; DecodeError if too deep, too large, malformed or not an
+    object, or if an object has a duplicate key."""
+    refusal = json_shape_refusal(text, max_depth, max_elements)
+    if refusal is not None:
+        raise refusal
     duplicates = False
 
     def hook(pairs: list[tuple[str, object]]) -> dict[str, object]:

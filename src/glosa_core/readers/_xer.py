@@ -5,8 +5,10 @@ XML received over the air is untrusted. The parser:
 * refuses any DOCTYPE (so no internal or external DTD, no entity declarations, no
   billion-laughs expansion), any entity or notation declaration and any external entity
   reference, and never reads parameter entities;
-* refuses input longer than ``max_bytes`` before parsing, and elements nested deeper than
-  ``max_depth`` while parsing;
+* refuses input longer than ``max_bytes`` or with more than ``max_elements`` elements
+  and attributes before parsing (counted as ``<`` and ``=`` characters, an upper bound:
+  every start tag begins with ``<``, every attribute has a ``=``, and no entity can add
+  markup), and elements nested deeper than ``max_depth`` while parsing;
 * reads ``bytes`` only in an allowed, ASCII-compatible encoding (UTF-8, US-ASCII or
   ISO-8859-1, all built into expat), chosen from the byte-order mark or the XML
   declaration and then imposed on expat, so no Python codec is ever looked up by a name
@@ -29,7 +31,13 @@ from xml.parsers import expat
 from glosa_core.errors import DecodeError
 from glosa_core.readers._build import XerList, XerText
 
-__all__ = ["DEFAULT_MAX_XML_BYTES", "DEFAULT_MAX_XML_DEPTH", "XML_ENCODINGS", "parse_xer"]
+__all__ = [
+    "DEFAULT_MAX_ELEMENTS",
+    "DEFAULT_MAX_XML_BYTES",
+    "DEFAULT_MAX_XML_DEPTH",
+    "XML_ENCODINGS",
+    "parse_xer",
+]
 
 DEFAULT_MAX_XML_BYTES: Final = 4 * 1024 * 1024
 """Largest XML document read, in bytes (characters for ``str``): 4 MiB, about 60 times the
@@ -38,6 +46,12 @@ DEFAULT_MAX_XML_BYTES: Final = 4 * 1024 * 1024
 DEFAULT_MAX_XML_DEPTH: Final = 64
 """Deepest element nesting read: the deepest J2735 MAP or SPaT path in XER, inside the ODE
 envelope, is about 16 elements."""
+
+DEFAULT_MAX_ELEMENTS: Final = 100_000
+"""Most XML elements and attributes, or JSON values, read from one document. The 28-lane
+12110 MAP sample counts 2232 in XER and 3844 in ODE JSON schema 6 (the most verbose form),
+so this is 26 times the larger. It bounds the time and memory of parsing where the size
+bound alone does not (4 MiB of ``<a/>`` is a million elements)."""
 
 XML_ENCODINGS: Final = {
     "UTF-8": "UTF-8",
@@ -159,10 +173,18 @@ def parse_xer(
     *,
     max_bytes: int = DEFAULT_MAX_XML_BYTES,
     max_depth: int = DEFAULT_MAX_XML_DEPTH,
+    max_elements: int = DEFAULT_MAX_ELEMENTS,
 ) -> tuple[str, object]:
     """Parse an XML document into ``(root tag, normalised tree)``; DecodeError if refused."""
     if len(data) > max_bytes:
         raise DecodeError("(document)", f"at most {max_bytes} bytes of XML", len(data))
+    if isinstance(data, str):
+        markup = data.count("<") + data.count("=")
+    else:
+        markup = data.count(b"<") + data.count(b"=")
+    if markup > max_elements:
+        expected = f"at most {max_elements} XML elements and attributes ('<' and '=')"
+        raise DecodeError("(document)", expected, markup)
     if isinstance(data, str):
         lone = _SURROGATE.search(data)
         if lone is not None:
