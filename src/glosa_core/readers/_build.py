@@ -513,13 +513,14 @@ def _seq_of(value: object, path: str, item: str, d: Dialect) -> list[object]:
         items = value
     elif isinstance(value, list):
         items = value
-    elif isinstance(value, Mapping) and len(value) == 1 and (d.xer or d.ode):
-        ((key, inner),) = value.items()
-        if d.xer:
+    elif isinstance(value, Mapping) and d.xer:  # children of distinct names
+        for i, key in enumerate(value):
             if key != item:
-                raise DecodeError(f"{path}[0]", f"a {item} element", key)
-            items = [inner]
-        elif d.ode and isinstance(inner, list):
+                raise DecodeError(f"{path}[{i}]", f"a {item} element", key)
+        items = list(value.values())  # one item: two would be an XerList
+    elif isinstance(value, Mapping) and len(value) == 1 and d.ode:
+        ((_key, inner),) = value.items()
+        if isinstance(inner, list):
             items = inner
     lo, hi = _SEQ_SIZES[item]
     if items is None:
