@@ -266,3 +266,24 @@ def csv_text() -> str:
     """A two-line multi-MAP text (``MAP,<ms offset>,<ODE JSON>``)."""
     line = json.dumps(ODE_MAP, separators=(",", ":"))
     return f"MAP,0,{line}\nMAP,100,{line}\n"
+
+
+def worst_case_documents(max_bytes: int, max_elements: int) -> dict[str, str]:
+    """Documents at the reader's limits, each of about ``max_bytes`` characters: the
+    costliest text each check lets through, or the costliest it must refuse."""
+    n = max_bytes
+    fill = max_elements - 10  # just under the element bound
+    lane = "<a>" + "1" * 10 + "</a>"
+    return {
+        "xml-1M-empty-elements": "<MapData>" + "<a/>" * ((n - 30) // 4) + "</MapData>",
+        "xml-attribute-flood": "<MapData " + 'a=""' * ((n - 30) // 4) + "/>",
+        "xml-elements-at-bound": "<MapData>" + lane * (fill // 2) + "</MapData>",
+        "xml-one-4MiB-leaf": "<MapData><a>" + "x" * (n - 30) + "</a></MapData>",
+        "xml-entities": "<MapData><a>" + "&amp;" * ((n - 30) // 5) + "</a></MapData>",
+        "json-2M-values": "[" + ",".join(["0"] * ((n - 2) // 2)) + "]",
+        "json-values-at-bound": '{"a": [' + ",".join(["{}"] * (fill // 2)) + "]}",
+        "json-deep-4MiB": "[" * (n // 2) + "]" * (n // 2),
+        "json-one-4MiB-string": '{"a": "' + "x" * (n - 10) + '"}',
+        "json-escapes": '{"a": "' + '\\"' * ((n - 10) // 2) + '"}',
+        "json-big-numbers": "[" + ",".join(["9" * 4000] * (n // 4001)) + "]",
+    }

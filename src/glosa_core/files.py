@@ -7,6 +7,7 @@ functions read a file, bounded in size, and hand its bytes to the readers.
 from __future__ import annotations
 
 import os
+from typing import Final
 
 from glosa_core._check import check_int
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
@@ -22,17 +23,28 @@ from glosa_core.readers import (
 
 __all__ = ["read_map_csv_file", "read_message_file"]
 
+_CHUNK_BYTES: Final = 1 << 20  # 1 MiB read at a time
+
 
 def _read_bounded(path: str | os.PathLike[str], max_bytes: int) -> bytes:
     # An int would be opened as a file descriptor, bytes as a path in another encoding.
     if not isinstance(path, str | os.PathLike):
         raise InvalidInputError("path", "a str or os.PathLike file name", type(path).__name__)
     check_int("max_bytes", max_bytes, 1, 1 << 40)
+    # Read in chunks: read(max_bytes + 1) would allocate the whole bound (256 MiB for the
+    # CSV helper) whatever the file's size.
+    chunks: list[bytes] = []
+    size = 0
     with open(path, "rb") as handle:
-        data = handle.read(max_bytes + 1)
-    if len(data) > max_bytes:
+        while size <= max_bytes:
+            chunk = handle.read(min(_CHUNK_BYTES, max_bytes + 1 - size))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    if size > max_bytes:
         raise DecodeError("(document)", f"at most {max_bytes} bytes", f"more, in {path}")
-    return data
+    return b"".join(chunks)
 
 
 def read_message_file(
