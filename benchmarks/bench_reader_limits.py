@@ -1,0 +1,58 @@
+"""Time and peak memory of the readers on documents at their limits, as a table.
+
+Usage: ``python benchmarks/bench_reader_limits.py [runs]`` (default 3), from the repository
+root with ``src`` on ``PYTHONPATH``. Each document (``tests/_readers_docs.py``,
+``worst_case_documents``) is about 4 MiB (``DEFAULT_MAX_INPUT_BYTES``) and built to be the
+costliest text a check lets through or must refuse. Time is the median of the untraced
+runs; peak memory is that of one run under ``tracemalloc`` (Python allocations, numpy's
+included). The figures quoted in ``docs/robustness.md`` come from this script.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from glosa_core.errors import GlosaError  # noqa: E402
+from glosa_core.readers import (  # noqa: E402
+    DEFAULT_MAX_ELEMENTS,
+    DEFAULT_MAX_INPUT_BYTES,
+    read_message,
+)
+from tests._readers_docs import worst_case_documents  # noqa: E402
+
+
+def _outcome(doc: str) -> str:
+    try:
+        read_message(doc)
+    except GlosaError as exc:
+        return str(exc)[:58]
+    return "read"
+
+
+def main(runs: int) -> None:
+    docs = worst_case_documents(DEFAULT_MAX_INPUT_BYTES, DEFAULT_MAX_ELEMENTS)
+    print(f"| document | MiB | median s ({runs} runs) | peak MiB | outcome |")
+    print("|---|---:|---:|---:|---|")
+    for name, doc in docs.items():
+        times = []
+        for _ in range(runs):
+            start = time.perf_counter()
+            outcome = _outcome(doc)
+            times.append(time.perf_counter() - start)
+        tracemalloc.start()
+        _outcome(doc)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        mib = len(doc.encode("utf-8")) / 2**20
+        median = statistics.median(times)
+        print(f"| {name} | {mib:.1f} | {median:.3f} | {peak / 2**20:.1f} | {outcome} |")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 3)
