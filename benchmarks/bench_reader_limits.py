@@ -18,13 +18,14 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from glosa_core.errors import GlosaError  # noqa: E402
-from glosa_core.readers import (  # noqa: E402
+from tests._readers_docs import worst_case_documents
+
+from glosa_core.errors import GlosaError
+from glosa_core.readers import (
     DEFAULT_MAX_ELEMENTS,
     DEFAULT_MAX_INPUT_BYTES,
     read_message,
 )
-from tests._readers_docs import worst_case_documents  # noqa: E402
 
 
 def _outcome(doc: str) -> str:

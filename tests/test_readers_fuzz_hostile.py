@@ -4,7 +4,8 @@ Property of every test here: whatever the input (bytes flipped, text truncated o
 spliced, a value of the wrong type in any field, nesting of any depth anywhere, any
 declared encoding, duplicate keys, arguments of the wrong type), a reader either returns
 or raises a :class:`~glosa_core.errors.GlosaError`; nothing else escapes, each document
-takes under 2 s and its peak traced memory stays under 64 MiB. Those two figures are
+takes under 2 s (timed untraced) and its peak traced memory (a second, traced read) stays
+under 64 MiB. Those two figures are
 resource bounds (a stuck or exploding read fails), not benchmarks; the figures measured
 at the limits are in ``docs/robustness.md``.
 
@@ -17,12 +18,13 @@ from __future__ import annotations
 
 import copy
 import encodings.aliases
+import functools
 import json
 import os
 import time
 import tracemalloc
-from collections.abc import Callable, Iterator, Mapping
-from contextlib import contextmanager, suppress
+from collections.abc import Callable, Mapping
+from contextlib import suppress
 from pathlib import Path
 from typing import Final
 
@@ -76,29 +78,29 @@ _FUZZ: Final = settings(
 Key = str | int
 
 
-@contextmanager
-def _bounded() -> Iterator[None]:
-    """Run the block as one document: GlosaError is swallowed, anything else escapes;
-    then its time and its peak traced memory are checked against the bounds."""
-    tracemalloc.start()
+def _check(call: Callable[[], object]) -> None:
+    """Read one document: a GlosaError is fine, anything else escapes. The call is made
+    twice: timed (perf_counter) untraced, then under tracemalloc for its peak memory, so
+    that the tracing overhead (several times the read) is not counted as read time."""
     start = time.perf_counter()
-    try:
-        yield
-    except GlosaError:
-        pass
-    finally:
-        elapsed = time.perf_counter() - start
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
+    with suppress(GlosaError):
+        call()
+    elapsed = time.perf_counter() - start
     assert elapsed < TIME_BOUND_S, f"took {elapsed:.2f} s"
+    tracemalloc.start()
+    try:
+        with suppress(GlosaError):
+            call()
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
     assert peak < PEAK_BOUND_BYTES, f"peak {peak / 2**20:.1f} MiB"
 
 
 def _read_all_ways(data: str | bytes | Mapping[str, object]) -> None:
     """The form detected, and each form named, on one document."""
     for form in (None, *MessageForm):
-        with _bounded():
-            read_message(data, form=form)
+        _check(lambda: read_message(data, form=form))  # noqa: B023 (called at once)
 
 
 # ---------------------------------------------------------------- the documents
@@ -230,8 +232,7 @@ def test_byte_flips_in_any_text_raise_only_glosa_errors_within_bounds(
         raw[at] ^= data.draw(st.integers(1, 255))
     _read_all_ways(bytes(raw))
     text = bytes(raw).decode("utf-8", "surrogateescape")  # may hold lone surrogates
-    with _bounded():
-        read_message(text)
+    _check(lambda: read_message(text))
 
 
 @given(name=st.sampled_from(sorted(TEXTS)), data=st.data())
@@ -394,8 +395,7 @@ def test_any_declared_encoding_is_read_only_if_allowed(
         raw = (declaration + body).encode(codec)
     except UnicodeEncodeError:
         return
-    with _bounded():
-        read_message(raw)
+    _check(lambda: read_message(raw))
     if codec == "utf-8" and declared.isascii() and '"' not in declared and "?>" not in declared:
         if allowed:
             read_message(raw)  # the body is ASCII, valid in every allowed encoding
@@ -478,8 +478,7 @@ def test_damaged_multi_map_csv_raises_only_glosa_errors_within_bounds(
             + data.draw(st.sampled_from(["", "\n", ",", "MAP,", '"', "[[[", "\ud800"]))
             + text[b:]
         )
-    with _bounded():
-        read_map_csv(text)
+    _check(lambda: read_map_csv(text))
 
 
 # ---------------------------------------------------------------- argument types
@@ -508,8 +507,7 @@ def test_wrong_argument_types_for_every_reader_are_invalid_input_errors(
         lambda: read_map_csv(a, edition=e),  # type: ignore[arg-type]
     ]
     for call in calls:
-        with _bounded():
-            call()
+        _check(call)
     with pytest.raises(InvalidInputError):
         read_message(XER_SPAT, edition=e)  # type: ignore[arg-type]
 
@@ -534,10 +532,8 @@ def test_file_helpers_read_hostile_files_with_only_glosa_errors(tmp_path: Path) 
         for damaged in (text[: len(text) // 2], text.replace("<", "\x00", 3), "\ufeff" + text):
             path = tmp_path / f"{name}.txt"
             path.write_bytes(damaged.encode("utf-8", "surrogatepass"))
-            with _bounded():
-                read_message_file(path)
-            with _bounded():
-                read_map_csv_file(path)
+            _check(functools.partial(read_message_file, path))
+            _check(functools.partial(read_map_csv_file, path))
 
 
 # ---------------------------------------------------------------- at the limits

@@ -36,11 +36,10 @@ _SURROGATE: Final = re.compile("[\ud800-\udfff]")
 _CHUNK_BYTES: Final = 1 << 18  # bytes scanned per step of the depth scan: 256 KiB
 _QUOTE: Final = 0x22
 _COMMA: Final = 0x2C
-# +1 for an opening bracket, -1 for a closing one, 0 for any other byte. UTF-8 encodes
-# every non-ASCII character with bytes >= 0x80, so no other character can look like one.
-_STEP: Final = np.zeros(256, dtype=np.int8)
-_STEP[[ord("["), ord("{")]] = 1
-_STEP[[ord("]"), ord("}")]] = -1
+_OPEN: Final = 0x7B  # "{", and "[" once 0x20 is or-ed in
+_CLOSE: Final = 0x7D  # "}", and "]" likewise
+# UTF-8 encodes every non-ASCII character with bytes >= 0x80, so no byte of one can look
+# like a quote, a bracket or a comma, even with 0x20 or-ed in.
 
 
 def decode_text(data: str | bytes, max_bytes: int) -> str:
@@ -60,7 +59,8 @@ def decode_text(data: str | bytes, max_bytes: int) -> str:
 
 def _scan(raw: bytes) -> tuple[int, int]:
     """``(deepest nesting, values)`` of JSON text encoded as UTF-8, outside strings, where
-    values is the number of brackets and commas plus one, at least the number of values."""
+    values is the number of opening brackets and commas plus one (at least the number of
+    values). Only the quotes, brackets and commas of each chunk are looked at."""
     depth = 0
     deepest = 0
     quotes = 0
@@ -69,15 +69,23 @@ def _scan(raw: bytes) -> tuple[int, int]:
         chunk: npt.NDArray[np.uint8] = np.frombuffer(
             raw, dtype=np.uint8, count=min(_CHUNK_BYTES, len(raw) - start), offset=start
         )
-        is_quote = chunk == _QUOTE
+        # "[" | 0x20 is "{" and "]" | 0x20 is "}", and no other byte maps onto either.
+        folded = chunk | np.uint8(0x20)
+        marks = chunk[
+            (chunk == _QUOTE) | (chunk == _COMMA) | (folded == _OPEN) | (folded == _CLOSE)
+        ]
+        if marks.size == 0:
+            continue
+        is_quote = marks == _QUOTE
         outside = ((np.cumsum(is_quote, dtype=np.int64) + quotes) & 1) == 0
-        steps = np.where(outside, _STEP[chunk], np.int8(0))
-        levels = np.cumsum(steps, dtype=np.int64) + depth
+        folded_marks = marks | np.uint8(0x20)
+        opening = outside & (folded_marks == _OPEN)
+        steps = opening.astype(np.int64) - (outside & (folded_marks == _CLOSE)).astype(np.int64)
+        levels = np.cumsum(steps) + depth
         deepest = max(deepest, int(levels.max()))
         depth = int(levels[-1])
         quotes += int(np.count_nonzero(is_quote))
-        separators += int(np.count_nonzero(outside & (_STEP[chunk] > 0)))
-        separators += int(np.count_nonzero(outside & (chunk == _COMMA)))
+        separators += int(np.count_nonzero(opening | (outside & (marks == _COMMA))))
     return deepest, separators + 1
 
 
