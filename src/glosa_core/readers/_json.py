@@ -51,7 +51,7 @@ def decode_text(data: str | bytes, max_bytes: int) -> str:
             return data.decode("utf-8-sig")
         except UnicodeDecodeError as exc:
             raise DecodeError("(document)", "UTF-8 text", str(exc)) from None
-    lone = _SURROGATE.search(data)
+    lone = None if data.isascii() else _SURROGATE.search(data)
     if lone is not None:
         raise DecodeError("(document)", "text without lone surrogates", lone.group())
     return data.removeprefix("\ufeff")
@@ -134,10 +134,8 @@ class _Duplicated(dict[str, object]):
         self.duplicate = duplicate
 
 
-def _object(pairs: list[tuple[str, object]]) -> dict[str, object]:
-    obj = dict(pairs)
-    if len(obj) == len(pairs):
-        return obj
+def _duplicated(pairs: list[tuple[str, object]]) -> _Duplicated:
+    """The object of ``pairs``, which hold a key twice, marked with that key."""
     seen: set[str] = set()
     for key, _ in pairs:
         if key in seen:
@@ -166,19 +164,21 @@ def parse_json(text: str, max_depth: int, max_elements: int) -> Mapping[str, obj
     refusal = json_shape_refusal(text, max_depth, max_elements)
     if refusal is not None:
         raise refusal
-    duplicates = False
+    found: list[_Duplicated] = []
 
     def hook(pairs: list[tuple[str, object]]) -> dict[str, object]:
-        nonlocal duplicates
-        obj = _object(pairs)
-        duplicates = duplicates or isinstance(obj, _Duplicated)
-        return obj
+        obj = dict(pairs)
+        if len(obj) == len(pairs):
+            return obj
+        marked = _duplicated(pairs)
+        found.append(marked)
+        return marked
 
     try:
         tree: object = json.loads(text, parse_constant=_reject_constant, object_pairs_hook=hook)
     except (ValueError, RecursionError) as exc:  # RecursionError: never at max_depth <= 10^4
         raise DecodeError("(document)", "a JSON object", str(exc)[:200]) from None
-    if duplicates:
+    if found:
         where = _duplicate_path(tree)
         assert where is not None
         path, key = where

@@ -186,7 +186,7 @@ def parse_xer(
         expected = f"at most {max_elements} XML elements and attributes ('<' and '=')"
         raise DecodeError("(document)", expected, markup)
     if isinstance(data, str):
-        lone = _SURROGATE.search(data)
+        lone = None if data.isascii() else _SURROGATE.search(data)
         if lone is not None:
             raise DecodeError("(document)", "text without lone surrogates", lone.group())
         # Already decoded: expat reads it as the UTF-8 it is passed in, whatever the
