@@ -260,12 +260,8 @@ def test_map_file_with_an_unusable_encoding_is_one_line_naming_the_file(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     data = f'<?xml version="1.0" encoding="{encoding}"?><MapData/>'.encode("ascii")
-    try:
+    with pytest.raises(GlosaError):  # the readers refuse it (issue 13 item 3)
         read_message(data)
-    except GlosaError:
-        pass
-    except Exception as exc:  # probing what the readers raise today
-        pytest.skip(f"the readers raise {type(exc).__name__} for {encoding} (issue 13 item 3)")
     bad = tmp_path / "map.xml"
     bad.write_bytes(data)
     drive = _drive(tmp_path, f"{HEADER}\n{FIX}\n")
