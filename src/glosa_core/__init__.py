@@ -6,6 +6,9 @@ band. Units are in the names (``_m``, ``_mps``, ``_s``, ``_deg``, ``_ds``, ``_cm
 conventions are written once in ``docs/conventions.md``.
 """
 
+import importlib.machinery as _machinery
+
+from glosa_core import timemark as _timemark_module
 from glosa_core.app import (
     AppConfig,
     AppState,
@@ -117,7 +120,12 @@ from glosa_core.vectors import (
 
 __version__ = "0.1.0"
 
+#: ``True`` when the mypyc-compiled core modules are in use (a wheel built with
+#: ``GLOSA_CORE_COMPILE=1``), ``False`` for the pure-Python build; see docs/performance.md.
+COMPILED: bool = (_timemark_module.__file__ or "").endswith(tuple(_machinery.EXTENSION_SUFFIXES))
+
 __all__ = [
+    "COMPILED",
     "DEFAULT_EDITION",
     "DEFAULT_PAST_TOLERANCE_S",
     "AdviceReason",

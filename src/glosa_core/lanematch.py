@@ -520,6 +520,7 @@ def match_lane_array(
     ([5, -1], [0, 3])
     """
     e, n = _positions(east_m, north_m)
+    h: FloatArray  # annotated: numpy's stubs type np.full(e.shape) as 0-d, which mypyc enforces
     if heading_deg is None:
         h = np.full(e.shape, np.nan)
     else:
