@@ -46,6 +46,7 @@ from glosa_core.spat import (
     Spat,
     TimeChangeDetails,
 )
+from tests._build import raises_wrong_type
 from tests._samples import require_sample
 
 E16 = J2735Edition.J2735_2016
@@ -291,7 +292,7 @@ def test_no_map_stale_map_and_no_lane() -> None:
 
 
 def test_bad_arguments_raise_invalid_input() -> None:
-    with pytest.raises(InvalidInputError, match="fix"):
+    with raises_wrong_type("fix"):
         evaluate("fix", (), [], AppState(), CONFIG)  # type: ignore[arg-type]
     with pytest.raises(InvalidInputError, match="speed_mps"):
         Fix(time_unix_s=T0, lat_deg=40.0, lon_deg=-83.0, speed_mps=-1.0)

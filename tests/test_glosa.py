@@ -26,6 +26,7 @@ from glosa_core import (
     glosa_band_array,
     rlvw_warning,
 )
+from tests._build import ARGUMENT_ERRORS, raises_wrong_type
 
 G, Y, R = SignalColor.GREEN, SignalColor.YELLOW, SignalColor.RED
 PAPER = GlosaOptions.paper()
@@ -334,7 +335,7 @@ def test_band_array_rejects_bad_entries_and_broadcasts() -> None:
         glosa_band_array([1.0, 0.0], 0.0, 0.0, 1.0, speed_limit_mps=10.0)
     with pytest.raises(InvalidInputError, match=r"window_start_s\[0\]"):
         glosa_band_array(1.0, 0.0, np.nan, 1.0, speed_limit_mps=10.0)
-    with pytest.raises(InvalidInputError, match="options"):
+    with raises_wrong_type("options"):
         glosa_band_array(1.0, 0.0, 0.0, 1.0, speed_limit_mps=10.0, options=None)  # type: ignore[arg-type]
 
 
@@ -363,7 +364,7 @@ def test_property_only_invalid_input_error_escapes(
     color: object, d: object, v: object, limit: object, times: list[object], conf: object
 ) -> None:
     """For arbitrary arguments glosa_advice returns a SpeedAdvice or raises
-    InvalidInputError, nothing else."""
+    InvalidInputError (or, compiled, mypyc's TypeError for another type), nothing else."""
     t_min, t_max, t_likely, t_next, t_y, t_r, t_g = times
     try:
         result = glosa_advice(
@@ -380,7 +381,7 @@ def test_property_only_invalid_input_error_escapes(
             red_s=t_r,  # type: ignore[arg-type]
             green_s=t_g,  # type: ignore[arg-type]
         )
-    except InvalidInputError:
+    except ARGUMENT_ERRORS:
         return
     assert isinstance(result, SpeedAdvice)
 
@@ -417,7 +418,7 @@ def test_options_are_validated() -> None:
         GlosaOptions(accel_mps2=0.0)
     with pytest.raises(InvalidInputError, match="min_advisory_speed_mps"):
         GlosaOptions(min_advisory_speed_mps=0.0)
-    with pytest.raises(InvalidInputError, match="timing"):
+    with raises_wrong_type("timing"):
         GlosaOptions(timing="robust")  # type: ignore[arg-type]
     with pytest.raises(InvalidInputError, match="min_speed_mps"):
         SpeedBand(min_speed_mps=5.0, max_speed_mps=4.0)

@@ -22,6 +22,7 @@ from glosa_core import (
     signal_color,
 )
 from glosa_core.rlvw import ITE_DECEL_MPS2, ITE_REACTION_TIME_S
+from tests._build import ARGUMENT_ERRORS, bool_converted_when_compiled, wrong_type_when_compiled
 
 G, Y, R = SignalColor.GREEN, SignalColor.YELLOW, SignalColor.RED
 NOT_TIMED = [c for c in SignalColor if not c.is_timed]
@@ -122,14 +123,18 @@ def test_row_r9_untimed_colours_no_warning(color: SignalColor) -> None:
         ((G, 50.0, math.nan, 5.0), "speed_mps"),
         ((G, 50.0, math.inf, 5.0), "speed_mps"),
         ((G, 50.0, -0.1, 5.0), "speed_mps"),
-        ((G, 50.0, True, 5.0), "speed_mps"),
+        pytest.param((G, 50.0, True, 5.0), "speed_mps", marks=bool_converted_when_compiled),
         ((G, 50.0, 10.0, math.nan), "remaining_s"),
         ((G, 50.0, 10.0, -math.inf), "remaining_s"),
-        ((G, 50.0, 10.0, "5"), "remaining_s"),
+        pytest.param((G, 50.0, 10.0, "5"), "remaining_s", marks=wrong_type_when_compiled),
         ((G, 50.0, 10.0, 5.0, -1.0), "yellow_s"),
         ((G, 50.0, 10.0, 5.0, math.inf), "yellow_s"),
-        (("green", 50.0, 10.0, 5.0), "color"),
-        ((MovementPhaseState.PROTECTED_MOVEMENT_ALLOWED, 50.0, 10.0, 5.0), "color"),
+        pytest.param(("green", 50.0, 10.0, 5.0), "color", marks=wrong_type_when_compiled),
+        pytest.param(
+            (MovementPhaseState.PROTECTED_MOVEMENT_ALLOWED, 50.0, 10.0, 5.0),
+            "color",
+            marks=wrong_type_when_compiled,
+        ),
     ],
 )
 def test_row_r10_invalid_input_raises(args: tuple[object, ...], parameter: str) -> None:
@@ -223,11 +228,11 @@ def test_property_only_invalid_input_error_escapes(
     color: object, d: object, v: object, t: object, y: object
 ) -> None:
     """For arbitrary arguments the functions return a bool / assessment or raise
-    InvalidInputError, nothing else."""
+    InvalidInputError (or, compiled, mypyc's TypeError for another type), nothing else."""
     for func in (rlvw_warning, rlvw_assessment):
         try:
             result = func(color, d, v, t, y)  # type: ignore[arg-type]
-        except InvalidInputError:
+        except ARGUMENT_ERRORS:
             continue
         assert result is not None
 

@@ -26,6 +26,7 @@ from glosa_core import (
     time_mark_seconds,
     time_mark_seconds_array,
 )
+from tests._build import ARGUMENT_ERRORS, bool_converted_when_compiled, wrong_type_when_compiled
 
 E16 = J2735Edition.J2735_2016
 E23 = J2735Edition.J2735_2023
@@ -94,7 +95,14 @@ def test_2016_leap_second_marks_are_ordinary_values() -> None:
     assert time_mark_seconds(35991, edition=E16) == pytest.approx(3599.1)
 
 
-@pytest.mark.parametrize("bad", [True, False, 1.0, "100", None, 22120.5])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        pytest.param(True, marks=bool_converted_when_compiled),
+        pytest.param(False, marks=bool_converted_when_compiled),
+        *(pytest.param(bad, marks=wrong_type_when_compiled) for bad in (1.0, "100", None, 22120.5)),
+    ],
+)
 def test_non_integer_marks_are_refused(bad: object) -> None:
     with pytest.raises(InvalidInputError):
         time_mark_seconds(bad, edition=E16)  # type: ignore[arg-type]
@@ -276,17 +284,18 @@ anything = st.one_of(
 @settings(max_examples=300, deadline=None)
 @given(mark=anything, now=anything, tol=anything)
 def test_property_only_documented_exceptions_escape(mark: object, now: object, tol: object) -> None:
-    """For any int, float, None or string input only InvalidInputError escapes."""
+    """For any int, float, None or string input only InvalidInputError escapes (and, in the
+    compiled build, mypyc's TypeError for another type than the annotated one)."""
     for ed in EDITIONS:
-        with contextlib.suppress(InvalidInputError):
+        with contextlib.suppress(*ARGUMENT_ERRORS):
             time_mark_seconds(mark, edition=ed)  # type: ignore[arg-type]
-        with contextlib.suppress(InvalidInputError):
+        with contextlib.suppress(*ARGUMENT_ERRORS):
             seconds_until(mark, now, edition=ed, past_tolerance_s=tol)  # type: ignore[arg-type]
-        with contextlib.suppress(InvalidInputError):
+        with contextlib.suppress(*ARGUMENT_ERRORS):
             seconds_since(mark, now, edition=ed, future_tolerance_s=tol)  # type: ignore[arg-type]
-        with contextlib.suppress(InvalidInputError):
+        with contextlib.suppress(*ARGUMENT_ERRORS):
             encode_time_mark(mark, now, edition=ed)  # type: ignore[arg-type]
-    with contextlib.suppress(InvalidInputError):
+    with contextlib.suppress(*ARGUMENT_ERRORS):
         message_time_unix(moy=mark, timestamp_ms=now, receive_unix_s=tol)  # type: ignore[arg-type]
 
 
