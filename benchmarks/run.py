@@ -4,6 +4,7 @@ Usage::
 
     python benchmarks/run.py            # full run (a few minutes on 2 cores)
     python benchmarks/run.py --quick    # a fast run (seconds): fewer calls, N up to 1e4
+    python benchmarks/run.py --compare-compiled .venv-compiled/bin/python   # pure vs mypyc
 
 Per-call figures are the median and 90th percentile of single calls timed with
 ``time.perf_counter_ns`` over seeded inputs (the timer's own cost is the first row).
@@ -594,8 +595,17 @@ def _table(rows: Sequence[Row]) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="a fast run (seconds)")
+    parser.add_argument(
+        "--compare-compiled",
+        metavar="PYTHON",
+        help="instead: this build and the compiled one side by side (compare_builds.py)",
+    )
     args = parser.parse_args(argv)
     quick = bool(args.quick)
+    if args.compare_compiled:
+        import compare_builds
+
+        return compare_builds.compare(sys.executable, args.compare_compiled, quick=quick, passes=3)
     n_fixes = 300 if quick else 3000
     rounds = 1 if quick else 5
     sizes = (1_000, 10_000) if quick else (1_000, 10_000, 100_000, 1_000_000)
