@@ -33,9 +33,10 @@ echo "compiled build: $(basename "${wheel[0]}") in $((SECONDS - start)) s"
 rm -rf "$CVENV"
 python3 -m venv "$CVENV"
 "$CVENV/bin/python" -m pip install --quiet "${wheel[0]}[dev,plot,sumo]"
-# Only tests/ (the doctests run in the pure stage: mypyc keeps no docstrings). pytest puts
-# the project root on sys.path for the tests package, not src/, so glosa_core comes from
-# the compiled wheel; tests/test_compiled_build.py checks that with GLOSA_EXPECT_COMPILED.
-GLOSA_EXPECT_COMPILED=1 "$CVENV/bin/python" -m pytest -p no:cacheprovider tests
+# Only tests/ (the doctests run in the pure stage: mypyc keeps no docstrings), with this
+# script's pytest options. pytest puts the project root on sys.path for the tests package,
+# not src/, so glosa_core comes from the compiled wheel; tests/test_compiled_build.py checks
+# that with GLOSA_EXPECT_COMPILED.
+GLOSA_EXPECT_COMPILED=1 "$CVENV/bin/python" -m pytest -p no:cacheprovider tests "$@"
 "$CVENV/bin/python" scripts/compare_builds.py "$VENV/bin/glosa-core" "$CVENV/bin/glosa-core"
 echo "compiled build, tests and comparison: $((SECONDS - start)) s"
