@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import platform
 import statistics
 import subprocess
 import sys
@@ -83,7 +85,13 @@ def compare(pure: str, compiled: str, *, quick: bool, passes: int) -> int:
     def med(build: str, name: str) -> float:
         return statistics.median(r[name] for r in runs[build])
 
+    sys.path.insert(0, str(HERE))
+    import run
+
     print(f"## Pure and compiled build side by side ({passes} alternating passes, medians)")
+    print(f"- CPU: {run._cpu_model()}, {os.cpu_count()} logical cores")
+    print(f"- {platform.python_implementation()} {platform.python_version()}, mode: ", end="")
+    print("quick" if quick else "full")
     print(f"- pure: {pure}\n- compiled: {compiled}")
     print(f"\n| {'figure (one call)':<48} | {'pure us':>8} | {'compiled us':>11} | {'ratio':>6} |")
     print(f"|{'-' * 50}|{'-' * 10}|{'-' * 13}|{'-' * 8}|")
