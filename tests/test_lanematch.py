@@ -467,8 +467,8 @@ def test_default_heading_tolerance_is_45_degrees() -> None:
 
 
 def test_scalar_equals_array_twin_on_a_lattice_over_every_cell_tier() -> None:
-    """A 1.7 m lattice over the whole 12110 grid (empty cells, small and full candidate
-    tiers, outside the grid) gives the scalar results element by element."""
+    """A 1.7 m lattice over the whole 12110 grid (cells not stored, stored cells of many
+    shapes, outside the grid) gives the scalar results element by element."""
     c = _compiled_12110()
     index = c.segment_index[LaneFilter.INGRESS]
     g = index.grid
@@ -477,8 +477,12 @@ def test_scalar_equals_array_twin_on_a_lattice_over_every_cell_tier() -> None:
     e, n = (a.ravel() for a in np.meshgrid(xs, ys))
     h = np.where(np.arange(e.size) % 7 == 0, np.nan, (np.arange(e.size) * 37.0) % 360.0)
     r = match_lane_array(c, e, n, h)
-    tiers = {int(index.tier[k]) if k >= 0 else -1 for k in g.flat_index_array(e, n).tolist()}
-    assert tiers == {-1, 0, 1, 2}
+    kinds = set()
+    for k in g.flat_index_array(e, n).tolist():
+        row = int(index.row_of_cell[k]) if k >= 0 else -2
+        kinds.add(row if row < 0 else int(index.shape[row]))
+    assert {-2, -1} <= kinds  # outside the grid; a cell of the grid with no candidates
+    assert len(kinds) >= 8  # and stored cells of many shapes
     for i in range(e.size):
         hi = None if math.isnan(h[i]) else float(h[i])
         m = match_lane(c, float(e[i]), float(n[i]), hi)

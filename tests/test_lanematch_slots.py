@@ -47,13 +47,15 @@ def test_every_cell_shape_of_12110_gives_the_scalar_result_exactly() -> None:
     c = _compiled_12110()
     index = c.segment_index[LaneFilter.INGRESS]
     g = index.grid
-    cells = np.nonzero(index.shape > 0)[0]
+    cells = np.nonzero(index.row_of_cell >= 0)[0]
     ix, iy = cells // g.ny, cells % g.ny
     fractions = ((0.5, 0.5), (0.1, 0.8), (0.93, 0.27))
     e = np.concatenate([g.x0_m + (ix + fx) * g.cell_m for fx, _ in fractions])
     n = np.concatenate([g.y0_m + (iy + fy) * g.cell_m for _, fy in fractions])
     h = np.where(np.arange(e.size) % 5 == 0, np.nan, (np.arange(e.size) * 53.0) % 360.0)
-    assert set(index.shape[g.flat_index_array(e, n)].tolist()) == set(index.shape[cells].tolist())
+    rows = index.row_of_cell[g.flat_index_array(e, n)]
+    assert rows.min() >= 0
+    assert set(index.shape[rows].tolist()) == set(index.shape.tolist())
     r = match_lane_array(c, e, n, h)
     for i in range(0, e.size, 7):
         _assert_element_equals_scalar(r, i, float(e[i]), float(n[i]), float(h[i]))

@@ -29,7 +29,10 @@ Compiled intersection
 ---------------------
 :func:`compile_intersection` places every lane once and stores the segments and nodes in
 flat arrays plus two uniform grids (see :class:`CompiledIntersection`), so that a match
-looks at the few segments near the vehicle.
+looks at the few segments near the vehicle. Both grids are sized by what they index, not
+by the MAP's extent: the segment grid stores candidate lists only for the cells near some
+segment (at most :func:`_segment_entry_budget` entries), the node grid holds each distinct
+node once.
 """
 
 from __future__ import annotations
@@ -67,8 +70,12 @@ ROTATE_XY_DEG_PER_UNIT: Final = 0.0125  # DE_Angle unit
 SCALE_PER_UNIT: Final = 0.0005  # DE_Scale_B12 unit (0.05 %)
 DEFAULT_SEARCH_RADIUS_M: Final = 6.0  # segments farther than this are never matched
 DEFAULT_CELL_M: Final = 5.0  # grid cell size
-_MAX_CELLS: Final = 400_000  # cell_m grows until the grid has at most this many cells
-_NODE_GRID_MARGIN_M: Final = 100.0  # the node grid reaches this far beyond the nodes
+_ENTRIES_PER_SEGMENT: Final = 64  # candidate-box cells per segment, at most (plus fixed)
+_ENTRIES_FIXED: Final = 65536
+_GRID_CELLS_PER_SEGMENT: Final = 64  # grid cells per segment, at most (plus fixed; 4 bytes each)
+_GRID_CELLS_FIXED: Final = 65536
+_BUILD_BLOCK: Final = 1 << 18  # (segment, cell) pairs tested per block (bounds memory)
+_SHAPE_BASE: Final = 1024  # a cell's shape code: lanes * _SHAPE_BASE + segments
 _FAR_M: Final = 1.0e12  # coordinate of the padding segment / node (never nearest)
 
 
@@ -313,23 +320,6 @@ class _Grid:
         iy = np.where(inside, fy, 0.0).astype(np.int64)
         return np.where(inside, ix * self.ny + iy, -1)
 
-    def centres(self) -> tuple[FloatArray, FloatArray]:
-        """Cell centres, flat order."""
-        ix, iy = np.meshgrid(np.arange(self.nx), np.arange(self.ny), indexing="ij")
-        cx = self.x0_m + (ix.ravel() + 0.5) * self.cell_m
-        cy = self.y0_m + (iy.ravel() + 0.5) * self.cell_m
-        return cx.astype(np.float64), cy.astype(np.float64)
-
-
-def _make_grid(x_min: float, y_min: float, x_max: float, y_max: float, cell_m: float) -> _Grid:
-    cell = cell_m
-    while True:
-        nx = max(1, math.ceil((x_max - x_min) / cell))
-        ny = max(1, math.ceil((y_max - y_min) / cell))
-        if nx * ny <= _MAX_CELLS:
-            return _Grid(x0_m=x_min, y0_m=y_min, cell_m=cell, nx=nx, ny=ny)
-        cell *= 2.0
-
 
 # One candidate segment in a cell: (segment index, ax_m, ay_m, dx_m, dy_m, len2_m2).
 _SegmentRow = tuple[int, float, float, float, float, float]
@@ -338,44 +328,79 @@ _SegmentRow = tuple[int, float, float, float, float, float]
 @final
 @dataclass(frozen=True, slots=True, kw_only=True)
 class _SegmentIndex:
-    """Candidate segments per cell for one lane filter.
+    """Candidate segments per cell for one lane filter, stored for the cells that have any.
 
-    ``cells[k]``: tuple of ``(lane_index, segments)`` for cell ``k``, each segment a row
-    ``(s, ax_m, ay_m, dx_m, dy_m, len2_m2)`` (copied for the scalar loop); lanes and
-    segments ascending: every segment within the search radius of some point of the cell.
-    ``dense``: the same as an ``(ncells, L, S)`` array padded with the padding segment.
-    ``tier``: 0 for a cell without candidates, 1 if they fit
-    ``small_dense`` (at most 3 lanes of at most 2 segments, the common case), 2 otherwise.
-    For the array twin, slot by slot: ``slot_params`` is ``(5, L, S, ncells)`` (ax, ay, dx,
-    dy, len2 of candidate slot (lane j, segment i) of every cell, contiguous over cells),
-    ``slot_segments`` the ``(L, S, ncells)`` segment ids, and ``shape`` the cell's own
-    ``lanes * 1024 + segments`` (lanes, and most segments of one lane; 0 when empty), so each
-    position computes only its cell's slots.
-    The grid covers the segments' bounding box grown by the search radius, so no segment
-    is within the radius of a point outside it.
+    The grid covers the segments' bounding box grown by the search radius (no segment is
+    within the radius of a point outside it). A cell's candidates are every segment of the
+    filter whose distance to the cell's centre is at most the search radius plus half the
+    cell's diagonal (so every segment within the radius of some point of the cell), lanes
+    and segments ascending. Only cells with candidates are stored ("rows"):
+
+    ``cells``: for the scalar matcher, flat cell index -> tuple of ``(lane_index,
+    segments)``, each segment a row ``(s, ax_m, ay_m, dx_m, dy_m, len2_m2)``; an absent
+    cell has no candidates. ``row_of_cell``: ``(nx*ny,)`` int32, the row of a cell or -1.
+    ``shape``: per row, ``lanes * 1024 + segments`` (lanes, and most segments of one lane).
+    For the array twin, rows are grouped by shape: ``slot_params[code]`` is ``(5, L, S, m)``
+    (ax, ay, dx, dy, len2 of candidate slot (lane j, segment i) of the ``m`` rows of that
+    shape, padded with the padding segment), ``slot_segments[code]`` the ``(L, S, m)``
+    segment ids, and ``slot_of_row`` a row's column in its shape's arrays.
+    ``entries`` is the number of stored (cell, segment) candidates.
+
+    Size: the cell size starts at ``cell_m`` and doubles until the grid has at most
+    :func:`_segment_grid_cell_budget` cells and the segments' candidate boxes at most
+    :func:`_segment_entry_budget` cells in all, so the index is bounded by a function of
+    the number of segments, whatever the MAP's extent or node sizes.
     """
 
     grid: _Grid
-    cells: tuple[tuple[tuple[int, tuple[_SegmentRow, ...]], ...], ...]
-    dense: IntArray
-    tier: npt.NDArray[np.int8]
-    small_dense: IntArray
-    slot_params: npt.NDArray[np.float64]
-    slot_segments: IntArray
+    cells: dict[int, tuple[tuple[int, tuple[_SegmentRow, ...]], ...]]
+    row_of_cell: npt.NDArray[np.int32]
     shape: npt.NDArray[np.int32]
+    slot_of_row: IntArray
+    slot_params: dict[int, FloatArray]
+    slot_segments: dict[int, IntArray]
+    entries: int
 
 
 @final
 @dataclass(frozen=True, slots=True, kw_only=True)
 class _NodeIndex:
-    """Candidate nodes per cell for one lane filter: every node that can be the nearest
-    for some point of the cell, ascending. ``dense`` is ``(ncells + 1, K)`` padded with the
-    padding node. ``all_nodes`` (every node of the filter) serves points outside the grid."""
+    """The nodes of one lane filter in a uniform grid, for the nearest-node search.
+
+    ``unique_nodes``: the filter's nodes ascending, each node that coincides exactly with
+    an earlier one left out (it can never be the nearest: the first in message order wins
+    a tie). ``starts``/``nodes``: CSR arrays over the grid's flat cells (cell ``k`` holds
+    ``nodes[starts[k]:starts[k + 1]]``, ascending). The cell size is chosen from the
+    nodes' extent and count so the grid has at most about three cells per unique node.
+    """
 
     grid: _Grid
-    cells: tuple[tuple[int, ...], ...]
-    all_nodes: tuple[int, ...]
-    dense: IntArray
+    unique_nodes: tuple[int, ...]
+    unique_array: IntArray
+    starts: tuple[int, ...]
+    nodes: tuple[int, ...]
+
+
+def _segment_entry_budget(n_segments: int) -> int:
+    """Most candidate-box cells (so stored entries) a segment index may hold.
+
+    Examples
+    --------
+    >>> _segment_entry_budget(100)
+    10496
+    """
+    return _ENTRIES_PER_SEGMENT * n_segments + _ENTRIES_FIXED
+
+
+def _segment_grid_cell_budget(n_segments: int) -> int:
+    """Most grid cells (the ``row_of_cell`` table) a segment index may have.
+
+    Examples
+    --------
+    >>> _segment_grid_cell_budget(100)
+    5696
+    """
+    return _GRID_CELLS_PER_SEGMENT * n_segments + _GRID_CELLS_FIXED
 
 
 @final
@@ -445,6 +470,16 @@ def _lane_in(filt: LaneFilter, lane: Lane) -> bool:
     return lane.is_ingress and lane.lane_type is LaneType.VEHICLE
 
 
+def _segment_boxes(
+    lo: FloatArray, hi: FloatArray, origin: float, cell: float, n: int, reach: float
+) -> tuple[IntArray, IntArray]:
+    """First and last cell along one axis of each segment's box grown by ``reach`` (one
+    cell of margin each side against rounding), clipped to ``[0, n)``."""
+    first = np.floor((lo - reach - origin) / cell).astype(np.int64) - 1
+    last = np.floor((hi + reach - origin) / cell).astype(np.int64) + 1
+    return np.clip(first, 0, n - 1), np.clip(last, 0, n - 1)
+
+
 def _segment_index(
     filt: LaneFilter,
     lanes: list[Lane],
@@ -454,79 +489,129 @@ def _segment_index(
     cell_m: float,
 ) -> _SegmentIndex:
     n_seg = len(seg_lane)
-    chosen = [s for s in range(n_seg) if _lane_in(filt, lanes[seg_lane[s]])]
-    ax, ay = arrays["seg_ax_m"][:n_seg], arrays["seg_ay_m"][:n_seg]
-    bx, by = ax + arrays["seg_dx_m"][:n_seg], ay + arrays["seg_dy_m"][:n_seg]
-    if chosen:
-        pts_x = np.concatenate([ax[chosen], bx[chosen]])
-        pts_y = np.concatenate([ay[chosen], by[chosen]])
-        lo_x, hi_x = float(pts_x.min()) - radius_m, float(pts_x.max()) + radius_m
-        lo_y, hi_y = float(pts_y.min()) - radius_m, float(pts_y.max()) + radius_m
+    chosen = np.array([s for s in range(n_seg) if _lane_in(filt, lanes[seg_lane[s]])], np.int64)
+    m = int(chosen.size)
+    ax = arrays["seg_ax_m"][chosen].astype(np.float64)
+    ay = arrays["seg_ay_m"][chosen].astype(np.float64)
+    dx = arrays["seg_dx_m"][chosen].astype(np.float64)
+    dy = arrays["seg_dy_m"][chosen].astype(np.float64)
+    bx, by = ax + dx, ay + dy
+    x_min, x_max = np.minimum(ax, bx), np.maximum(ax, bx)
+    y_min, y_max = np.minimum(ay, by), np.maximum(ay, by)
+    if m:
+        lo_x, hi_x = float(x_min.min()) - radius_m, float(x_max.max()) + radius_m
+        lo_y, hi_y = float(y_min.min()) - radius_m, float(y_max.max()) + radius_m
     else:
         lo_x = lo_y = -1.0
         hi_x = hi_y = 1.0
-    grid = _make_grid(lo_x, lo_y, hi_x, hi_y, cell_m)
-    per_cell: list[dict[int, list[int]]] = [{} for _ in range(grid.nx * grid.ny)]
-    half_diag = grid.cell_m * math.sqrt(0.5)
-    for s in chosen:
-        # Cells whose centre lies within radius + half a diagonal of the segment.
-        x_lo = max(0, int((min(ax[s], bx[s]) - radius_m - grid.x0_m) / grid.cell_m) - 1)
-        x_hi = min(grid.nx - 1, int((max(ax[s], bx[s]) + radius_m - grid.x0_m) / grid.cell_m) + 1)
-        y_lo = max(0, int((min(ay[s], by[s]) - radius_m - grid.y0_m) / grid.cell_m) - 1)
-        y_hi = min(grid.ny - 1, int((max(ay[s], by[s]) + radius_m - grid.y0_m) / grid.cell_m) + 1)
-        ix, iy = np.meshgrid(np.arange(x_lo, x_hi + 1), np.arange(y_lo, y_hi + 1), indexing="ij")
-        cx = grid.x0_m + (ix.ravel() + 0.5) * grid.cell_m
-        cy = grid.y0_m + (iy.ravel() + 0.5) * grid.cell_m
-        dx, dy = bx[s] - ax[s], by[s] - ay[s]
-        t = np.clip(((cx - ax[s]) * dx + (cy - ay[s]) * dy) / (dx * dx + dy * dy), 0.0, 1.0)
-        d = np.hypot(cx - (ax[s] + t * dx), cy - (ay[s] + t * dy))
-        near = d <= radius_m + half_diag + 1e-9
-        for k in (ix.ravel() * grid.ny + iy.ravel())[near].tolist():
-            per_cell[k].setdefault(seg_lane[s], []).append(s)
+    # The cell size: cell_m, doubled until the grid and the candidate boxes fit the budgets.
+    cell = cell_m
+    while True:
+        nx = math.floor((hi_x - lo_x) / cell) + 1  # the far edge hi itself is inside
+        ny = math.floor((hi_y - lo_y) / cell) + 1
+        reach = radius_m + cell * math.sqrt(0.5)
+        x_lo, x_hi = _segment_boxes(x_min, x_max, lo_x, cell, nx, reach)
+        y_lo, y_hi = _segment_boxes(y_min, y_max, lo_y, cell, ny, reach)
+        box = (x_hi - x_lo + 1) * (y_hi - y_lo + 1)
+        if nx * ny <= _segment_grid_cell_budget(m) and int(box.sum()) <= _segment_entry_budget(m):
+            break
+        cell *= 2.0
+    grid = _Grid(x0_m=lo_x, y0_m=lo_y, cell_m=cell, nx=nx, ny=ny)
+    # Every (segment, cell) of the boxes, in blocks, kept if the cell's centre is within
+    # reach of the segment (plus a tolerance for rounding: a superset is harmless).
+    scale = max(1.0, abs(lo_x), abs(hi_x), abs(lo_y), abs(hi_y))
+    limit = reach + 1e-9 * scale
+    keys: list[IntArray] = []
+    segs: list[IntArray] = []
+    ends = np.cumsum(box)
+    first = 0
+    while first < m:
+        base = int(ends[first - 1]) if first else 0
+        last = max(first + 1, int(np.searchsorted(ends, base + _BUILD_BLOCK, side="right")))
+        sel = np.arange(first, last)
+        first = last
+        counts = box[sel]
+        rep = np.repeat(sel, counts)
+        local = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+        cy_n = (y_hi - y_lo + 1)[rep]
+        ix = x_lo[rep] + local // cy_n
+        iy = y_lo[rep] + local % cy_n
+        px = lo_x + (ix + 0.5) * cell - ax[rep]
+        py = lo_y + (iy + 0.5) * cell - ay[rep]
+        sdx, sdy = dx[rep], dy[rep]
+        t = np.clip((px * sdx + py * sdy) / (sdx * sdx + sdy * sdy), 0.0, 1.0)
+        near = np.hypot(px - t * sdx, py - t * sdy) <= limit
+        keys.append((ix * ny + iy)[near])
+        segs.append(chosen[rep[near]])
+    key = np.concatenate(keys) if keys else np.zeros(0, np.int64)
+    seg = np.concatenate(segs) if segs else np.zeros(0, np.int64)
+    order = np.lexsort((seg, key))  # by cell, then segment (so lane) ascending
+    key, seg = key[order], seg[order]
+    lane = arrays["seg_lane"][seg].astype(np.int64)
+    n_ent = int(key.size)
+    new_row = np.ones(n_ent, dtype=bool)
+    new_row[1:] = key[1:] != key[:-1]
+    new_group = new_row.copy()
+    new_group[1:] |= lane[1:] != lane[:-1]
+    row_first = np.nonzero(new_row)[0]
+    group_first = np.nonzero(new_group)[0]
+    row_keys = key[row_first]
+    n_rows = int(row_first.size)
+    row_of_ent = np.cumsum(new_row) - 1
+    group_of_ent = np.cumsum(new_group) - 1
+    group_row = row_of_ent[group_first]
+    group_size = np.diff(np.append(group_first, n_ent))
+    row_groups_first = np.searchsorted(group_row, np.arange(n_rows))
+    lanes_per_row = np.diff(np.append(row_groups_first, group_first.size))
+    segs_per_row = (
+        np.maximum.reduceat(group_size, row_groups_first) if n_rows else np.zeros(0, np.int64)
+    )
+    shape = (lanes_per_row * _SHAPE_BASE + segs_per_row).astype(np.int32)
+    row_of_cell = np.full(nx * ny, -1, dtype=np.int32)
+    row_of_cell[row_keys] = np.arange(n_rows, dtype=np.int32)
 
+    # The scalar matcher's candidates: plain tuples per stored cell.
     seg_rows = [
-        (s, float(ax[s]), float(ay[s]), float(bx[s] - ax[s]), float(by[s] - ay[s]),
+        (s, float(arrays["seg_ax_m"][s]), float(arrays["seg_ay_m"][s]),
+         float(arrays["seg_dx_m"][s]), float(arrays["seg_dy_m"][s]),
          float(arrays["seg_len2_m2"][s]))
         for s in range(n_seg)
     ]  # fmt: skip
+    ent_rows = [seg_rows[s] for s in seg.tolist()]
+    bounds = [*group_first.tolist(), n_ent]
+    group_lane = lane[group_first].tolist()
+    groups = [
+        (group_lane[g], tuple(ent_rows[bounds[g] : bounds[g + 1]])) for g in range(len(group_lane))
+    ]
+    gb = [*row_groups_first.tolist(), len(groups)]
+    cells = {k: tuple(groups[gb[r] : gb[r + 1]]) for r, k in enumerate(row_keys.tolist())}
 
-    def freeze(m: dict[int, list[int]]) -> tuple[tuple[int, tuple[_SegmentRow, ...]], ...]:
-        return tuple((lane, tuple(seg_rows[s] for s in sorted(m[lane]))) for lane in sorted(m))
-
-    cells = tuple(freeze(m) for m in per_cell)
-    n_l = max(1, max(len(r) for r in cells))
-    n_s = max(1, max((len(segs) for r in cells for _, segs in r), default=1))
-    dense = np.full((len(cells), n_l, n_s), n_seg, dtype=np.int64)  # n_seg = padding
-    for k, row in enumerate(cells):
-        for j, (_, segs) in enumerate(row):
-            dense[k, j, : len(segs)] = [r[0] for r in segs]
+    # The array twin's slots, one set of arrays per shape.
+    slot_in_lane = np.arange(n_ent) - group_first[group_of_ent]
+    lane_slot = group_of_ent - row_groups_first[row_of_ent]
+    slot_of_row = np.zeros(n_rows, dtype=np.int64)
+    slot_params: dict[int, FloatArray] = {}
+    slot_segments: dict[int, IntArray] = {}
     fields = ("seg_ax_m", "seg_ay_m", "seg_dx_m", "seg_dy_m", "seg_len2_m2")
-    params = np.stack([arrays[f][dense] for f in fields], axis=1).astype(np.float64)
-    small_l, small_s = min(3, n_l), min(2, n_s)
-    small_dense = np.ascontiguousarray(dense[:, :small_l, :small_s])
-    slot_params = np.ascontiguousarray(params.transpose(1, 2, 3, 0))
-    slot_segments = np.ascontiguousarray(dense.transpose(1, 2, 0))
-    shape = np.array(
-        [len(row) * 1024 + max((len(x) for _, x in row), default=0) for row in cells],
-        dtype=np.int32,
-    )
-    tier = np.array(
-        [
-            0 if not row else 1 if len(row) <= small_l and all(len(x) <= small_s for _, x in row)
-            else 2
-            for row in cells
-        ],
-        dtype=np.int8,
-    )  # fmt: skip
+    for code in np.unique(shape).tolist():
+        rows = np.nonzero(shape == code)[0]
+        slot_of_row[rows] = np.arange(rows.size)
+        ent = np.nonzero(shape[row_of_ent] == code)[0]
+        ids = np.full((code // _SHAPE_BASE, code % _SHAPE_BASE, rows.size), n_seg, np.int64)
+        ids[lane_slot[ent], slot_in_lane[ent], slot_of_row[row_of_ent[ent]]] = seg[ent]
+        slot_segments[code] = ids
+        slot_params[code] = np.ascontiguousarray(
+            np.stack([arrays[f][ids] for f in fields]).astype(np.float64)
+        )
     return _SegmentIndex(
         grid=grid,
         cells=cells,
-        dense=dense,
-        tier=tier,
-        small_dense=small_dense,
+        row_of_cell=row_of_cell,
+        shape=shape,
+        slot_of_row=slot_of_row,
         slot_params=slot_params,
         slot_segments=slot_segments,
-        shape=shape,
+        entries=n_ent,
     )
 
 
@@ -534,48 +619,47 @@ def _node_index(
     filt: LaneFilter,
     lanes: list[Lane],
     node_lane: list[int],
-    node_x: FloatArray,
-    node_y: FloatArray,
+    node_x: list[float],
+    node_y: list[float],
     cell_m: float,
 ) -> _NodeIndex:
-    n_node = len(node_lane)
-    chosen = np.array(
-        [i for i in range(n_node) if _lane_in(filt, lanes[node_lane[i]])], dtype=np.int64
-    )
-    if chosen.size:
-        xs, ys = node_x[chosen], node_y[chosen]
-        m = _NODE_GRID_MARGIN_M
-        grid = _make_grid(
-            float(xs.min()) - m,
-            float(ys.min()) - m,
-            float(xs.max()) + m,
-            float(ys.max()) + m,
-            cell_m,
+    seen: set[tuple[float, float]] = set()
+    unique: list[int] = []
+    for i, li in enumerate(node_lane):
+        if _lane_in(filt, lanes[li]):
+            p = (node_x[i], node_y[i])
+            if p not in seen:  # a later coincident node never wins (first on a tie)
+                seen.add(p)
+                unique.append(i)
+    ids = np.array(unique, dtype=np.int64)
+    if unique:
+        xs = np.array([node_x[i] for i in unique])
+        ys = np.array([node_y[i] for i in unique])
+        lo_x, lo_y = float(xs.min()), float(ys.min())
+        w, h = float(xs.max()) - lo_x, float(ys.max()) - lo_y
+        n = len(unique)
+        cell = max(
+            cell_m, math.sqrt(w * h / n), max(w, h) / n, 1e-9 * max(1.0, abs(lo_x), abs(lo_y))
         )
     else:
         xs = ys = np.zeros(0)
-        grid = _make_grid(-1.0, -1.0, 1.0, 1.0, cell_m)
-    cx, cy = grid.centres()
-    h = grid.cell_m / 2.0
-    cells_list: list[tuple[int, ...]] = []
-    # Exact candidate sets: node j can be nearest for a point of the cell only if its
-    # nearest distance to the cell is <= the smallest farthest distance of any node.
-    for start in range(0, cx.size, 4096):
-        ccx = cx[start : start + 4096, None]
-        ccy = cy[start : start + 4096, None]
-        ex = np.abs(xs[None, :] - ccx)
-        ey = np.abs(ys[None, :] - ccy)
-        near2 = np.maximum(ex - h, 0.0) ** 2 + np.maximum(ey - h, 0.0) ** 2
-        far2 = (ex + h) ** 2 + (ey + h) ** 2
-        best_far2 = far2.min(axis=1, initial=np.inf)
-        keep = near2 <= best_far2[:, None] * (1.0 + 1e-9) + 1e-9
-        cells_list.extend(tuple(chosen[row].tolist()) for row in keep)
-    all_nodes = tuple(chosen.tolist())
-    width = max(1, max(len(r) for r in cells_list))
-    dense = np.full((len(cells_list), width), n_node, dtype=np.int64)  # n_node = padding
-    for k, row in enumerate(cells_list):
-        dense[k, : len(row)] = row
-    return _NodeIndex(grid=grid, cells=tuple(cells_list), all_nodes=all_nodes, dense=dense)
+        lo_x = lo_y = w = h = 0.0
+        cell = cell_m
+    nx = math.floor(w / cell) + 1
+    ny = math.floor(h / cell) + 1
+    grid = _Grid(x0_m=lo_x, y0_m=lo_y, cell_m=cell, nx=nx, ny=ny)
+    ix = np.clip(np.floor((xs - lo_x) / cell).astype(np.int64), 0, nx - 1)
+    iy = np.clip(np.floor((ys - lo_y) / cell).astype(np.int64), 0, ny - 1)
+    key = ix * ny + iy
+    order = np.lexsort((ids, key))
+    starts = np.searchsorted(key[order], np.arange(nx * ny + 1))
+    return _NodeIndex(
+        grid=grid,
+        unique_nodes=tuple(unique),
+        unique_array=ids,
+        starts=tuple(starts.tolist()),
+        nodes=tuple(ids[order].tolist()),
+    )
 
 
 def compile_intersection(
@@ -597,7 +681,8 @@ def compile_intersection(
         > 0 m. The robust matcher never matches a lane farther than this from the vehicle
         (an upper bound on any lateral gate).
     cell_m : float
-        > 0 m. Grid cell size (doubled until the grid has at most 400 000 cells).
+        > 0 m. The segment grid's smallest cell size (doubled until the index fits its
+        budgets, :func:`_segment_entry_budget` and :func:`_segment_grid_cell_budget`).
 
     Returns
     -------
@@ -674,6 +759,12 @@ def compile_intersection(
                 seg_lane.append(li)
                 seg_node.append(i)
             s0 += length
+    lane_rows: list[list[_SegmentRow]] = [[] for _ in lanes]
+    for k, li in enumerate(seg_lane):
+        lane_rows[li].append(
+            (k, seg["seg_ax_m"][k], seg["seg_ay_m"][k], seg["seg_dx_m"][k], seg["seg_dy_m"][k],
+             seg["seg_len2_m2"][k])
+        )  # fmt: skip
     arrays: dict[str, npt.NDArray[np.float64] | IntArray] = {}
     pad = {"seg_ax_m": _FAR_M, "seg_ay_m": _FAR_M, "seg_len2_m2": 1.0, "seg_len_m": 1.0}
     for k, values in seg.items():
@@ -689,8 +780,6 @@ def compile_intersection(
     n0y = [float(p.xy_m[0, 1]) for p in placed if p.xy_m is not None]
     arrays["lane_node0_x_m"] = np.array([*n0x, 0.0], dtype=np.float64)
     arrays["lane_node0_y_m"] = np.array([*n0y, 0.0], dtype=np.float64)
-    nx_arr = arrays["node_x_m"][:-1].astype(np.float64)
-    ny_arr = arrays["node_y_m"][:-1].astype(np.float64)
     return CompiledIntersection(
         geometry=geometry,
         frame=frame,
@@ -703,21 +792,7 @@ def compile_intersection(
         lane_node0_x_m=tuple(n0x),
         lane_node0_y_m=tuple(n0y),
         seg_lane=tuple(seg_lane),
-        lane_segments=tuple(
-            tuple(
-                (
-                    k,
-                    seg["seg_ax_m"][k],
-                    seg["seg_ay_m"][k],
-                    seg["seg_dx_m"][k],
-                    seg["seg_dy_m"][k],
-                    seg["seg_len2_m2"][k],
-                )
-                for k, li in enumerate(seg_lane)
-                if li == i
-            )
-            for i in range(len(lanes))
-        ),
+        lane_segments=tuple(tuple(rows) for rows in lane_rows),
         node_x_m=tuple(node_x),
         node_y_m=tuple(node_y),
         node_lane=tuple(node_lane),
@@ -727,7 +802,7 @@ def compile_intersection(
             f: _segment_index(f, lanes, seg_lane, arrays, radius, cell) for f in LaneFilter
         },
         node_index_grid={
-            f: _node_index(f, lanes, node_lane, nx_arr, ny_arr, cell) for f in LaneFilter
+            f: _node_index(f, lanes, node_lane, node_x, node_y, cell) for f in LaneFilter
         },
         seg_ax_m=tuple(seg["seg_ax_m"]),
         seg_ay_m=tuple(seg["seg_ay_m"]),

@@ -76,6 +76,9 @@ _CHUNK: Final = 8192  # positions per block in the array twins (bounds temporary
 _MATCH_CHUNK: Final = 65536  # positions per block of match_lane_array (about 30 MB of temporaries)
 _GROUPED_MIN: Final = 16384  # blocks this large run one group per cell shape
 _SHAPE_BASE: Final = 1024  # a cell's shape code: lanes * _SHAPE_BASE + segments (geometry)
+_NODE_GAP_M: Final = 1e-3  # margin of the nearest-node search's stop test (rounding)
+_NODE_BLOCK: Final = 1 << 21  # (position, node) pairs per block of the closest-node twin
+_PADDED_MAX: Final = 32  # a small block runs as one padded group if lanes * segments <= this
 
 
 @enum.unique
@@ -270,9 +273,11 @@ def _match_lane_core(
     """:func:`match_lane` after its checks, as a :data:`_Core` tuple (arguments valid)."""
     index = compiled.segment_index[lane_filter]
     k = index.grid.flat_index(east_m, north_m)
-    if k < 0:  # the grid covers every point within the search radius of a segment
+    # The grid covers every point within the search radius of a segment; a cell that is
+    # not stored has no segment within reach.
+    candidates = index.cells.get(k) if k >= 0 else None
+    if candidates is None:
         return (MatchStatus.NO_LANE_NEARBY, -1, -1, -1, 0.0, 0.0, None)
-    candidates = index.cells[k]
     radius = compiled.search_radius_m
     half_factor = 0.5 * width_factor
     any_near = any_wide = False
@@ -548,26 +553,67 @@ def match_lane_array(
     for start in range(0, size, step):
         eb, nb, hb = e[start : start + step], n[start : start + step], h[start : start + step]
         k = index.grid.flat_index_array(eb, nb)
-        shape = np.where(k < 0, 0, index.shape[np.maximum(k, 0)])
+        row = np.where(k < 0, -1, index.row_of_cell[np.maximum(k, 0)])
+        stored = row >= 0
+        shape = np.where(stored, index.shape[np.maximum(row, 0)], 0)
+        slot = index.slot_of_row[np.maximum(row, 0)]
         # Positions grouped by their cell's shape (lanes, segments): each group computes
         # only the candidate slots its cells hold (a handful of shapes per intersection).
-        # A small block runs as one group of the largest shape: the padding slots it adds
-        # are far away (never near, never nearest), and it saves a pass per shape.
-        empty = np.nonzero(shape == 0)[0]
+        # A small block runs as one group of the largest shape when that is small: the
+        # padding slots it adds are far away (never near, never nearest), and it saves a
+        # pass per shape.
+        empty = np.nonzero(~stored)[0]
         _no_lane(out, start + empty)
-        codes = np.unique(shape[shape > 0]).tolist()
-        if eb.shape[0] < _GROUPED_MIN and codes:
-            groups = [(max(c // _SHAPE_BASE for c in codes), max(c % _SHAPE_BASE for c in codes),
-                       np.nonzero(shape > 0)[0])]  # fmt: skip
-        else:
-            groups = [(c // _SHAPE_BASE, c % _SHAPE_BASE, np.nonzero(shape == c)[0]) for c in codes]
-        for n_lanes, n_segs, sel in groups:
+        codes = np.unique(shape[stored]).tolist()
+        big_l = max((c // _SHAPE_BASE for c in codes), default=0)
+        big_s = max((c % _SHAPE_BASE for c in codes), default=0)
+        if eb.shape[0] < _GROUPED_MIN and len(codes) > 1 and big_l * big_s <= _PADDED_MAX:
+            sel = np.nonzero(stored)[0]
+            params, segments = _padded_slots(compiled, index.slot_params, index.slot_segments,
+                                             shape[sel], slot[sel], codes, big_l, big_s)  # fmt: skip
             _match_slots(
-                compiled, index.slot_params, index.slot_segments, n_lanes, n_segs, eb[sel],
-                nb[sel], hb[sel], k[sel], heading_tolerance_deg, width_factor,
-                ambiguity_margin_m, out, start + sel,
+                compiled, params, segments, big_l, big_s, eb[sel], nb[sel], hb[sel],
+                np.arange(sel.size), heading_tolerance_deg, width_factor, ambiguity_margin_m,
+                out, start + sel,
+            )  # fmt: skip
+            continue
+        for code in codes:
+            sel = np.nonzero(shape == code)[0]
+            _match_slots(
+                compiled, index.slot_params[code], index.slot_segments[code],
+                code // _SHAPE_BASE, code % _SHAPE_BASE, eb[sel], nb[sel], hb[sel], slot[sel],
+                heading_tolerance_deg, width_factor, ambiguity_margin_m, out, start + sel,
             )  # fmt: skip
     return out
+
+
+def _padded_slots(
+    compiled: CompiledIntersection,
+    slot_params: dict[int, FloatArray],
+    slot_segments: dict[int, IntArray],
+    shape: npt.NDArray[np.int32],
+    slot: IntArray,
+    codes: list[int],
+    n_lanes: int,
+    n_segs: int,
+) -> tuple[FloatArray, IntArray]:
+    """The slots of B positions (each from its own shape's arrays) in one padded
+    ``(5, n_lanes, n_segs, B)`` array and its ``(n_lanes, n_segs, B)`` segment ids."""
+    a = compiled.arrays
+    pad = a["seg_lane"].shape[0] - 1  # the padding segment
+    size = shape.shape[0]
+    segments = np.full((n_lanes, n_segs, size), pad, dtype=np.int64)
+    fields = ("seg_ax_m", "seg_ay_m", "seg_dx_m", "seg_dy_m", "seg_len2_m2")
+    params = np.empty((5, n_lanes, n_segs, size))
+    for f, name in enumerate(fields):
+        params[f] = a[name][pad]
+    for code in codes:
+        sel = np.nonzero(shape == code)[0]
+        n_l, n_s = code // _SHAPE_BASE, code % _SHAPE_BASE
+        cols = slot[sel]
+        segments[:n_l, :n_s, sel] = slot_segments[code][:, :, cols]
+        params[:, :n_l, :n_s, sel] = slot_params[code][:, :, :, cols]
+    return params, segments
 
 
 def _no_lane(out: LaneMatchArray, sl: IntArray) -> None:
@@ -684,6 +730,60 @@ def _match_slots(
     out.node_index[sl] = np.where(found, a["seg_node"][bs], -1)
 
 
+def _nearest_node(
+    compiled: CompiledIntersection, lane_filter: LaneFilter, east_m: float, north_m: float
+) -> tuple[int, float]:
+    """(node, squared distance) of the nearest node of the filter, the first in message
+    order on a tie; (-1, inf) if the filter has no node. The same result as a scan of
+    every node: rings of cells around the position's cell (clamped into the grid) are
+    searched until the nearest node found is nearer than any cell not yet searched."""
+    index = compiled.node_index_grid[lane_filter]
+    g = index.grid
+    xs, ys = compiled.node_x_m, compiled.node_y_m
+    starts, nodes = index.starts, index.nodes
+    cell = g.cell_m
+    fx = (east_m - g.x0_m) / cell
+    fy = (north_m - g.y0_m) / cell
+    cx = 0 if fx < 0.0 else g.nx - 1 if fx >= g.nx else int(fx)
+    cy = 0 if fy < 0.0 else g.ny - 1 if fy >= g.ny else int(fy)
+    best = -1
+    best_d2 = math.inf
+    r = 0
+    while True:
+        x_lo, x_hi = max(cx - r, 0), min(cx + r, g.nx - 1)
+        y_lo, y_hi = max(cy - r, 0), min(cy + r, g.ny - 1)
+        for ix in range(x_lo, x_hi + 1):
+            edge = ix == cx - r or ix == cx + r
+            for iy in range(y_lo, y_hi + 1):
+                if not edge and iy != cy - r and iy != cy + r:
+                    continue  # inside the ring: searched already
+                k = ix * g.ny + iy
+                for j in range(starts[k], starts[k + 1]):
+                    i = nodes[j]
+                    dx = east_m - xs[i]
+                    dy = north_m - ys[i]
+                    d2 = dx * dx + dy * dy
+                    if d2 < best_d2 or (d2 == best_d2 and i < best):
+                        best_d2 = d2
+                        best = i
+        # The distance from the position to the cells not yet searched (beyond each side
+        # of the searched square that is not the grid's edge).
+        gap = math.inf
+        if x_lo > 0:
+            gap = min(gap, east_m - (g.x0_m + x_lo * cell))
+        if x_hi < g.nx - 1:
+            gap = min(gap, g.x0_m + (x_hi + 1) * cell - east_m)
+        if y_lo > 0:
+            gap = min(gap, north_m - (g.y0_m + y_lo * cell))
+        if y_hi < g.ny - 1:
+            gap = min(gap, g.y0_m + (y_hi + 1) * cell - north_m)
+        if gap == math.inf:
+            return (best, best_d2)  # the whole grid searched
+        if best >= 0 and gap > math.sqrt(best_d2) + _NODE_GAP_M:
+            return (best, best_d2)
+        r += 1
+
+
 def match_lane_closest_node(
     compiled: CompiledIntersection,
     east_m: float,
@@ -724,19 +824,7 @@ def match_lane_closest_node(
     (1, 1, 5.0, 33.24154027718932)
     """
     _check_position(east_m, north_m)
-    index = compiled.node_index_grid[lane_filter]
-    k = index.grid.flat_index(east_m, north_m)
-    candidates = index.all_nodes if k < 0 else index.cells[k]
-    xs, ys = compiled.node_x_m, compiled.node_y_m
-    best = -1
-    best_d2 = math.inf
-    for i in candidates:
-        dx = east_m - xs[i]
-        dy = north_m - ys[i]
-        d2 = dx * dx + dy * dy
-        if d2 < best_d2:
-            best_d2 = d2
-            best = i
+    best, best_d2 = _nearest_node(compiled, lane_filter, east_m, north_m)
     if best < 0:
         return ClosestNodeMatch(status=MatchStatus.NO_LANE_NEARBY)
     lane_i = compiled.node_lane[best]
@@ -787,26 +875,22 @@ def match_lane_closest_node_array(
     straight = np.empty(size)
     node_lane = a["node_lane"]
     node_idx_arr = a["node_index"]
-    for start in range(0, size, _CHUNK):
-        sl = slice(start, min(size, start + _CHUNK))
+    # Every distinct node of the filter (ascending: argmin takes the first on a tie), in
+    # blocks of positions that bound the (B, K) temporaries.
+    cand = index.unique_array
+    if cand.size == 0:
+        cand = np.array([node_lane.shape[0] - 1], dtype=np.int64)  # the padding node
+    cx, cy = a["node_x_m"][cand], a["node_y_m"][cand]
+    step = max(1, min(_CHUNK, _NODE_BLOCK // cand.size))
+    for start in range(0, size, step):
+        sl = slice(start, min(size, start + step))
         eb, nb = e[sl], n[sl]
-        k = index.grid.flat_index_array(eb, nb)
-        cand = index.dense[np.maximum(k, 0)]  # (B, K)
-        outside = k < 0
-        if np.any(outside):  # outside the grid: every node of the filter
-            all_nodes = np.array(index.all_nodes, dtype=np.int64)
-            width = max(cand.shape[1], all_nodes.size)
-            padded = np.full((cand.shape[0], width), node_lane.shape[0] - 1, dtype=np.int64)
-            padded[:, : cand.shape[1]] = cand
-            padded[outside] = node_lane.shape[0] - 1
-            padded[outside, : all_nodes.size] = all_nodes
-            cand = padded
-        dx = eb[:, None] - a["node_x_m"][cand]
-        dy = nb[:, None] - a["node_y_m"][cand]
+        dx = eb[:, None] - cx[None, :]
+        dy = nb[:, None] - cy[None, :]
         d2 = dx * dx + dy * dy
         j = np.argmin(d2, axis=1)
         rows = np.arange(eb.shape[0])
-        best = cand[rows, j]
+        best = cand[j]
         bd2 = d2[rows, j]
         found = node_lane[best] >= 0
         lane_i = node_lane[best]
