@@ -336,9 +336,12 @@ class _SegmentIndex:
     cell's diagonal (so every segment within the radius of some point of the cell), lanes
     and segments ascending. Only cells with candidates are stored ("rows"):
 
-    ``cells``: for the scalar matcher, flat cell index -> tuple of ``(lane_index,
-    segments)``, each segment a row ``(s, ax_m, ay_m, dx_m, dy_m, len2_m2)``; an absent
-    cell has no candidates. ``row_of_cell``: ``(nx*ny,)`` int32, the row of a cell or -1.
+    For the scalar matcher, CSR in plain tuples: ``cells`` maps a flat cell index to its
+    row (an absent cell has no candidates); row ``r`` holds the lane groups
+    ``row_groups[r]:row_groups[r + 1]``; group ``g`` is lane ``group_lane[g]`` with the
+    segment rows ``entry_rows[group_start[g]:group_start[g + 1]]``, each
+    ``(s, ax_m, ay_m, dx_m, dy_m, len2_m2)``. ``row_of_cell``: ``(nx*ny,)`` int32, the row
+    of a cell or -1 (the array twin's lookup).
     ``shape``: per row, ``lanes * 1024 + segments`` (lanes, and most segments of one lane).
     For the array twin, rows are grouped by shape: ``slot_params[code]`` is ``(5, L, S, m)``
     (ax, ay, dx, dy, len2 of candidate slot (lane j, segment i) of the ``m`` rows of that
@@ -353,7 +356,11 @@ class _SegmentIndex:
     """
 
     grid: _Grid
-    cells: dict[int, tuple[tuple[int, tuple[_SegmentRow, ...]], ...]]
+    cells: dict[int, int]
+    row_groups: tuple[int, ...]
+    group_lane: tuple[int, ...]
+    group_start: tuple[int, ...]
+    entry_rows: tuple[_SegmentRow, ...]
     row_of_cell: npt.NDArray[np.int32]
     shape: npt.NDArray[np.int32]
     slot_of_row: IntArray
@@ -489,7 +496,8 @@ def _segment_index(
     cell_m: float,
 ) -> _SegmentIndex:
     n_seg = len(seg_lane)
-    chosen = np.array([s for s in range(n_seg) if _lane_in(filt, lanes[seg_lane[s]])], np.int64)
+    lane_ok = [_lane_in(filt, ln) for ln in lanes]
+    chosen = np.array([s for s in range(n_seg) if lane_ok[seg_lane[s]]], dtype=np.int64)
     m = int(chosen.size)
     ax = arrays["seg_ax_m"][chosen].astype(np.float64)
     ay = arrays["seg_ay_m"][chosen].astype(np.float64)
@@ -570,21 +578,15 @@ def _segment_index(
     row_of_cell = np.full(nx * ny, -1, dtype=np.int32)
     row_of_cell[row_keys] = np.arange(n_rows, dtype=np.int32)
 
-    # The scalar matcher's candidates: plain tuples per stored cell.
+    # The scalar matcher's candidates, CSR: cell -> row -> its lanes' groups -> segments.
     seg_rows = [
         (s, float(arrays["seg_ax_m"][s]), float(arrays["seg_ay_m"][s]),
          float(arrays["seg_dx_m"][s]), float(arrays["seg_dy_m"][s]),
          float(arrays["seg_len2_m2"][s]))
         for s in range(n_seg)
     ]  # fmt: skip
-    ent_rows = [seg_rows[s] for s in seg.tolist()]
-    bounds = [*group_first.tolist(), n_ent]
-    group_lane = lane[group_first].tolist()
-    groups = [
-        (group_lane[g], tuple(ent_rows[bounds[g] : bounds[g + 1]])) for g in range(len(group_lane))
-    ]
-    gb = [*row_groups_first.tolist(), len(groups)]
-    cells = {k: tuple(groups[gb[r] : gb[r + 1]]) for r, k in enumerate(row_keys.tolist())}
+    entry_rows = tuple([seg_rows[s] for s in seg.tolist()])
+    cells = dict(zip(row_keys.tolist(), range(n_rows), strict=True))
 
     # The array twin's slots, one set of arrays per shape.
     slot_in_lane = np.arange(n_ent) - group_first[group_of_ent]
@@ -606,6 +608,10 @@ def _segment_index(
     return _SegmentIndex(
         grid=grid,
         cells=cells,
+        row_groups=(*row_groups_first.tolist(), int(group_first.size)),
+        group_lane=tuple(lane[group_first].tolist()),
+        group_start=(*group_first.tolist(), n_ent),
+        entry_rows=entry_rows,
         row_of_cell=row_of_cell,
         shape=shape,
         slot_of_row=slot_of_row,
@@ -625,8 +631,9 @@ def _node_index(
 ) -> _NodeIndex:
     seen: set[tuple[float, float]] = set()
     unique: list[int] = []
+    lane_ok = [_lane_in(filt, ln) for ln in lanes]
     for i, li in enumerate(node_lane):
-        if _lane_in(filt, lanes[li]):
+        if lane_ok[li]:
             p = (node_x[i], node_y[i])
             if p not in seen:  # a later coincident node never wins (first on a tie)
                 seen.add(p)
