@@ -74,8 +74,10 @@ _ENTRIES_PER_SEGMENT: Final = 64  # candidate-box cells per segment, at most (pl
 _ENTRIES_FIXED: Final = 65536
 _GRID_CELLS_PER_SEGMENT: Final = 64  # grid cells per segment, at most (plus fixed; 4 bytes each)
 _GRID_CELLS_FIXED: Final = 65536
+_NODE_CELLS_PER_NODE: Final = 4  # the node grid has at most about 3x this many cells per node
 _BUILD_BLOCK: Final = 1 << 18  # (segment, cell) pairs tested per block (bounds memory)
 _SHAPE_BASE: Final = 1024  # a cell's shape code: lanes * _SHAPE_BASE + segments
+_PADDED_MAX: Final = 32  # rows are also stored padded when lanes * segments <= this
 _FAR_M: Final = 1.0e12  # coordinate of the padding segment / node (never nearest)
 
 
@@ -346,7 +348,9 @@ class _SegmentIndex:
     For the array twin, rows are grouped by shape: ``slot_params[code]`` is ``(5, L, S, m)``
     (ax, ay, dx, dy, len2 of candidate slot (lane j, segment i) of the ``m`` rows of that
     shape, padded with the padding segment), ``slot_segments[code]`` the ``(L, S, m)``
-    segment ids, and ``slot_of_row`` a row's column in its shape's arrays.
+    segment ids, and ``slot_of_row`` a row's column in its shape's arrays. When the largest
+    shape has at most 32 slots, ``padded_params`` ``(5, L, S, rows)`` and
+    ``padded_segments`` ``(L, S, rows)`` hold every row padded to it (for small blocks).
     ``entries`` is the number of stored (cell, segment) candidates.
 
     Size: the cell size starts at ``cell_m`` and doubles until the grid has at most
@@ -366,6 +370,8 @@ class _SegmentIndex:
     slot_of_row: IntArray
     slot_params: dict[int, FloatArray]
     slot_segments: dict[int, IntArray]
+    padded_params: FloatArray | None
+    padded_segments: IntArray | None
     entries: int
 
 
@@ -605,8 +611,22 @@ def _segment_index(
         slot_params[code] = np.ascontiguousarray(
             np.stack([arrays[f][ids] for f in fields]).astype(np.float64)
         )
+    # A small block of positions runs as one group of the largest shape when that is small
+    # (at most _PADDED_MAX slots): every row's slots padded to it, contiguous over rows.
+    big_l = int(lanes_per_row.max()) if n_rows else 0
+    big_s = int(segs_per_row.max()) if n_rows else 0
+    padded_params: FloatArray | None = None
+    padded_segments: IntArray | None = None
+    if 0 < big_l * big_s <= _PADDED_MAX:
+        padded_segments = np.full((big_l, big_s, n_rows), n_seg, dtype=np.int64)
+        padded_segments[lane_slot, slot_in_lane, row_of_ent] = seg
+        padded_params = np.ascontiguousarray(
+            np.stack([arrays[f][padded_segments] for f in fields]).astype(np.float64)
+        )
     return _SegmentIndex(
         grid=grid,
+        padded_params=padded_params,
+        padded_segments=padded_segments,
         cells=cells,
         row_groups=(*row_groups_first.tolist(), int(group_first.size)),
         group_lane=tuple(lane[group_first].tolist()),
@@ -645,8 +665,9 @@ def _node_index(
         lo_x, lo_y = float(xs.min()), float(ys.min())
         w, h = float(xs.max()) - lo_x, float(ys.max()) - lo_y
         n = len(unique)
+        k = _NODE_CELLS_PER_NODE * n
         cell = max(
-            cell_m, math.sqrt(w * h / n), max(w, h) / n, 1e-9 * max(1.0, abs(lo_x), abs(lo_y))
+            cell_m, math.sqrt(w * h / k), max(w, h) / k, 1e-9 * max(1.0, abs(lo_x), abs(lo_y))
         )
     else:
         xs = ys = np.zeros(0)

@@ -78,7 +78,6 @@ _GROUPED_MIN: Final = 16384  # blocks this large run one group per cell shape
 _SHAPE_BASE: Final = 1024  # a cell's shape code: lanes * _SHAPE_BASE + segments (geometry)
 _NODE_GAP_M: Final = 1e-3  # margin of the nearest-node search's stop test (rounding)
 _NODE_BLOCK: Final = 1 << 21  # (position, node) pairs per block of the closest-node twin
-_PADDED_MAX: Final = 32  # a small block runs as one padded group if lanes * segments <= this
 
 
 @enum.unique
@@ -563,7 +562,6 @@ def match_lane_array(
         row = np.where(k < 0, -1, index.row_of_cell[np.maximum(k, 0)])
         stored = row >= 0
         shape = np.where(stored, index.shape[np.maximum(row, 0)], 0)
-        slot = index.slot_of_row[np.maximum(row, 0)]
         # Positions grouped by their cell's shape (lanes, segments): each group computes
         # only the candidate slots its cells hold (a handful of shapes per intersection).
         # A small block runs as one group of the largest shape when that is small: the
@@ -572,18 +570,18 @@ def match_lane_array(
         empty = np.nonzero(~stored)[0]
         _no_lane(out, start + empty)
         codes = np.unique(shape[stored]).tolist()
-        big_l = max((c // _SHAPE_BASE for c in codes), default=0)
-        big_s = max((c % _SHAPE_BASE for c in codes), default=0)
-        if eb.shape[0] < _GROUPED_MIN and len(codes) > 1 and big_l * big_s <= _PADDED_MAX:
+        if eb.shape[0] < _GROUPED_MIN and len(codes) > 1 and index.padded_params is not None:
+            assert index.padded_segments is not None
+            big_l = max(c // _SHAPE_BASE for c in codes)
+            big_s = max(c % _SHAPE_BASE for c in codes)
             sel = np.nonzero(stored)[0]
-            params, segments = _padded_slots(compiled, index.slot_params, index.slot_segments,
-                                             shape[sel], slot[sel], codes, big_l, big_s)  # fmt: skip
             _match_slots(
-                compiled, params, segments, big_l, big_s, eb[sel], nb[sel], hb[sel],
-                np.arange(sel.size), heading_tolerance_deg, width_factor, ambiguity_margin_m,
-                out, start + sel,
+                compiled, index.padded_params, index.padded_segments, big_l, big_s, eb[sel],
+                nb[sel], hb[sel], row[sel], heading_tolerance_deg, width_factor,
+                ambiguity_margin_m, out, start + sel,
             )  # fmt: skip
             continue
+        slot = index.slot_of_row[np.maximum(row, 0)]
         for code in codes:
             sel = np.nonzero(shape == code)[0]
             _match_slots(
@@ -592,35 +590,6 @@ def match_lane_array(
                 heading_tolerance_deg, width_factor, ambiguity_margin_m, out, start + sel,
             )  # fmt: skip
     return out
-
-
-def _padded_slots(
-    compiled: CompiledIntersection,
-    slot_params: dict[int, FloatArray],
-    slot_segments: dict[int, IntArray],
-    shape: npt.NDArray[np.int32],
-    slot: IntArray,
-    codes: list[int],
-    n_lanes: int,
-    n_segs: int,
-) -> tuple[FloatArray, IntArray]:
-    """The slots of B positions (each from its own shape's arrays) in one padded
-    ``(5, n_lanes, n_segs, B)`` array and its ``(n_lanes, n_segs, B)`` segment ids."""
-    a = compiled.arrays
-    pad = a["seg_lane"].shape[0] - 1  # the padding segment
-    size = shape.shape[0]
-    segments = np.full((n_lanes, n_segs, size), pad, dtype=np.int64)
-    fields = ("seg_ax_m", "seg_ay_m", "seg_dx_m", "seg_dy_m", "seg_len2_m2")
-    params = np.empty((5, n_lanes, n_segs, size))
-    for f, name in enumerate(fields):
-        params[f] = a[name][pad]
-    for code in codes:
-        sel = np.nonzero(shape == code)[0]
-        n_l, n_s = code // _SHAPE_BASE, code % _SHAPE_BASE
-        cols = slot[sel]
-        segments[:n_l, :n_s, sel] = slot_segments[code][:, :, cols]
-        params[:, :n_l, :n_s, sel] = slot_params[code][:, :, :, cols]
-    return params, segments
 
 
 def _no_lane(out: LaneMatchArray, sl: IntArray) -> None:
