@@ -38,7 +38,12 @@ from typing import Final, final
 from glosa_core._check import check_finite, check_nonnegative, check_range
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import InvalidInputError
-from glosa_core.geometry import CompiledIntersection, LaneFilter, compile_intersection
+from glosa_core.geometry import (
+    CompiledIntersection,
+    LaneFilter,
+    _reach_box_deg,
+    compile_intersection,
+)
 from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice, _advice
 from glosa_core.lanematch import (
     DEFAULT_AMBIGUITY_MARGIN_M,
@@ -184,6 +189,14 @@ class PreparedMap:
     # first lane of an id as IntersectionGeometry.lane finds it).
     _lanes: dict[int, Lane] = field(init=False, repr=False)
     _default_groups: dict[int, int | None] = field(init=False, repr=False)
+    _key: tuple[int | None, int] = field(init=False, repr=False)
+    # The reach box in degrees (see geometry._reach_box_deg): a fix outside it matches no
+    # lane of this MAP, so evaluate skips the MAP without projecting the fix. Empty when
+    # the MAP has no segment; the whole globe where no box is computed.
+    _lat_lo: float = field(init=False, repr=False)
+    _lat_hi: float = field(init=False, repr=False)
+    _lon_lo: float = field(init=False, repr=False)
+    _lon_hi: float = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         lanes: dict[int, Lane] = {}
@@ -192,11 +205,18 @@ class PreparedMap:
         groups = {i: signal_group_for(lane, None).signal_group for i, lane in lanes.items()}
         object.__setattr__(self, "_lanes", lanes)
         object.__setattr__(self, "_default_groups", groups)
+        object.__setattr__(self, "_key", (self.geometry.id.region, self.geometry.id.id))
+        box = _reach_box_deg(self.compiled)
+        lat_lo, lat_hi, lon_lo, lon_hi = (-90.0, 90.0, -180.0, 180.0) if box is None else box
+        object.__setattr__(self, "_lat_lo", lat_lo)
+        object.__setattr__(self, "_lat_hi", lat_hi)
+        object.__setattr__(self, "_lon_lo", lon_lo)
+        object.__setattr__(self, "_lon_hi", lon_hi)
 
     @property
     def key(self) -> tuple[int | None, int]:
         """(region, id) of the intersection."""
-        return (self.geometry.id.region, self.geometry.id.id)
+        return self._key
 
     def _lane(self, lane_id: int) -> Lane | None:
         # IntersectionGeometry.lane, by dictionary.
@@ -225,9 +245,16 @@ class ReceivedSpat:
 
     spat: Spat
     receive_unix_s: float
+    # The IntersectionStates by intersection id, in message order (for _find_spat).
+    _by_id: dict[int, tuple[IntersectionState, ...]] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         check_finite("receive_unix_s", self.receive_unix_s)
+        by_id: dict[int, list[IntersectionState]] = {}
+        # (Tolerant of a wrong type here: evaluate reports it, as before this index.)
+        for ist in self.spat.intersections if isinstance(self.spat, Spat) else ():
+            by_id.setdefault(ist.id.id, []).append(ist)
+        object.__setattr__(self, "_by_id", {k: tuple(v) for k, v in by_id.items()})
 
 
 @final
@@ -470,9 +497,15 @@ def _locate(
     held_map: PreparedMap | None = None
     held: _FixMatch | None = None
     ambiguous = False
+    lat, lon = fix.lat_deg, fix.lon_deg
     for prepared in maps:
-        if prepared.key == w.intersection and prepared.geometry.revision != w.map_revision:
+        if prepared._key == w.intersection and prepared.geometry.revision != w.map_revision:
             w.reset_approach(None, None)  # a new MAP revision: lane ids may mean other lanes
+        if not (
+            prepared._lat_lo <= lat <= prepared._lat_hi
+            and prepared._lon_lo <= lon <= prepared._lon_hi
+        ):
+            continue  # outside the MAP's reach box: no matcher can match (PreparedMap)
         # to_enu_fast without its checks (the Fix has checked latitude, longitude and
         # elevation) and without building an EnuPoint: only east and north are used.
         east, north = prepared.compiled.frame._east_north_fast(fix.lat_deg, fix.lon_deg)
@@ -495,7 +528,7 @@ def _locate(
                 best, best_map = m, prepared
         elif m.status is MatchStatus.AMBIGUOUS:
             ambiguous = True
-        if w.lane_id is not None and prepared.key == w.intersection:
+        if w.lane_id is not None and prepared._key == w.intersection:
             if m.lane_id == w.lane_id and m.status is MatchStatus.MATCHED:
                 held, held_map = m, prepared  # the best match is the held lane: no rework
             else:
@@ -550,18 +583,14 @@ def _newest_per_intersection(
 ) -> list[PreparedMap]:
     """The fresh MAPs, one per intersection: the newest received (a new revision replaces
     the old one as soon as it arrives)."""
-    out: list[PreparedMap] = []
+    newest: dict[tuple[int | None, int], PreparedMap] = {}
     for m in maps:
         if now - m.receive_unix_s > max_age_s:
             continue
-        for i, other in enumerate(out):
-            if other.key == m.key:
-                if m.receive_unix_s > other.receive_unix_s:
-                    out[i] = m
-                break
-        else:
-            out.append(m)
-    return out
+        other = newest.get(m._key)
+        if other is None or m.receive_unix_s > other.receive_unix_s:
+            newest[m._key] = m  # a replaced entry keeps its place: order of first arrival
+    return list(newest.values())
 
 
 def _find_spat(
@@ -572,9 +601,7 @@ def _find_spat(
     region, ident = key
     best: tuple[IntersectionState, float, float, ReceivedSpat] | None = None
     for received in spats:
-        for ist in received.spat.intersections:
-            if ist.id.id != ident:
-                continue
+        for ist in received._by_id.get(ident, ()):
             if region is not None and ist.id.region is not None and ist.id.region != region:
                 continue
             msg = message_time_unix(

@@ -845,3 +845,54 @@ def compile_intersection(
         seg_side=tuple(seg["seg_side"]),
         seg_node=tuple(seg_node),
     )
+
+
+_BOX_MAX_SIZE_M: Final = 500_000.0  # larger reach boxes are not converted (no reject)
+_BOX_MAX_LAT_DEG: Final = 85.0  # nor boxes reaching nearer a pole
+_BOX_SAMPLES: Final = 16  # points per side of the box mapped to latitude and longitude
+_BOX_MARGIN_M: Final = 10.0  # plus twice the box's curvature drop, size^2 / (2 R)
+_EARTH_MIN_RADIUS_M: Final = 6_335_439.0  # WGS-84 meridian radius at the equator (smallest)
+_M_PER_DEG_MIN: Final = _EARTH_MIN_RADIUS_M * math.pi / 180.0  # metres per degree, at least
+
+
+def _reach_box_deg(compiled: CompiledIntersection) -> tuple[float, float, float, float] | None:
+    """(lat_lo, lat_hi, lon_lo, lon_hi), degrees, holding every fix that any matcher can
+    match to a lane of ``compiled``: the box of all segments grown by the search radius,
+    in the local frame, mapped through its boundary (a continuous one-to-one map takes
+    the box's extremes to its boundary's) and grown by a margin for the curvature between
+    the sampled points and the plane's height. An empty box (lo > hi) when there is no
+    segment; ``None`` (no box: reject nothing) for a box larger than 500 km, nearer a pole
+    than 5 degrees, or crossing the antimeridian."""
+    a = compiled.arrays
+    n_seg = len(compiled.seg_lane)
+    if n_seg == 0:
+        return (math.inf, -math.inf, math.inf, -math.inf)
+    ax, ay = a["seg_ax_m"][:n_seg], a["seg_ay_m"][:n_seg]
+    bx, by = ax + a["seg_dx_m"][:n_seg], ay + a["seg_dy_m"][:n_seg]
+    r = compiled.search_radius_m
+    x0, x1 = float(min(ax.min(), bx.min())) - r, float(max(ax.max(), bx.max())) + r
+    y0, y1 = float(min(ay.min(), by.min())) - r, float(max(ay.max(), by.max())) + r
+    size = math.hypot(x1 - x0, y1 - y0) + math.hypot(max(abs(x0), abs(x1)), max(abs(y0), abs(y1)))
+    if size > _BOX_MAX_SIZE_M:
+        return None
+    f = np.linspace(0.0, 1.0, _BOX_SAMPLES + 1)
+    e = np.concatenate(
+        [x0 + f * (x1 - x0), np.full(f.size, x1), x1 - f * (x1 - x0), np.full(f.size, x0)]
+    )
+    n = np.concatenate(
+        [np.full(f.size, y0), y0 + f * (y1 - y0), np.full(f.size, y1), y1 - f * (y1 - y0)]
+    )
+    geo = compiled.frame.from_enu_array(e, n)
+    lat, lon = geo.lat_deg, geo.lon_deg
+    margin_m = _BOX_MARGIN_M + size * size / _EARTH_MIN_RADIUS_M
+    lat_lo = float(lat.min()) - margin_m / _M_PER_DEG_MIN
+    lat_hi = float(lat.max()) + margin_m / _M_PER_DEG_MIN
+    if not (np.all(np.isfinite(lat)) and np.all(np.isfinite(lon))):
+        return None
+    if max(abs(lat_lo), abs(lat_hi)) > _BOX_MAX_LAT_DEG:
+        return None
+    dlon = margin_m / (_M_PER_DEG_MIN * math.cos(math.radians(max(abs(lat_lo), abs(lat_hi)))))
+    lon_lo, lon_hi = float(lon.min()) - dlon, float(lon.max()) + dlon
+    if lon_lo < -180.0 or lon_hi > 180.0 or lon_hi - lon_lo > 90.0:
+        return None
+    return (lat_lo, lat_hi, lon_lo, lon_hi)
