@@ -41,7 +41,6 @@ from glosa_core.errors import InvalidInputError
 from glosa_core.geometry import (
     CompiledIntersection,
     LaneFilter,
-    _reach_box_deg,
     compile_intersection,
 )
 from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice, _advice
@@ -190,7 +189,7 @@ class PreparedMap:
     _lanes: dict[int, Lane] = field(init=False, repr=False)
     _default_groups: dict[int, int | None] = field(init=False, repr=False)
     _key: tuple[int | None, int] = field(init=False, repr=False)
-    # The reach box in degrees (see geometry._reach_box_deg): a fix outside it matches no
+    # The reach box in degrees (CompiledIntersection.reach_box_deg): a fix outside it matches no
     # lane of this MAP, so evaluate skips the MAP without projecting the fix. Empty when
     # the MAP has no segment; the whole globe where no box is computed.
     _lat_lo: float = field(init=False, repr=False)
@@ -206,7 +205,7 @@ class PreparedMap:
         object.__setattr__(self, "_lanes", lanes)
         object.__setattr__(self, "_default_groups", groups)
         object.__setattr__(self, "_key", (self.geometry.id.region, self.geometry.id.id))
-        box = _reach_box_deg(self.compiled)
+        box = self.compiled.reach_box_deg
         lat_lo, lat_hi, lon_lo, lon_hi = (-90.0, 90.0, -180.0, 180.0) if box is None else box
         object.__setattr__(self, "_lat_lo", lat_lo)
         object.__setattr__(self, "_lat_hi", lat_hi)

@@ -429,6 +429,11 @@ class CompiledIntersection:
     Each array has one extra padding entry at the end (far away) that pads the per-cell
     candidate lists.
 
+    ``reach_box_deg``: ``(lat_lo, lat_hi, lon_lo, lon_hi)``, degrees: a fix outside it is
+    farther than the search radius from every segment, so no matcher matches it (empty,
+    lo > hi, without segments; ``None`` where no box is computed: larger than 500 km,
+    near a pole or across the antimeridian). See ``_reach_box_deg``.
+
     Travel direction: towards node 0 on a lane with the ingressPath bit, away from node 0
     otherwise. ``seg_heading_deg`` is that direction, clockwise from north in [0, 360).
     ``seg_side`` is +1.0 or -1.0 so that ``seg_side * cross(segment, point - start)`` is
@@ -468,6 +473,7 @@ class CompiledIntersection:
     arrays: dict[str, npt.NDArray[np.float64] | IntArray]
     segment_index: dict[LaneFilter, _SegmentIndex]
     node_index_grid: dict[LaneFilter, _NodeIndex]
+    reach_box_deg: tuple[float, float, float, float] | None
 
     def lane_index(self, lane_id: int) -> int | None:
         """Index of a placed lane, or ``None``."""
@@ -788,10 +794,10 @@ def compile_intersection(
                 seg_node.append(i)
             s0 += length
     lane_rows: list[list[_SegmentRow]] = [[] for _ in lanes]
-    for k, li in enumerate(seg_lane):
+    for j, li in enumerate(seg_lane):
         lane_rows[li].append(
-            (k, seg["seg_ax_m"][k], seg["seg_ay_m"][k], seg["seg_dx_m"][k], seg["seg_dy_m"][k],
-             seg["seg_len2_m2"][k])
+            (j, seg["seg_ax_m"][j], seg["seg_ay_m"][j], seg["seg_dx_m"][j], seg["seg_dy_m"][j],
+             seg["seg_len2_m2"][j])
         )  # fmt: skip
     arrays: dict[str, npt.NDArray[np.float64] | IntArray] = {}
     pad = {"seg_ax_m": _FAR_M, "seg_ay_m": _FAR_M, "seg_len2_m2": 1.0, "seg_len_m": 1.0}
@@ -844,6 +850,7 @@ def compile_intersection(
         seg_heading_deg=tuple(seg["seg_heading_deg"]),
         seg_side=tuple(seg["seg_side"]),
         seg_node=tuple(seg_node),
+        reach_box_deg=_reach_box_deg(arrays, len(seg_lane), radius, frame),
     )
 
 
@@ -855,21 +862,25 @@ _EARTH_MIN_RADIUS_M: Final = 6_335_439.0  # WGS-84 meridian radius at the equato
 _M_PER_DEG_MIN: Final = _EARTH_MIN_RADIUS_M * math.pi / 180.0  # metres per degree, at least
 
 
-def _reach_box_deg(compiled: CompiledIntersection) -> tuple[float, float, float, float] | None:
+def _reach_box_deg(
+    arrays: dict[str, npt.NDArray[np.float64] | IntArray],
+    n_seg: int,
+    radius_m: float,
+    frame: LocalFrame,
+) -> tuple[float, float, float, float] | None:
     """(lat_lo, lat_hi, lon_lo, lon_hi), degrees, holding every fix that any matcher can
-    match to a lane of ``compiled``: the box of all segments grown by the search radius,
-    in the local frame, mapped through its boundary (a continuous one-to-one map takes
-    the box's extremes to its boundary's) and grown by a margin for the curvature between
-    the sampled points and the plane's height. An empty box (lo > hi) when there is no
+    match to a lane of the compiled intersection: the box of all segments grown by the
+    search radius, in the local frame, mapped through its boundary (a continuous
+    one-to-one map takes the box's extremes to its boundary's) and grown by a margin for
+    the curvature between the sampled points and the plane's height. An empty box (lo > hi) when there is no
     segment; ``None`` (no box: reject nothing) for a box larger than 500 km, nearer a pole
     than 5 degrees, or crossing the antimeridian."""
-    a = compiled.arrays
-    n_seg = len(compiled.seg_lane)
+    a = arrays
     if n_seg == 0:
         return (math.inf, -math.inf, math.inf, -math.inf)
     ax, ay = a["seg_ax_m"][:n_seg], a["seg_ay_m"][:n_seg]
     bx, by = ax + a["seg_dx_m"][:n_seg], ay + a["seg_dy_m"][:n_seg]
-    r = compiled.search_radius_m
+    r = radius_m
     x0, x1 = float(min(ax.min(), bx.min())) - r, float(max(ax.max(), bx.max())) + r
     y0, y1 = float(min(ay.min(), by.min())) - r, float(max(ay.max(), by.max())) + r
     size = math.hypot(x1 - x0, y1 - y0) + math.hypot(max(abs(x0), abs(x1)), max(abs(y0), abs(y1)))
@@ -882,7 +893,7 @@ def _reach_box_deg(compiled: CompiledIntersection) -> tuple[float, float, float,
     n = np.concatenate(
         [np.full(f.size, y0), y0 + f * (y1 - y0), np.full(f.size, y1), y1 - f * (y1 - y0)]
     )
-    geo = compiled.frame.from_enu_array(e, n)
+    geo = frame.from_enu_array(e, n)
     lat, lon = geo.lat_deg, geo.lon_deg
     margin_m = _BOX_MARGIN_M + size * size / _EARTH_MIN_RADIUS_M
     lat_lo = float(lat.min()) - margin_m / _M_PER_DEG_MIN
