@@ -872,9 +872,9 @@ def _reach_box_deg(
     match to a lane of the compiled intersection: the box of all segments grown by the
     search radius, in the local frame, mapped through its boundary (a continuous
     one-to-one map takes the box's extremes to its boundary's) and grown by a margin for
-    the curvature between the sampled points and the plane's height. An empty box (lo > hi) when there is no
-    segment; ``None`` (no box: reject nothing) for a box larger than 500 km, nearer a pole
-    than 5 degrees, or crossing the antimeridian."""
+    the curvature between the sampled points and the plane's height. An empty box
+    (lo > hi) when there is no segment; ``None`` (no box: reject nothing) for a box
+    larger than 500 km, nearer a pole than 5 degrees, or crossing the antimeridian."""
     a = arrays
     if n_seg == 0:
         return (math.inf, -math.inf, math.inf, -math.inf)
