@@ -555,6 +555,9 @@ def match_lane_array(
         node_index=np.empty(size, dtype=np.int64),
     )
     index = compiled.segment_index[lane_filter]
+    if index.shape.size == 0:  # no segment in the filter: nothing is ever near
+        _no_lane(out, np.arange(size))
+        return out
     step = _MATCH_CHUNK
     for start in range(0, size, step):
         eb, nb, hb = e[start : start + step], n[start : start + step], h[start : start + step]
