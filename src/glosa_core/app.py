@@ -189,13 +189,11 @@ class PreparedMap:
     _lanes: dict[int, Lane] = field(init=False, repr=False)
     _default_groups: dict[int, int | None] = field(init=False, repr=False)
     _key: tuple[int | None, int] = field(init=False, repr=False)
-    # The reach box in degrees (CompiledIntersection.reach_box_deg): a fix outside it matches no
+    # The reach box (lat_lo, lat_hi, lon_lo, lon_hi) in degrees (CompiledIntersection.
+    # reach_box_deg): a fix outside it matches no
     # lane of this MAP, so evaluate skips the MAP without projecting the fix. Empty when
     # the MAP has no segment; the whole globe where no box is computed.
-    _lat_lo: float = field(init=False, repr=False)
-    _lat_hi: float = field(init=False, repr=False)
-    _lon_lo: float = field(init=False, repr=False)
-    _lon_hi: float = field(init=False, repr=False)
+    _box: tuple[float, float, float, float] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         lanes: dict[int, Lane] = {}
@@ -206,11 +204,7 @@ class PreparedMap:
         object.__setattr__(self, "_default_groups", groups)
         object.__setattr__(self, "_key", (self.geometry.id.region, self.geometry.id.id))
         box = self.compiled.reach_box_deg
-        lat_lo, lat_hi, lon_lo, lon_hi = (-90.0, 90.0, -180.0, 180.0) if box is None else box
-        object.__setattr__(self, "_lat_lo", lat_lo)
-        object.__setattr__(self, "_lat_hi", lat_hi)
-        object.__setattr__(self, "_lon_lo", lon_lo)
-        object.__setattr__(self, "_lon_hi", lon_hi)
+        object.__setattr__(self, "_box", (-90.0, 90.0, -180.0, 180.0) if box is None else box)
 
     @property
     def key(self) -> tuple[int | None, int]:
@@ -497,14 +491,21 @@ def _locate(
     held: _FixMatch | None = None
     ambiguous = False
     lat, lon = fix.lat_deg, fix.lon_deg
-    for prepared in maps:
-        if prepared._key == w.intersection and prepared.geometry.revision != w.map_revision:
+    held_key = w.intersection
+    # The MAPs whose reach box holds the fix (no matcher can match a fix outside it, see
+    # PreparedMap), and those of the held intersection (for the revision check below).
+    near = [
+        p
+        for p in maps
+        if ((b := p._box)[0] <= lat <= b[1] and b[2] <= lon <= b[3]) or p._key == held_key
+    ]
+    for prepared in near:
+        if prepared._key == held_key and prepared.geometry.revision != w.map_revision:
             w.reset_approach(None, None)  # a new MAP revision: lane ids may mean other lanes
-        if not (
-            prepared._lat_lo <= lat <= prepared._lat_hi
-            and prepared._lon_lo <= lon <= prepared._lon_hi
-        ):
-            continue  # outside the MAP's reach box: no matcher can match (PreparedMap)
+            held_key = w.intersection
+        lat_lo, lat_hi, lon_lo, lon_hi = prepared._box
+        if not (lat_lo <= lat <= lat_hi and lon_lo <= lon <= lon_hi):
+            continue  # outside the reach box: no matcher can match
         # to_enu_fast without its checks (the Fix has checked latitude, longitude and
         # elevation) and without building an EnuPoint: only east and north are used.
         east, north = prepared.compiled.frame._east_north_fast(fix.lat_deg, fix.lon_deg)
@@ -582,12 +583,13 @@ def _newest_per_intersection(
 ) -> list[PreparedMap]:
     """The fresh MAPs, one per intersection: the newest received (a new revision replaces
     the old one as soon as it arrives)."""
+    fresh = [m for m in maps if now - m.receive_unix_s <= max_age_s]  # finite: not stale
+    if len({m._key for m in fresh}) == len(fresh):
+        return fresh  # one MAP per intersection already (the common case)
     newest: dict[tuple[int | None, int], PreparedMap] = {}
-    for m in maps:
-        if now - m.receive_unix_s > max_age_s:
-            continue
-        other = newest.get(m._key)
-        if other is None or m.receive_unix_s > other.receive_unix_s:
+    for m in fresh:
+        other = newest.setdefault(m._key, m)
+        if other is not m and m.receive_unix_s > other.receive_unix_s:
             newest[m._key] = m  # a replaced entry keeps its place: order of first arrival
     return list(newest.values())
 
