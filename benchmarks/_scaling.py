@@ -19,20 +19,24 @@ _ROOT = Path(__file__).resolve().parents[1]
 if str(_ROOT) not in sys.path:
     sys.path.insert(0, str(_ROOT))
 
-import _scenes as scenes  # noqa: E402
+from tests import _map_families as map_families  # noqa: E402
 
+import _scenes as scenes  # noqa: E402
 from glosa_core.app import AppConfig, AppState, PreparedMap, evaluate, prepare_map  # noqa: E402
 from glosa_core.mapdata import IntersectionReferenceId, MapData, Position3D  # noqa: E402
-from tests import _map_families as families  # noqa: E402
 
 FAR_STEP_E7 = 150_000  # 0.015 degrees (about 1.3-1.7 km) between the far MAPs' references
 
 
-def prepare_rows(repeats: int) -> list[tuple[str, int, float, float, float, int]]:
+def prepare_rows(
+    repeats: int, *, families: bool = True
+) -> list[tuple[str, int, float, float, float, int]]:
     """(MAP, segments, median ms, peak MB, ratio to 12110, index entries) of prepare_map
-    on 12110 and each worst-case family; the peak is tracemalloc's over one call."""
+    on 12110 and each worst-case family; the peak is tracemalloc's over one call. The
+    entries are -1 on a build without the sparse index."""
     cases: list[tuple[str, MapData]] = [("12110 (real, 28 lanes)", scenes.map_12110())]
-    cases += [(name, build()) for name, build in families.WORST_CASES.items()]
+    if families:
+        cases += [(name, build()) for name, build in map_families.WORST_CASES.items()]
     rows = []
     base = 0.0
     for name, message in cases:
@@ -49,7 +53,7 @@ def prepare_rows(repeats: int) -> list[tuple[str, int, float, float, float, int]
         ms = statistics.median(times) * 1e3
         base = base or ms
         c = prepared[0].compiled
-        entries = sum(ix.entries for ix in c.segment_index.values())
+        entries = sum(getattr(ix, "entries", -1) for ix in c.segment_index.values())
         rows.append((name, len(c.seg_lane), ms, peak_mb, ms / base, entries))
     return rows
 

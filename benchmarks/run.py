@@ -35,6 +35,7 @@ import pyproj
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import _scaling as scaling
 import _scenes as scenes
 import glosa_core
 from glosa_core.app import AppConfig, AppState, Evaluation, evaluate
@@ -591,9 +592,39 @@ def _table(rows: Sequence[Row]) -> None:
         print(f"| {name:<46} | {med:>9.2f} | {p90:>9.2f} |")
 
 
+def _growth(a: scenes.Approach, quick: bool, no_families: bool) -> None:
+    """The cost-growth sections: prepare_map per MAP family, evaluate per MAPs held."""
+    print("\n## prepare_map: 12110 and the worst-case MAP families (tests/_map_families.py)")
+    rows = scaling.prepare_rows(3 if quick else 9, families=not no_families)
+    print(f"| {'MAP':<36} | {'segments':>8} | {'median ms':>9} | {'x 12110':>7} | "
+          f"{'peak MB':>7} | {'index entries':>13} |")  # fmt: skip
+    print(f"|{'-' * 38}|{'-' * 10}|{'-' * 11}|{'-' * 9}|{'-' * 9}|{'-' * 15}|")
+    for name, segs, ms, peak, ratio, entries in rows:
+        print(f"| {name:<36} | {segs:>8} | {ms:>9.2f} | {ratio:>7.2f} | {peak:>7.1f} | "
+              f"{entries:>13} |")  # fmt: skip
+    counts = (1, 10, 100) if quick else (1, 10, 100, 1000)
+    print("\n## evaluate against the MAPs held (12110 + far copies of the example MAP)")
+    print(f"| {'MAPs held':>9} | {'no SPaT, us':>11} | {'x 1 MAP':>7} | "
+          f"{'12110 SPaT, us':>14} | {'x 1 MAP':>7} |")  # fmt: skip
+    print(f"|{'-' * 11}|{'-' * 13}|{'-' * 9}|{'-' * 16}|{'-' * 9}|")
+    rounds = 1 if quick else 3
+    bare = scaling.evaluate_vs_maps(a, counts, rounds, with_spat=False)
+    full = scaling.evaluate_vs_maps(a, counts, rounds, with_spat=True)
+    for (count, us0, r0), (_, us1, r1) in zip(bare, full, strict=True):
+        print(f"| {count:>9} | {us0:>11.2f} | {r0:>7.2f} | {us1:>14.2f} | {r1:>7.2f} |")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="a fast run (seconds)")
+    parser.add_argument(
+        "--scaling-only", action="store_true", help="only the cost-growth sections (issue 14)"
+    )
+    parser.add_argument(
+        "--no-families",
+        action="store_true",
+        help="prepare_map on 12110 only (for a build whose worst cases take minutes)",
+    )
     args = parser.parse_args(argv)
     quick = bool(args.quick)
     n_fixes = 300 if quick else 3000
@@ -613,6 +644,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     print(f"- mode: {'quick' if quick else 'full'}; seed {scenes.SEED}")
     a12110 = scenes.approach("12110 (28 lanes)", scenes.map_12110(), 2, n_fixes, scenes.SEED)
+    _growth(a12110, quick, bool(args.no_families))
+    if args.scaling_only:
+        return 0
     aex = scenes.approach("example (6 lanes)", scenes.map_example(), 1, n_fixes, scenes.SEED)
 
     print("\n## Stages, 12110 intersection (per call)")

@@ -607,6 +607,7 @@ def _segment_index(
     slot_params: dict[int, FloatArray] = {}
     slot_segments: dict[int, IntArray] = {}
     fields = ("seg_ax_m", "seg_ay_m", "seg_dx_m", "seg_dy_m", "seg_len2_m2")
+    params_of_segment = np.stack([arrays[f] for f in fields]).astype(np.float64)  # (5, S+1)
     for code in np.unique(shape).tolist():
         rows = np.nonzero(shape == code)[0]
         slot_of_row[rows] = np.arange(rows.size)
@@ -615,7 +616,7 @@ def _segment_index(
         ids[lane_slot[ent], slot_in_lane[ent], slot_of_row[row_of_ent[ent]]] = seg[ent]
         slot_segments[code] = ids
         slot_params[code] = np.ascontiguousarray(
-            np.stack([arrays[f][ids] for f in fields]).astype(np.float64)
+            params_of_segment[:, ids]
         )
     # A small block of positions runs as one group of the largest shape when that is small
     # (at most _PADDED_MAX slots): every row's slots padded to it, contiguous over rows.
@@ -627,7 +628,7 @@ def _segment_index(
         padded_segments = np.full((big_l, big_s, n_rows), n_seg, dtype=np.int64)
         padded_segments[lane_slot, slot_in_lane, row_of_ent] = seg
         padded_params = np.ascontiguousarray(
-            np.stack([arrays[f][padded_segments] for f in fields]).astype(np.float64)
+            params_of_segment[:, padded_segments]
         )
     return _SegmentIndex(
         grid=grid,
@@ -767,18 +768,18 @@ def compile_intersection(
         xy = p.xy_m.tolist()
         w = p.width_m.tolist()
         s0 = 0.0
-        for i, (x, y) in enumerate(xy):
-            node_x.append(x)
-            node_y.append(y)
-            node_lane.append(li)
-            node_idx.append(i)
+        ingress = lane.is_ingress
+        node_x.extend(p.xy_m[:, 0].tolist())
+        node_y.extend(p.xy_m[:, 1].tolist())
+        node_lane.extend([li] * len(xy))
+        node_idx.extend(range(len(xy)))
         for i in range(len(xy) - 1):
             dx = xy[i + 1][0] - xy[i][0]
             dy = xy[i + 1][1] - xy[i][1]
             len2 = dx * dx + dy * dy
             length = math.sqrt(len2)
             if len2 > 0.0:
-                tx, ty = (-dx, -dy) if lane.is_ingress else (dx, dy)
+                tx, ty = (-dx, -dy) if ingress else (dx, dy)
                 seg["seg_ax_m"].append(xy[i][0])
                 seg["seg_ay_m"].append(xy[i][1])
                 seg["seg_dx_m"].append(dx)
@@ -789,7 +790,7 @@ def compile_intersection(
                 seg["seg_w0_m"].append(w[i])
                 seg["seg_dw_m"].append(w[i + 1] - w[i])
                 seg["seg_heading_deg"].append(math.degrees(math.atan2(tx, ty)) % 360.0)
-                seg["seg_side"].append(-1.0 if lane.is_ingress else 1.0)
+                seg["seg_side"].append(-1.0 if ingress else 1.0)
                 seg_lane.append(li)
                 seg_node.append(i)
             s0 += length
