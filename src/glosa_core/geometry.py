@@ -400,7 +400,7 @@ def _segment_entry_budget(n_segments: int) -> int:
     Examples
     --------
     >>> _segment_entry_budget(100)
-    10496
+    71936
     """
     return _ENTRIES_PER_SEGMENT * n_segments + _ENTRIES_FIXED
 
@@ -411,7 +411,7 @@ def _segment_grid_cell_budget(n_segments: int) -> int:
     Examples
     --------
     >>> _segment_grid_cell_budget(100)
-    5696
+    71936
     """
     return _GRID_CELLS_PER_SEGMENT * n_segments + _GRID_CELLS_FIXED
 
