@@ -2,7 +2,7 @@
 
 Usage::
 
-    git worktree add /tmp/glosa-before <commit>       # or any copy of an older src tree
+    mkdir /tmp/glosa-before && git archive <commit> src | tar -x -C /tmp/glosa-before
     python benchmarks/ab_compare.py /tmp/glosa-before/src
 
 The other tree's ``glosa_core`` is copied to a temporary folder as ``glosa_core_before``

@@ -333,7 +333,8 @@ class _SegmentIndex:
     """Candidate segments per cell for one lane filter, stored for the cells that have any.
 
     The grid covers the segments' bounding box grown by the search radius (no segment is
-    within the radius of a point outside it). A cell's candidates are every segment of the
+    within the radius of a point outside it); the ingress filter shares the grid of
+    ``ALL`` (every segment's box) when that grid is within its budgets. A cell's candidates are every segment of the
     filter whose distance to the cell's centre is at most the search radius plus half the
     cell's diagonal (so every segment within the radius of some point of the cell), lanes
     and segments ascending. Only cells with candidates are stored ("rows"):
@@ -499,17 +500,42 @@ def _segment_boxes(
     return np.clip(first, 0, n - 1), np.clip(last, 0, n - 1)
 
 
-def _segment_index(
-    filt: LaneFilter,
+def _segment_indexes(
     lanes: list[Lane],
     seg_lane: list[int],
     arrays: dict[str, npt.NDArray[np.float64] | IntArray],
     radius_m: float,
     cell_m: float,
-) -> _SegmentIndex:
+) -> dict[LaneFilter, _SegmentIndex]:
+    """The segment index of each lane filter. The ingress filter reuses the grid and the
+    candidate pairs of ``ALL`` (its candidates are the same test on a subset) when that
+    grid is within the ingress filter's own budgets."""
     n_seg = len(seg_lane)
-    lane_ok = [_lane_in(filt, ln) for ln in lanes]
-    chosen = np.array([s for s in range(n_seg) if lane_ok[seg_lane[s]]], dtype=np.int64)
+    every = np.arange(n_seg, dtype=np.int64)
+    grid, key, seg = _segment_pairs(every, arrays, radius_m, cell_m)
+    out = {LaneFilter.ALL: _segment_structure(grid, key, seg, arrays, n_seg)}
+    lane_ok = [_lane_in(LaneFilter.INGRESS, ln) for ln in lanes]
+    ok = np.array([lane_ok[li] for li in seg_lane], dtype=bool)
+    m = int(ok.sum())
+    keep = ok[seg]
+    if grid.nx * grid.ny <= _segment_grid_cell_budget(m) and int(keep.sum()) <= (
+        _segment_entry_budget(m)
+    ):
+        out[LaneFilter.INGRESS] = _segment_structure(grid, key[keep], seg[keep], arrays, n_seg)
+    else:
+        grid, key, seg = _segment_pairs(every[ok], arrays, radius_m, cell_m)
+        out[LaneFilter.INGRESS] = _segment_structure(grid, key, seg, arrays, n_seg)
+    return out
+
+
+def _segment_pairs(
+    chosen: IntArray,
+    arrays: dict[str, npt.NDArray[np.float64] | IntArray],
+    radius_m: float,
+    cell_m: float,
+) -> tuple[_Grid, IntArray, IntArray]:
+    """The grid of the segments ``chosen`` and their candidate (cell, segment) pairs,
+    sorted by cell, then segment."""
     m = int(chosen.size)
     ax = arrays["seg_ax_m"][chosen].astype(np.float64)
     ay = arrays["seg_ay_m"][chosen].astype(np.float64)
@@ -566,7 +592,18 @@ def _segment_index(
     key = np.concatenate(keys) if keys else np.zeros(0, np.int64)
     seg = np.concatenate(segs) if segs else np.zeros(0, np.int64)
     order = np.lexsort((seg, key))  # by cell, then segment (so lane) ascending
-    key, seg = key[order], seg[order]
+    return (grid, key[order], seg[order])
+
+
+def _segment_structure(
+    grid: _Grid,
+    key: IntArray,
+    seg: IntArray,
+    arrays: dict[str, npt.NDArray[np.float64] | IntArray],
+    n_seg: int,
+) -> _SegmentIndex:
+    """The index of sorted candidate pairs: the scalar CSR and the array twin's slots."""
+    nx, ny = grid.nx, grid.ny
     lane = arrays["seg_lane"][seg].astype(np.int64)
     n_ent = int(key.size)
     new_row = np.ones(n_ent, dtype=bool)
@@ -615,9 +652,7 @@ def _segment_index(
         ids = np.full((code // _SHAPE_BASE, code % _SHAPE_BASE, rows.size), n_seg, np.int64)
         ids[lane_slot[ent], slot_in_lane[ent], slot_of_row[row_of_ent[ent]]] = seg[ent]
         slot_segments[code] = ids
-        slot_params[code] = np.ascontiguousarray(
-            params_of_segment[:, ids]
-        )
+        slot_params[code] = np.ascontiguousarray(params_of_segment[:, ids])
     # A small block of positions runs as one group of the largest shape when that is small
     # (at most _PADDED_MAX slots): every row's slots padded to it, contiguous over rows.
     big_l = int(lanes_per_row.max()) if n_rows else 0
@@ -627,9 +662,7 @@ def _segment_index(
     if 0 < big_l * big_s <= _PADDED_MAX:
         padded_segments = np.full((big_l, big_s, n_rows), n_seg, dtype=np.int64)
         padded_segments[lane_slot, slot_in_lane, row_of_ent] = seg
-        padded_params = np.ascontiguousarray(
-            params_of_segment[:, padded_segments]
-        )
+        padded_params = np.ascontiguousarray(params_of_segment[:, padded_segments])
     return _SegmentIndex(
         grid=grid,
         padded_params=padded_params,
@@ -833,9 +866,7 @@ def compile_intersection(
         node_lane=tuple(node_lane),
         node_index=tuple(node_idx),
         arrays=arrays,
-        segment_index={
-            f: _segment_index(f, lanes, seg_lane, arrays, radius, cell) for f in LaneFilter
-        },
+        segment_index=_segment_indexes(lanes, seg_lane, arrays, radius, cell),
         node_index_grid={
             f: _node_index(f, lanes, node_lane, node_x, node_y, cell) for f in LaneFilter
         },
