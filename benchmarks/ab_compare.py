@@ -44,7 +44,7 @@ def _load_before(src: Path) -> dict[str, ModuleType]:
         text = path.read_text()
         path.write_text(re.sub(r"\bglosa_core\b", "glosa_core_before", text))
     sys.path.insert(0, str(tmp))
-    names = ("app", "batch", "lanematch", "readers")
+    names = ("app", "batch", "lanematch", "readers", "signal")
     return {n: importlib.import_module(f"glosa_core_before.{n}") for n in names}
 
 
@@ -112,7 +112,7 @@ def main(argv: list[str]) -> int:
     signals = run._signals(a)
     signals_before = {
         g: before["batch"].GroupSignal(
-            phase_state=s.phase_state,
+            phase_state=before["signal"].MovementPhaseState(s.phase_state.value),
             remaining_s=s.remaining_s,
             window_start_s=s.window_start_s,
             window_end_s=s.window_end_s,

@@ -79,7 +79,7 @@ def _brute_core(
         lane = lanes[c.lane_ids[lane_i]]
         if not _lane_in(filt, lane) or not segs:
             continue
-        d2, s, t = _nearest_on_lane(segs, 0, len(segs), e, n)
+        d2, s, t = _nearest_on_lane(segs, e, n)
         d = math.sqrt(d2)
         if d > radius:
             continue

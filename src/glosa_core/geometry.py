@@ -334,17 +334,17 @@ class _SegmentIndex:
 
     The grid covers the segments' bounding box grown by the search radius (no segment is
     within the radius of a point outside it); the ingress filter shares the grid of
-    ``ALL`` (every segment's box) when that grid is within its budgets. A cell's candidates are every segment of the
-    filter whose distance to the cell's centre is at most the search radius plus half the
-    cell's diagonal (so every segment within the radius of some point of the cell), lanes
-    and segments ascending. Only cells with candidates are stored ("rows"):
+    ``ALL`` (every segment's box) when that grid is within its budgets. A cell's
+    candidates are every segment of the filter whose distance to the cell's centre is at
+    most the search radius plus half the cell's diagonal (so every segment within the
+    radius of some point of the cell), lanes and segments ascending. Only cells with
+    candidates are stored ("rows").
 
-    For the scalar matcher, CSR in plain tuples: ``cells`` maps a flat cell index to its
-    row (an absent cell has no candidates); row ``r`` holds the lane groups
-    ``row_groups[r]:row_groups[r + 1]``; group ``g`` is lane ``group_lane[g]`` with the
-    segment rows ``entry_rows[group_start[g]:group_start[g + 1]]``, each
-    ``(s, ax_m, ay_m, dx_m, dy_m, len2_m2)``. ``row_of_cell``: ``(nx*ny,)`` int32, the row
-    of a cell or -1 (the array twin's lookup).
+    For the scalar matcher, ``cells`` maps a flat cell index to its candidates, a tuple of
+    ``(lane_index, segments)``, each segment a row ``(s, ax_m, ay_m, dx_m, dy_m, len2_m2)``
+    (slices of ``entry_rows``, every stored candidate in cell order; an absent cell has no
+    candidates; a C port keeps the same as CSR arrays). ``row_of_cell``: ``(nx*ny,)``
+    int32, the row of a cell or -1 (the array twin's lookup).
     ``shape``: per row, ``lanes * 1024 + segments`` (lanes, and most segments of one lane).
     For the array twin, rows are grouped by shape: ``slot_params[code]`` is ``(5, L, S, m)``
     (ax, ay, dx, dy, len2 of candidate slot (lane j, segment i) of the ``m`` rows of that
@@ -361,10 +361,7 @@ class _SegmentIndex:
     """
 
     grid: _Grid
-    cells: dict[int, int]
-    row_groups: tuple[int, ...]
-    group_lane: tuple[int, ...]
-    group_start: tuple[int, ...]
+    cells: dict[int, tuple[tuple[int, tuple[_SegmentRow, ...]], ...]]
     entry_rows: tuple[_SegmentRow, ...]
     row_of_cell: npt.NDArray[np.int32]
     shape: npt.NDArray[np.int32]
@@ -635,7 +632,15 @@ def _segment_structure(
         for s in range(n_seg)
     ]  # fmt: skip
     entry_rows = tuple([seg_rows[s] for s in seg.tolist()])
-    cells = dict(zip(row_keys.tolist(), range(n_rows), strict=True))
+    bounds = [*group_first.tolist(), n_ent]
+    groups = [
+        (lane_i, entry_rows[bounds[g] : bounds[g + 1]])
+        for g, lane_i in enumerate(lane[group_first].tolist())
+    ]
+    row_bounds = [*row_groups_first.tolist(), len(groups)]
+    cells = {
+        k: tuple(groups[row_bounds[r] : row_bounds[r + 1]]) for r, k in enumerate(row_keys.tolist())
+    }
 
     # The array twin's slots, one set of arrays per shape.
     slot_in_lane = np.arange(n_ent) - group_first[group_of_ent]
@@ -668,9 +673,6 @@ def _segment_structure(
         padded_params=padded_params,
         padded_segments=padded_segments,
         cells=cells,
-        row_groups=(*row_groups_first.tolist(), int(group_first.size)),
-        group_lane=tuple(lane[group_first].tolist()),
-        group_start=(*group_first.tolist(), n_ent),
         entry_rows=entry_rows,
         row_of_cell=row_of_cell,
         shape=shape,

@@ -274,11 +274,9 @@ def _match_lane_core(
     k = index.grid.flat_index(east_m, north_m)
     # The grid covers every point within the search radius of a segment; a cell that is
     # not stored has no segment within reach.
-    row = index.cells.get(k, -1) if k >= 0 else -1
-    if row < 0:
+    candidates = index.cells.get(k) if k >= 0 else None
+    if candidates is None:
         return (MatchStatus.NO_LANE_NEARBY, -1, -1, -1, 0.0, 0.0, None)
-    rows = index.entry_rows
-    group_start = index.group_start
     radius = compiled.search_radius_m
     half_factor = 0.5 * width_factor
     any_near = any_wide = False
@@ -286,11 +284,8 @@ def _match_lane_core(
     best_d = second_d = math.inf
     best_s = -1
     best_t = best_err = 0.0
-    for g in range(index.row_groups[row], index.row_groups[row + 1]):
-        lane_i = index.group_lane[g]
-        lane_d2, lane_s, lane_t = _nearest_on_lane(
-            rows, group_start[g], group_start[g + 1], east_m, north_m
-        )
+    for lane_i, segs in candidates:
+        lane_d2, lane_s, lane_t = _nearest_on_lane(segs, east_m, north_m)
         d = math.sqrt(lane_d2)
         if d > radius:
             continue
@@ -322,15 +317,14 @@ def _match_lane_core(
 
 
 def _nearest_on_lane(
-    segs: tuple[_SegmentRow, ...], first: int, end: int, east_m: float, north_m: float
+    segs: tuple[_SegmentRow, ...], east_m: float, north_m: float
 ) -> tuple[float, int, float]:
-    """(squared distance, segment, parameter t) of the nearest point of the segment rows
-    ``segs[first:end]``, each ``(s, ax, ay, dx, dy, len2)``; the first segment wins a tie."""
+    """(squared distance, segment, parameter t) of the nearest point of a lane's segment
+    rows ``(s, ax, ay, dx, dy, len2)``; the first segment wins a tie."""
     lane_d2 = math.inf
     lane_s = -1
     lane_t = 0.0
-    for j in range(first, end):
-        s, ax, ay, dx, dy, len2 = segs[j]
+    for s, ax, ay, dx, dy, len2 in segs:
         px = east_m - ax
         py = north_m - ay
         t = (px * dx + py * dy) / len2
@@ -477,8 +471,7 @@ def _match_on_lane_core(
     lane_i = compiled.lane_index(lane_id)
     if lane_i is None or not compiled.lane_segments[lane_i]:
         return (MatchStatus.NO_LANE_NEARBY, -1, -1, -1, 0.0, 0.0, None)
-    segs = compiled.lane_segments[lane_i]
-    d2, s, t = _nearest_on_lane(segs, 0, len(segs), east_m, north_m)
+    d2, s, t = _nearest_on_lane(compiled.lane_segments[lane_i], east_m, north_m)
     d = math.sqrt(d2)
     if d > compiled.search_radius_m:
         return (MatchStatus.NO_LANE_NEARBY, -1, -1, -1, 0.0, 0.0, None)
