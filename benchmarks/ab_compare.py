@@ -7,7 +7,8 @@ Usage::
 
 The other tree's ``glosa_core`` is copied to a temporary folder as ``glosa_core_before``
 (imports rewritten) and imported beside this one; each figure alternates the two call by
-call, so a busy machine slows both alike. Printed: ``prepare_map`` on 12110 (median ms),
+call (a garbage collection before each call), so a busy machine slows both alike.
+Printed: ``prepare_map`` on 12110 (median ms),
 ``match_lane_array`` and ``approach_geodetic_array`` (fixes per second, best of repeats)
 at N = 1e3 and 1e5 on the benchmark's 12110 fixes, and the scalar matchers (us per call).
 Nothing is asserted.
@@ -15,6 +16,7 @@ Nothing is asserted.
 
 from __future__ import annotations
 
+import gc
 import importlib
 import re
 import shutil
@@ -54,6 +56,7 @@ def _alternate(calls: dict[str, Callable[[], object]], repeats: int) -> dict[str
         c()  # warm-up
     for _ in range(repeats):
         for k, c in calls.items():
+            gc.collect()  # neither pays for collecting the other's garbage
             t0 = time.perf_counter()
             c()
             times[k].append(time.perf_counter() - t0)
