@@ -625,21 +625,28 @@ def _segment_structure(
     row_of_cell[row_keys] = np.arange(n_rows, dtype=np.int32)
 
     # The scalar matcher's candidates, CSR: cell -> row -> its lanes' groups -> segments.
-    seg_rows = [
-        (s, float(arrays["seg_ax_m"][s]), float(arrays["seg_ay_m"][s]),
-         float(arrays["seg_dx_m"][s]), float(arrays["seg_dy_m"][s]),
-         float(arrays["seg_len2_m2"][s]))
-        for s in range(n_seg)
-    ]  # fmt: skip
+    seg_rows = list(
+        zip(
+            range(n_seg),
+            *(arrays[f][:n_seg].tolist() for f in
+              ("seg_ax_m", "seg_ay_m", "seg_dx_m", "seg_dy_m", "seg_len2_m2")),
+            strict=True,
+        )
+    )  # fmt: skip
     entry_rows = tuple([seg_rows[s] for s in seg.tolist()])
-    bounds = [*group_first.tolist(), n_ent]
+    bounds = group_first.tolist()
     groups = [
-        (lane_i, entry_rows[bounds[g] : bounds[g + 1]])
-        for g, lane_i in enumerate(lane[group_first].tolist())
+        (lane_i, entry_rows[a:b])
+        for lane_i, a, b in zip(
+            lane[group_first].tolist(), bounds, [*bounds[1:], n_ent], strict=True
+        )
     ]
-    row_bounds = [*row_groups_first.tolist(), len(groups)]
+    row_bounds = row_groups_first.tolist()
     cells = {
-        k: tuple(groups[row_bounds[r] : row_bounds[r + 1]]) for r, k in enumerate(row_keys.tolist())
+        k: tuple(groups[a:b])
+        for k, a, b in zip(
+            row_keys.tolist(), row_bounds, [*row_bounds[1:], len(groups)], strict=True
+        )
     }
 
     # The array twin's slots, one set of arrays per shape.
@@ -650,10 +657,11 @@ def _segment_structure(
     slot_segments: dict[int, IntArray] = {}
     fields = ("seg_ax_m", "seg_ay_m", "seg_dx_m", "seg_dy_m", "seg_len2_m2")
     params_of_segment = np.stack([arrays[f] for f in fields]).astype(np.float64)  # (5, S+1)
+    shape_of_ent = shape[row_of_ent]
     for code in np.unique(shape).tolist():
         rows = np.nonzero(shape == code)[0]
         slot_of_row[rows] = np.arange(rows.size)
-        ent = np.nonzero(shape[row_of_ent] == code)[0]
+        ent = np.nonzero(shape_of_ent == code)[0]
         ids = np.full((code // _SHAPE_BASE, code % _SHAPE_BASE, rows.size), n_seg, np.int64)
         ids[lane_slot[ent], slot_in_lane[ent], slot_of_row[row_of_ent[ent]]] = seg[ent]
         slot_segments[code] = ids
