@@ -638,14 +638,17 @@ def _segment_structure(
     groups = [
         (lane_i, entry_rows[a:b])
         for lane_i, a, b in zip(
-            lane[group_first].tolist(), bounds, [*bounds[1:], n_ent], strict=True
+            lane[group_first].tolist(), bounds, [*bounds[1:], n_ent][: len(bounds)], strict=True
         )
     ]
     row_bounds = row_groups_first.tolist()
     cells = {
         k: tuple(groups[a:b])
         for k, a, b in zip(
-            row_keys.tolist(), row_bounds, [*row_bounds[1:], len(groups)], strict=True
+            row_keys.tolist(),
+            row_bounds,
+            [*row_bounds[1:], len(groups)][: len(row_bounds)],
+            strict=True,
         )
     }
 
