@@ -38,11 +38,7 @@ from typing import Final, final
 from glosa_core._check import check_finite, check_nonnegative, check_range
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import InvalidInputError
-from glosa_core.geometry import (
-    CompiledIntersection,
-    LaneFilter,
-    compile_intersection,
-)
+from glosa_core.geometry import CompiledIntersection, LaneFilter, compile_intersection
 from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice, _advice
 from glosa_core.lanematch import (
     DEFAULT_AMBIGUITY_MARGIN_M,
@@ -189,10 +185,10 @@ class PreparedMap:
     _lanes: dict[int, Lane] = field(init=False, repr=False)
     _default_groups: dict[int, int | None] = field(init=False, repr=False)
     _key: tuple[int | None, int] = field(init=False, repr=False)
-    # The reach box (lat_lo, lat_hi, lon_lo, lon_hi) in degrees (CompiledIntersection.
-    # reach_box_deg): a fix outside it matches no
-    # lane of this MAP, so evaluate skips the MAP without projecting the fix. Empty when
-    # the MAP has no segment; the whole globe where no box is computed.
+    # The reach box (lat_lo, lat_hi, lon_lo, lon_hi) in degrees, from
+    # CompiledIntersection.reach_box_deg: a fix outside it matches no lane of this MAP, so
+    # evaluate skips the MAP without projecting the fix. Empty when the MAP has no
+    # segment; the whole globe where no box is computed.
     _box: tuple[float, float, float, float] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
