@@ -214,6 +214,12 @@ class PreparedMap:
     # first lane of an id as IntersectionGeometry.lane finds it).
     _lanes: dict[int, Lane] = field(init=False, repr=False)
     _default_groups: dict[int, int | None] = field(init=False, repr=False)
+    _key: tuple[int | None, int] = field(init=False, repr=False)
+    # The reach box (lat_lo, lat_hi, lon_lo, lon_hi) in degrees, from
+    # CompiledIntersection.reach_box_deg: a fix outside it matches no lane of this MAP, so
+    # evaluate skips the MAP without projecting the fix. Empty when the MAP has no
+    # segment; the whole globe where no box is computed.
+    _box: tuple[float, float, float, float] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.geometry, IntersectionGeometry):
@@ -227,11 +233,14 @@ class PreparedMap:
         groups = {i: signal_group_for(lane, None).signal_group for i, lane in lanes.items()}
         object.__setattr__(self, "_lanes", lanes)
         object.__setattr__(self, "_default_groups", groups)
+        object.__setattr__(self, "_key", (self.geometry.id.region, self.geometry.id.id))
+        box = self.compiled.reach_box_deg
+        object.__setattr__(self, "_box", (-90.0, 90.0, -180.0, 180.0) if box is None else box)
 
     @property
     def key(self) -> tuple[int | None, int]:
         """(region, id) of the intersection."""
-        return (self.geometry.id.region, self.geometry.id.id)
+        return self._key
 
     def _lane(self, lane_id: int) -> Lane | None:
         # IntersectionGeometry.lane, by dictionary.
@@ -272,11 +281,17 @@ class ReceivedSpat:
 
     spat: Spat
     receive_unix_s: float
+    # The IntersectionStates by intersection id, in message order (for _find_spat).
+    _by_id: dict[int, tuple[IntersectionState, ...]] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.spat, Spat):
             raise InvalidInputError("spat", "a Spat", self.spat)
         _store(self, "receive_unix_s", check_unix_time("receive_unix_s", self.receive_unix_s))
+        by_id: dict[int, list[IntersectionState]] = {}
+        for ist in self.spat.intersections:
+            by_id.setdefault(ist.id.id, []).append(ist)
+        object.__setattr__(self, "_by_id", {k: tuple(v) for k, v in by_id.items()})
 
 
 @final
@@ -526,9 +541,22 @@ def _locate(
     held_map: PreparedMap | None = None
     held: _FixMatch | None = None
     ambiguous = False
-    for prepared in maps:
-        if prepared.key == w.intersection and prepared.geometry.revision != w.map_revision:
+    lat, lon = fix.lat_deg, fix.lon_deg
+    held_key = w.intersection
+    # The MAPs whose reach box holds the fix (no matcher can match a fix outside it, see
+    # PreparedMap), and those of the held intersection (for the revision check below).
+    near = [
+        p
+        for p in maps
+        if ((b := p._box)[0] <= lat <= b[1] and b[2] <= lon <= b[3]) or p._key == held_key
+    ]
+    for prepared in near:
+        if prepared._key == held_key and prepared.geometry.revision != w.map_revision:
             w.reset_approach(None, None)  # a new MAP revision: lane ids may mean other lanes
+            held_key = w.intersection
+        lat_lo, lat_hi, lon_lo, lon_hi = prepared._box
+        if not (lat_lo <= lat <= lat_hi and lon_lo <= lon <= lon_hi):
+            continue  # outside the reach box: no matcher can match
         # to_enu_fast without its checks (the Fix has checked latitude, longitude and
         # elevation) and without building an EnuPoint: only east and north are used.
         east, north, up = prepared.compiled.frame._east_north_up_fast(fix.lat_deg, fix.lon_deg)
@@ -553,7 +581,7 @@ def _locate(
                 best, best_map = m, prepared
         elif m.status is MatchStatus.AMBIGUOUS:
             ambiguous = True
-        if w.lane_id is not None and prepared.key == w.intersection:
+        if w.lane_id is not None and prepared._key == w.intersection:
             if m.lane_id == w.lane_id and m.status is MatchStatus.MATCHED:
                 held, held_map = m, prepared  # the best match is the held lane: no rework
             else:
@@ -608,18 +636,15 @@ def _newest_per_intersection(
 ) -> list[PreparedMap]:
     """The fresh MAPs, one per intersection: the newest received (a new revision replaces
     the old one as soon as it arrives)."""
-    out: list[PreparedMap] = []
-    for m in maps:
-        if now - m.receive_unix_s > max_age_s:
-            continue
-        for i, other in enumerate(out):
-            if other.key == m.key:
-                if m.receive_unix_s > other.receive_unix_s:
-                    out[i] = m
-                break
-        else:
-            out.append(m)
-    return out
+    fresh = [m for m in maps if now - m.receive_unix_s <= max_age_s]  # finite: not stale
+    if len({m._key for m in fresh}) == len(fresh):
+        return fresh  # one MAP per intersection already (the common case)
+    newest: dict[tuple[int | None, int], PreparedMap] = {}
+    for m in fresh:
+        other = newest.setdefault(m._key, m)
+        if other is not m and m.receive_unix_s > other.receive_unix_s:
+            newest[m._key] = m  # a replaced entry keeps its place: order of first arrival
+    return list(newest.values())
 
 
 def _find_spat(
@@ -630,9 +655,7 @@ def _find_spat(
     region, ident = key
     best: tuple[IntersectionState, float, float, ReceivedSpat] | None = None
     for received in spats:
-        for ist in received.spat.intersections:
-            if ist.id.id != ident:
-                continue
+        for ist in received._by_id.get(ident, ()):
             if region is not None and ist.id.region is not None and ist.id.region != region:
                 continue
             t = _message_time(ist, received)
