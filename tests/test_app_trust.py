@@ -33,6 +33,7 @@ from glosa_core.frame import MATCH_RANGE_M
 from glosa_core.glosa import ApproachState
 from glosa_core.lanematch import MatchStatus
 from glosa_core.spat import Spat
+from tests._build import raises_wrong_type, wrong_type_when_compiled
 from tests._samples import require_sample
 from tests.test_app import (
     CONFIG,
@@ -357,9 +358,9 @@ def test_evaluate_names_the_argument_and_the_index_of_a_wrong_item() -> None:
 
 
 def test_received_spat_and_prepared_map_refuse_wrong_types() -> None:
-    with pytest.raises(InvalidInputError, match="spat"):
+    with raises_wrong_type("spat"):
         ReceivedSpat(spat=example_map(), receive_unix_s=T0)  # type: ignore[arg-type]
-    with pytest.raises(InvalidInputError, match="message"):
+    with raises_wrong_type("message"):
         prepare_map(spat(T0, (RED, 1.0, 1.0)), receive_unix_s=T0)  # type: ignore[arg-type]
 
 
@@ -368,7 +369,15 @@ def test_received_spat_and_prepared_map_refuse_wrong_types() -> None:
 # ---------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kind", [np.float64, np.float32, np.int64, np.int32])
+@pytest.mark.parametrize(
+    "kind",
+    [
+        np.float64,  # a subclass of float: accepted by both builds
+        pytest.param(np.float32, marks=wrong_type_when_compiled),
+        pytest.param(np.int64, marks=wrong_type_when_compiled),
+        pytest.param(np.int32, marks=wrong_type_when_compiled),
+    ],
+)
 def test_numpy_real_scalars_are_accepted_where_a_float_is_expected(kind: type) -> None:
     assert type(check_finite("x", kind(3))) is float
     assert check_range("x", kind(3), 0.0, 5.0) == 3.0

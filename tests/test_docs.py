@@ -8,10 +8,15 @@ from typing import Final
 
 import pytest
 
+from tests._build import COMPILED
+
 REPO: Final = Path(__file__).resolve().parents[1]
 API: Final = REPO / "docs" / "api"
 
 
+@pytest.mark.skipif(
+    COMPILED, reason="built from the pure source: the compiled build keeps no docstrings"
+)
 def test_api_reference_builds_with_warnings_as_errors(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -28,6 +28,7 @@ from glosa_core.vectors import (
 )
 from glosa_core.vectors.io import read_example_map
 from glosa_core.vectors.reference import CompiledMaps, Evaluator
+from tests._build import COMPILED
 
 _DATE: Final = "2026-12-12"
 
@@ -261,6 +262,11 @@ def test_planted_lane_tie_to_the_last_lane_is_caught() -> None:
     assert "lanematch.match_lane.lane-tie-first-lane" in failed
 
 
+@pytest.mark.xfail(
+    COMPILED,
+    strict=True,
+    reason="compiled build: a monkeypatched module function does not reach compiled callers",
+)
 def test_planted_vertex_tie_to_the_last_segment_is_caught(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
