@@ -20,7 +20,18 @@ Hysteresis (documented parameters in :class:`AppConfig`):
   another lane replaces it only after being the best match for ``lane_switch_fixes``
   consecutive fixes while the vehicle lies outside the held lane's half width plus
   ``lane_switch_margin_m``. A held lane is dropped after ``lane_drop_fixes`` consecutive
-  fixes on which even the widened gate fails (``no-lane`` on those fixes).
+  fixes on which even the widened gate fails.
+* Coasting: on a fix that misses the held lane, the along-path distance is dead-reckoned
+  from the last one (the mean of the two fixes' speeds times the time between them), and
+  lane, timing, warning and advice run on it, flagged ``Evaluation.coasting``: for up to
+  ``lane_coast_fixes`` misses in a row and ``lane_coast_max_s`` since the last fix that
+  matched, while the predicted distance is not past the stop line; a coasted band may
+  only narrow. Past that, ``no-lane`` until the lane comes back or is dropped.
+* Warning: the shown ``warning`` is equations (1)-(3) of this fix, or held on from the
+  previous fix (same lane, signal group and colour, timing trusted) for
+  ``GlosaOptions.warning_min_on_s`` since it came on, and while the equations would warn
+  at a distance ``GlosaOptions.warning_release_margin_m`` nearer (red) or farther (green,
+  yellow). The hold never turns a warning off; ``advice.rlvw_warning`` stays the exact one.
 * Band: the advised band never contains a speed outside the band computed for this fix
   (so smoothing never makes advice unsafe); within it, each bound may move outwards by at
   most ``band_widen_rate_mps_per_s`` times the time since the previous fix. Narrowing is
@@ -100,6 +111,8 @@ DEFAULT_LANE_ACQUIRE_FIXES: Final = 3
 DEFAULT_LANE_SWITCH_MARGIN_M: Final = 0.5
 DEFAULT_LANE_DROP_FIXES: Final = 5
 DEFAULT_LANE_HOLD_WIDTH_FACTOR: Final = 2.0  # a held lane is kept within a full lane width
+DEFAULT_LANE_COAST_FIXES: Final = 4  # every miss before the 5th (the drop) is coasted
+DEFAULT_LANE_COAST_MAX_S: Final = 1.0  # below a driver's reaction time (ITE: 1.0 s)
 DEFAULT_BAND_WIDEN_RATE_MPS_PER_S: Final = 1.0
 _MATCH_RANGE_SQ_M2: Final = MATCH_RANGE_M * MATCH_RANGE_M
 
@@ -309,6 +322,12 @@ class AppConfig:
     lane_acquire_fixes, lane_switch_fixes, lane_switch_margin_m, lane_drop_fixes,
     lane_hold_width_factor
         Lane hysteresis, see the module docstring.
+    lane_coast_fixes : int
+        Misses of the held lane in a row that are coasted (dead-reckoned), in
+        ``0..1000`` (4; 0 never coasts). See the module docstring.
+    lane_coast_max_s : float
+        Longest coast, s since the last fix that matched the held lane, in ``[0, 10]``
+        (1 s).
     band_widen_rate_mps_per_s
         Band hysteresis, see the module docstring.
     glosa : GlosaOptions
@@ -333,6 +352,8 @@ class AppConfig:
     lane_switch_margin_m: float = DEFAULT_LANE_SWITCH_MARGIN_M
     lane_drop_fixes: int = DEFAULT_LANE_DROP_FIXES
     lane_hold_width_factor: float = DEFAULT_LANE_HOLD_WIDTH_FACTOR
+    lane_coast_fixes: int = DEFAULT_LANE_COAST_FIXES
+    lane_coast_max_s: float = DEFAULT_LANE_COAST_MAX_S
     band_widen_rate_mps_per_s: float = DEFAULT_BAND_WIDEN_RATE_MPS_PER_S
     glosa: GlosaOptions = field(default_factory=GlosaOptions)
     heading_tolerance_deg: float = DEFAULT_HEADING_TOLERANCE_DEG
@@ -357,6 +378,10 @@ class AppConfig:
                 raise InvalidInputError(name, "an integer in 1..1000", value)
         check_range("lane_switch_margin_m", self.lane_switch_margin_m, 0.0, 10.0)
         check_range("lane_hold_width_factor", self.lane_hold_width_factor, 1.0, 10.0)
+        coast = self.lane_coast_fixes
+        if isinstance(coast, bool) or not isinstance(coast, int) or not 0 <= coast <= 1000:
+            raise InvalidInputError("lane_coast_fixes", "an integer in 0..1000", coast)
+        check_range("lane_coast_max_s", self.lane_coast_max_s, 0.0, 10.0)
         check_nonnegative("band_widen_rate_mps_per_s", self.band_widen_rate_mps_per_s)
         check_range("heading_tolerance_deg", self.heading_tolerance_deg, 0.0, 180.0)
         check_range("width_factor", self.width_factor, 0.01, 100.0)
@@ -373,7 +398,8 @@ class AppState:
     the last trusted timing of the held movement (for the monotonic checks), the time
     until which the movement is untrusted after a contradiction (``docs/application.md``,
     "Trust across phases"), the newest SPaT message time used, the learned yellow
-    duration and the last advised band.
+    duration, the last advised band, the last along-path distance on the held lane (for
+    coasting) and the shown warning's episode (for its hold).
     """
 
     intersection: tuple[int | None, int] | None = None
@@ -391,6 +417,17 @@ class AppState:
     last_fix_unix_s: float | None = None
     band: tuple[float, float] | None = None
     band_cause: tuple[object, ...] | None = None
+    # Coasting: the along-path distance on the held lane (m), the speed (m/s) and the time
+    # (UNIX s) of the last fix located on it (matched or coasted); the last fix matched.
+    last_distance_m: float | None = None
+    last_distance_speed_mps: float | None = None
+    last_distance_unix_s: float | None = None
+    last_matched_unix_s: float | None = None
+    # The shown warning: when it came on, the last fix that showed it, and on what
+    # (intersection, lane, signal group, colour).
+    warning_on_unix_s: float | None = None
+    warning_shown_unix_s: float | None = None
+    warning_cause: tuple[object, ...] | None = None
 
 
 @final
@@ -401,6 +438,12 @@ class Evaluation:
     Not-applicable fields are ``None`` (the displays print -1). ``distance_m`` is the
     along-path distance to the stop line (node 0 of the lane); ``straight_distance_m`` is
     the paper's straight line to it.
+
+    ``coasting`` is True on a fix that missed the held lane and was dead-reckoned on it
+    (module docstring, "Coasting"): ``distance_m`` is then the predicted along-path
+    distance, ``straight_distance_m`` and ``lateral_offset_m`` are ``None``, and the rest
+    comes from the SPaT as on any fix. ``warning`` is what the display shows (with its
+    hold); ``advice.rlvw_warning`` is equations (1)-(3) of this fix alone.
     """
 
     time_unix_s: float
@@ -424,6 +467,7 @@ class Evaluation:
     advice: SpeedAdvice | None = None
     spat_age_s: float | None = None
     map_age_s: float | None = None
+    coasting: bool = False
 
 
 # ---------------------------------------------------------------------------------------
@@ -440,15 +484,23 @@ class _Work:
         "band_cause",
         "candidate_count",
         "candidate_lane",
+        "coasting",
         "intersection",
         "lane_id",
+        "last_distance_m",
+        "last_distance_speed_mps",
+        "last_distance_unix_s",
         "last_fix_unix_s",
+        "last_matched_unix_s",
         "last_spat_message_unix_s",
         "map_revision",
         "miss_count",
         "signal_group",
         "timing_memory",
         "untrusted_until_unix_s",
+        "warning_cause",
+        "warning_on_unix_s",
+        "warning_shown_unix_s",
         "yellow_s",
         "yellow_seen_state",
     )
@@ -469,6 +521,14 @@ class _Work:
         self.band = s.band
         self.band_cause = s.band_cause
         self.last_fix_unix_s = s.last_fix_unix_s
+        self.last_distance_m = s.last_distance_m
+        self.last_distance_speed_mps = s.last_distance_speed_mps
+        self.last_distance_unix_s = s.last_distance_unix_s
+        self.last_matched_unix_s = s.last_matched_unix_s
+        self.warning_on_unix_s = s.warning_on_unix_s
+        self.warning_shown_unix_s = s.warning_shown_unix_s
+        self.warning_cause = s.warning_cause
+        self.coasting = False  # this fix only: set by _coast
 
     def reset_approach(
         self,
@@ -492,6 +552,13 @@ class _Work:
         self.yellow_seen_state = False
         self.band = None
         self.band_cause = None
+        self.last_distance_m = None
+        self.last_distance_speed_mps = None
+        self.last_distance_unix_s = None
+        self.last_matched_unix_s = None
+        self.warning_on_unix_s = None
+        self.warning_shown_unix_s = None
+        self.warning_cause = None
 
     def freeze(self, now: float) -> AppState:
         return AppState(
@@ -510,6 +577,13 @@ class _Work:
             last_fix_unix_s=now,
             band=self.band,
             band_cause=self.band_cause,
+            last_distance_m=self.last_distance_m,
+            last_distance_speed_mps=self.last_distance_speed_mps,
+            last_distance_unix_s=self.last_distance_unix_s,
+            last_matched_unix_s=self.last_matched_unix_s,
+            warning_on_unix_s=self.warning_on_unix_s,
+            warning_shown_unix_s=self.warning_shown_unix_s,
+            warning_cause=self.warning_cause,
         )
 
 
@@ -587,6 +661,9 @@ def _locate(
     if w.lane_id is not None:
         w.miss_count += 1
         if w.miss_count < config.lane_drop_fixes:
+            coasted = _coast(fix, maps, w, config)
+            if coasted is not None:
+                return coasted
             return (None, None, None, Reason.NO_LANE)  # the held lane may come back
         w.reset_approach(None, None)
     # Acquisition: a lane is first held after lane_acquire_fixes consecutive best matches.
@@ -601,6 +678,63 @@ def _locate(
         w.reset_approach(best_map.key, best.lane_id, best_map.geometry.revision)
         return (best_map, best_map._lane(best.lane_id or 0), best, Reason.OK)
     return (None, None, None, Reason.LANE_ACQUIRING)
+
+
+def _coast(
+    fix: Fix, maps: Sequence[PreparedMap], w: _Work, config: AppConfig
+) -> tuple[PreparedMap, Lane, _FixMatch, Reason] | None:
+    """A fix that missed the held lane, dead-reckoned on it ("Coasting" in the module
+    docstring); ``None`` where it may not coast (then ``no-lane``).
+
+    Why a coasted fix may warn and advise: the timing is the SPaT's, checked as on any
+    fix; only the position is not confirmed. Its along-path distance is the last one less
+    the distance driven at the measured speeds (trapezoid rule): over at most
+    ``lane_coast_max_s`` (1 s) a speed error of 0.3 m/s moves it 0.3 m, less than the
+    position error of a matched fix at the GNSS noise that causes misses. A real lane
+    change is no miss: the held lane is kept within a full lane width, and a vehicle
+    farther than that sits in the neighbour lane, which the switch rule has taken over
+    after ``lane_switch_fixes`` fixes on the way there. And blanking is not the safe side
+    of a warning: it hides one. A coasted band only narrows (:func:`_approach`)."""
+    if w.miss_count > config.lane_coast_fixes or w.lane_id is None:
+        return None
+    d0, v0 = w.last_distance_m, w.last_distance_speed_mps
+    t0, matched = w.last_distance_unix_s, w.last_matched_unix_s
+    if d0 is None or v0 is None or t0 is None or matched is None:
+        return None
+    now = fix.time_unix_s
+    dt = now - t0
+    if dt < 0.0 or now - matched > config.lane_coast_max_s:
+        return None  # a fix from before the last one, or too long since a confirmed one
+    prepared: PreparedMap | None = None
+    for m in maps:
+        if m.key == w.intersection and m.geometry.revision == w.map_revision:
+            prepared = m
+            break
+    lane = None if prepared is None else prepared._lane(w.lane_id)
+    if prepared is None or lane is None:
+        return None
+    distance = d0 - 0.5 * (v0 + fix.speed_mps) * dt  # trapezoid: exact at constant accel.
+    if distance < 0.0:
+        return None  # predicted past the stop line: the approach is over
+    w.last_distance_m = distance
+    w.last_distance_speed_mps = fix.speed_mps
+    w.last_distance_unix_s = now
+    w.coasting = True
+    return (prepared, lane, _coasted_match(w.lane_id, distance), Reason.OK)
+
+
+def _coasted_match(lane_id: int, distance_m: float) -> _FixMatch:
+    """The match a coasted fix goes on with: the held lane at the predicted along-path
+    distance; no straight distance, lateral offset or width (no position to take them
+    from). A struct filled by hand in a port."""
+    m = _FixMatch.__new__(_FixMatch)
+    m.status = MatchStatus.MATCHED
+    m.lane_id = lane_id
+    m.distance_to_stop_m = distance_m
+    m.straight_to_stop_m = None
+    m.lateral_offset_m = None
+    m.half_width_m = None
+    return m
 
 
 def _newest_per_intersection(
@@ -758,6 +892,13 @@ def _approach(
 ) -> Evaluation:
     """From a located lane to the Evaluation: signal group, SPaT, timing, algorithms."""
     now = fix.time_unix_s
+    coasting = w.coasting
+    if not coasting and match.distance_to_stop_m is not None:
+        # What a later miss dead-reckons from (_coast).
+        w.last_distance_m = match.distance_to_stop_m
+        w.last_distance_speed_mps = fix.speed_mps
+        w.last_distance_unix_s = now
+        w.last_matched_unix_s = now
     map_age = now - prepared.receive_unix_s
     group = prepared._signal_group(lane, config.maneuver)
     spat_age: float | None = None
@@ -827,11 +968,29 @@ def _approach(
             _next_green_duration(timing),
             config.glosa,
         )
-        warning = advice.rlvw_warning
+        cause = (w.intersection, w.lane_id, group, timing.color)
+        warning = _shown_warning(
+            advice.rlvw_warning,
+            timing.color,
+            float(distance),
+            float(fix.speed_mps),
+            timing.remaining_min_s,
+            float(yellow),
+            now,
+            cause,
+            w,
+            config.glosa,
+        )
+        previous_band = w.band
         band = _smooth_band(advice, timing, w, fix, config)
+        if coasting and band is not None:
+            band = _narrowed(band, previous_band, w)
     else:
         w.band = None
         w.band_cause = None
+        w.warning_on_unix_s = None
+        w.warning_shown_unix_s = None
+        w.warning_cause = None
     return Evaluation(
         time_unix_s=now,
         reason=reason,
@@ -847,14 +1006,97 @@ def _approach(
         straight_distance_m=match.straight_to_stop_m,
         lateral_offset_m=match.lateral_offset_m,
         warning=warning,
-        approach_state=ApproachState.NO_RECOMMENDATION if advice is None else advice.state,
+        approach_state=_shown_state(advice, band),
         min_speed_mps=None if band is None else band[0],
         max_speed_mps=None if band is None else band[1],
         time_to_green_s=None if advice is None else advice.time_to_green_s,
         advice=advice,
         spat_age_s=spat_age,
         map_age_s=map_age,
+        coasting=coasting,
     )
+
+
+def _shown_state(advice: SpeedAdvice | None, band: tuple[float, float] | None) -> ApproachState:
+    """The approach state shown: the advice's, except that a Speed Advisory whose band a
+    coasted fix dropped (:func:`_narrowed`) shows No Recommendation."""
+    if advice is None:
+        return ApproachState.NO_RECOMMENDATION
+    if band is None and advice.state is ApproachState.SPEED_ADVISORY:
+        return ApproachState.NO_RECOMMENDATION
+    return advice.state
+
+
+def _shown_warning(
+    exact: bool,
+    color: SignalColor,
+    d: float,
+    v: float,
+    t_rem: float | None,
+    t_y: float,
+    now: float,
+    cause: tuple[object, ...],
+    w: _Work,
+    opt: GlosaOptions,
+) -> bool:
+    """The warning the display shows: ``exact`` (equations (1)-(3) of this fix), or held
+    on from the previous fix (docs/application.md, "Hysteresis"); updates the episode in
+    ``w``. The hold only ever adds a warning: it never turns one off."""
+    shown = exact
+    on_since = w.warning_on_unix_s
+    held = (
+        on_since is not None
+        and w.warning_cause == cause
+        and w.warning_shown_unix_s is not None
+        and w.warning_shown_unix_s == w.last_fix_unix_s  # the previous fix showed it
+    )
+    if not shown and held and on_since is not None:
+        shown = now - on_since < opt.warning_min_on_s or _warns_within(
+            color, d, v, t_rem, t_y, opt.warning_release_margin_m
+        )
+    if shown:
+        w.warning_on_unix_s = on_since if held else now
+        w.warning_shown_unix_s = now
+        w.warning_cause = cause
+    else:
+        w.warning_on_unix_s = None
+        w.warning_shown_unix_s = None
+        w.warning_cause = None
+    return shown
+
+
+def _warns_within(
+    c: SignalColor, d: float, v: float, t_rem: float | None, t_y: float, margin_m: float
+) -> bool:
+    """Whether equations (1)-(3) warn at some distance within ``margin_m`` of ``d`` on the
+    side that warns (the release margin of the held warning). The cases the paper leaves
+    open as in :func:`~glosa_core.rlvw.rlvw_warning` (at rest, timing unknown, stale or not
+    timed: none), except at or past the line: a held warning on red stays on there while
+    moving (a fix at the line may be noise, and a vehicle really there is running the red)."""
+    if not c.is_timed or t_rem is None or t_rem < 0.0 or v == 0.0:
+        return False
+    if c is SignalColor.GREEN:
+        return d + margin_m > v * (t_rem + t_y)  # (1) at d + margin
+    if c is SignalColor.YELLOW:
+        return d + margin_m > v * t_rem  # (2) at d + margin
+    return d - margin_m < v * t_rem  # (3) at d - margin (red)
+
+
+def _narrowed(
+    band: tuple[float, float], previous: tuple[float, float] | None, w: _Work
+) -> tuple[float, float] | None:
+    """A coasted fix's band: inside the band shown on the previous fix as well as this
+    fix's (it never widens on a position it could not confirm); none where the previous
+    fix showed none or the two do not meet."""
+    lo, hi = (
+        (1.0, 0.0) if previous is None else (max(band[0], previous[0]), min(band[1], previous[1]))
+    )
+    if lo > hi:
+        w.band = None
+        w.band_cause = None
+        return None
+    w.band = (lo, hi)
+    return (lo, hi)
 
 
 def _check_timing(

@@ -59,6 +59,8 @@ __all__ = [
     "DEFAULT_MIN_ADVISORY_SPEED_MPS",
     "DEFAULT_NEAR_LINE_M",
     "DEFAULT_STANDSTILL_SPEED_MPS",
+    "DEFAULT_WARNING_MIN_ON_S",
+    "DEFAULT_WARNING_RELEASE_MARGIN_M",
     "AdviceReason",
     "ApproachState",
     "GlosaOptions",
@@ -80,6 +82,10 @@ DEFAULT_DECEL_MPS2: Final = 1.5  # comfortable deceleration
 DEFAULT_MIN_ADVISORY_SPEED_MPS: Final = 5.0  # 18 km/h: slower advice would obstruct traffic
 DEFAULT_STANDSTILL_SPEED_MPS: Final = 0.5  # 1.8 km/h: GNSS speed noise of a vehicle at rest
 DEFAULT_NEAR_LINE_M: Final = 30.0  # "close to the intersection": about four queued cars
+# Display hysteresis of the RLVW warning across fixes (read by glosa_core.app.evaluate;
+# docs/application.md, "Hysteresis"). It only ever holds a warning on, never off.
+DEFAULT_WARNING_MIN_ON_S: Final = 1.0  # a warning shown stays at least this long
+DEFAULT_WARNING_RELEASE_MARGIN_M: Final = 1.0  # about the along-path GNSS error at 1 sigma
 
 
 @enum.unique
@@ -154,6 +160,17 @@ class GlosaOptions:
         stationary rows, m/s, finite ``>= 0``.
     near_line_m : float
         "Close to the intersection" for those rows, m, finite ``>= 0``.
+    warning_min_on_s : float
+        Display hysteresis of the RLVW warning, read by :func:`glosa_core.app.evaluate`
+        only (a single-fix function such as :func:`glosa_advice` always returns the exact
+        equations): once shown, the warning stays on for at least this long while the
+        lane, signal group and colour stay the same, s, in ``[0, 10]``. 0 with
+        :meth:`paper`.
+    warning_release_margin_m : float
+        Likewise: once shown, the warning also stays on while equations (1)-(3) would
+        warn at a distance up to this much nearer (red) or farther (green, yellow) than the
+        measured one, m, in ``[0, 50]``. 0 with :meth:`paper`. Neither ever turns a
+        warning off that the equations give.
 
     Examples
     --------
@@ -168,6 +185,8 @@ class GlosaOptions:
     min_advisory_speed_mps: float = DEFAULT_MIN_ADVISORY_SPEED_MPS
     standstill_speed_mps: float = DEFAULT_STANDSTILL_SPEED_MPS
     near_line_m: float = DEFAULT_NEAR_LINE_M
+    warning_min_on_s: float = DEFAULT_WARNING_MIN_ON_S
+    warning_release_margin_m: float = DEFAULT_WARNING_RELEASE_MARGIN_M
 
     def __post_init__(self) -> None:
         if not isinstance(self.timing, TimingPolicy):
@@ -179,11 +198,24 @@ class GlosaOptions:
         check_positive("min_advisory_speed_mps", self.min_advisory_speed_mps)
         check_nonnegative("standstill_speed_mps", self.standstill_speed_mps)
         check_nonnegative("near_line_m", self.near_line_m)
+        check_range("warning_min_on_s", self.warning_min_on_s, 0.0, 10.0)
+        check_range("warning_release_margin_m", self.warning_release_margin_m, 0.0, 50.0)
 
     @classmethod
     def paper(cls) -> GlosaOptions:
-        """The paper's behaviour: minEndTime as exact, constant-speed band."""
-        return cls(timing=TimingPolicy.MIN_END_TIME, use_acceleration=False)
+        """The paper's behaviour: minEndTime as exact, constant-speed band, and the exact
+        warning of equations (1)-(3) on every fix (no display hysteresis).
+
+        >>> o = GlosaOptions.paper()
+        >>> o.warning_min_on_s, o.warning_release_margin_m
+        (0.0, 0.0)
+        """
+        return cls(
+            timing=TimingPolicy.MIN_END_TIME,
+            use_acceleration=False,
+            warning_min_on_s=0.0,
+            warning_release_margin_m=0.0,
+        )
 
 
 _DEFAULT_OPTIONS: Final = GlosaOptions()
