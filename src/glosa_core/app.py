@@ -1050,7 +1050,8 @@ def _shown_warning(
         and w.warning_shown_unix_s is not None
         and w.warning_shown_unix_s == w.last_fix_unix_s  # the previous fix showed it
     )
-    if not shown and held and on_since is not None:
+    if not shown and held and on_since is not None and v > 0.0:
+        # Never held for a vehicle at rest (speed 0: the equations never warn one).
         shown = now - on_since < opt.warning_min_on_s or _warns_within(
             color, d, v, t_rem, t_y, opt.warning_release_margin_m
         )
