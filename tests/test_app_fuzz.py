@@ -39,6 +39,7 @@ from tests.test_app import CONFIG, EXAMPLE_ID, T0, example_prepared, fix_on_lane
 
 S = MovementPhaseState
 SLACK_S: Final = CONFIG.monotonic_slack_s
+MARK_HALF_TENTH_S: Final = 0.05  # a TimeMark rounds a time to the nearest 0.1 s
 MARGIN_S: Final = 0.5  # a contradiction this far beyond the slack is asserted on
 STATUS_BITS: Final = 14  # IntersectionStatusObject
 REASONS: Final = frozenset(Reason)
@@ -257,4 +258,5 @@ def test_property_self_contradicting_spats_never_give_a_warning_or_band_from_a_b
                 assert ev.reason is Reason.OK
                 assert ev.spat_age_s is not None
                 used_t = now - ev.spat_age_s
-                assert used_t >= broken - SLACK_S - 0.01, (used_t, broken)
+                # The marks carry the promise rounded to 0.1 s: half a tenth of leeway.
+                assert used_t >= broken - SLACK_S - MARK_HALF_TENTH_S - 0.01, (used_t, broken)

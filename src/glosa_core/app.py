@@ -713,6 +713,9 @@ def _coast(
     lane = None if prepared is None else prepared._lane(w.lane_id)
     if prepared is None or lane is None:
         return None
+    east, north, up = prepared.compiled.frame._east_north_up_fast(fix.lat_deg, fix.lon_deg)
+    if _beyond_match_range(east, north, up):
+        return None  # not an outlier but no position at all (a corrupt fix): fail closed
     distance = d0 - 0.5 * (v0 + fix.speed_mps) * dt  # trapezoid: exact at constant accel.
     if distance < 0.0:
         return None  # predicted past the stop line: the approach is over
