@@ -25,8 +25,8 @@ Hysteresis (documented parameters in :class:`AppConfig`):
   from the last one (the mean of the two fixes' speeds times the time between them), and
   lane, timing, warning and advice run on it, flagged ``Evaluation.coasting``: for up to
   ``lane_coast_fixes`` misses in a row and ``lane_coast_max_s`` since the last fix that
-  matched, while the predicted distance is not past the stop line; a coasted band may
-  only narrow. Past that, ``no-lane`` until the lane comes back or is dropped.
+  matched (the distance clamped at 0 at the stop line, as the matcher clamps it); a
+  coasted band may only narrow. Past that, ``no-lane`` until the lane comes back or is dropped.
 * Warning: the shown ``warning`` is equations (1)-(3) of this fix, or held on from the
   previous fix (same lane, signal group and colour, timing trusted) for
   ``GlosaOptions.warning_min_on_s`` since it came on, and while the equations would warn
@@ -716,9 +716,9 @@ def _coast(
     east, north, up = prepared.compiled.frame._east_north_up_fast(fix.lat_deg, fix.lon_deg)
     if _beyond_match_range(east, north, up):
         return None  # not an outlier but no position at all (a corrupt fix): fail closed
-    distance = d0 - 0.5 * (v0 + fix.speed_mps) * dt  # trapezoid: exact at constant accel.
-    if distance < 0.0:
-        return None  # predicted past the stop line: the approach is over
+    # Trapezoid rule (exact at constant acceleration); clamped at the stop line as the
+    # matcher clamps a fix past node 0.
+    distance = max(0.0, d0 - 0.5 * (v0 + fix.speed_mps) * dt)
     w.last_distance_m = distance
     w.last_distance_speed_mps = fix.speed_mps
     w.last_distance_unix_s = now
