@@ -80,7 +80,7 @@ def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _key(step: Step) -> tuple[object, ...]:
     e = step.evaluation
-    return (e.warning, e.approach_state, e.color, e.lane_id, e.reason, step.light)
+    return (e.warning, e.approach_state, e.color, e.lane_id, e.reason, e.coasting, step.light)
 
 
 def _shown(steps: Sequence[Step], every_s: float) -> list[Step]:

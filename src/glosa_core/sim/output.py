@@ -67,6 +67,7 @@ def evaluation_row(e: Evaluation) -> Row:
         "max_speed_mps": _r(e.max_speed_mps),
         "time_to_green_s": _r(e.time_to_green_s),
         "spat_age_s": _r(e.spat_age_s),
+        "coasting": e.coasting,
     }
 
 
@@ -134,6 +135,12 @@ _STATE_NAMES: Final = {
 }
 
 
+def _flags(e: Evaluation) -> str:
+    """The reason in brackets where it is not ``ok``, and ``[coasting]`` on a coasted fix."""
+    reason = "" if e.reason.value == "ok" else f"  [{e.reason.value}]"
+    return reason + ("  [coasting]" if e.coasting else "")
+
+
 def figure3_line(t_s: float, e: Evaluation) -> str:
     """One line of the RLVW display (the paper's Figure 3 fields), ``-1`` = n/a."""
     state = _NA if e.phase_state is None else e.phase_state.asn1_name
@@ -142,8 +149,7 @@ def figure3_line(t_s: float, e: Evaluation) -> str:
     return (
         f"{t_s:7.1f}  {_int(e.lane_id, 4)}  {_int(e.signal_group, 5)}  {state:<34}"
         f"  {_num(e.remaining_s, 12)}  {_num(e.distance_m, 11)}  {_num(e.speed_mps, 10, 2)}"
-        f"  {'ON' if e.warning else 'off':>7}"
-        + ("" if e.reason.value == "ok" else f"  [{e.reason.value}]")
+        f"  {'ON' if e.warning else 'off':>7}" + _flags(e)
     )
 
 
@@ -159,8 +165,7 @@ def figure5_line(t_s: float, e: Evaluation) -> str:
     return (
         f"{t_s:7.1f}  {_num(e.distance_m, 11)}  {_STATE_NAMES[int(e.approach_state)]:<24}"
         f"  {light:<7}  {_num(e.min_speed_mps, 8, 2)}  {_num(e.max_speed_mps, 8, 2)}"
-        f"  {_num(e.time_to_green_s, 11)}"
-        + ("" if e.reason.value == "ok" else f"  [{e.reason.value}]")
+        f"  {_num(e.time_to_green_s, 11)}" + _flags(e)
     )
 
 
