@@ -149,19 +149,24 @@ def test_a_coasted_distance_clamps_at_the_stop_line() -> None:
 
 
 def test_a_coasted_fix_never_widens_the_band() -> None:
-    # Green with 6 s left at 40 m: a band; a coasted fix shows a band inside the previous one.
+    # Green with 6 s left at 40 m and 8 m/s: a band. A fix 0.1 s later widens its lower
+    # bound when matched (within the 1 m/s per second widening rate), not when coasted.
     events = ((GREEN, 6.0, 6.0),)
     ev, state = _step(fix_on_lane1(40.0, T0 + 0.1, speed=8.0), T0, events, AppState(), CONFIG)
     assert ev.min_speed_mps is not None
     assert ev.max_speed_mps is not None
     before = (ev.min_speed_mps, ev.max_speed_mps)
+    later = ((GREEN, 5.9, 5.9),)
+    matched, _ = _step(fix_on_lane1(39.2, T0 + 0.2, speed=8.0), T0 + 0.1, later, state, CONFIG)
+    assert matched.min_speed_mps is not None
+    assert matched.min_speed_mps < before[0]  # widened when the position is confirmed
     miss = fix_on_lane1(39.2, T0 + 0.2, speed=8.0, lateral_m=OFF_LANE_M)
-    ev, _ = _step(miss, T0 + 0.1, ((GREEN, 5.9, 5.9),), state, CONFIG)
+    ev, _ = _step(miss, T0 + 0.1, later, state, CONFIG)
     assert ev.coasting
-    if ev.min_speed_mps is not None and ev.max_speed_mps is not None:
-        assert before[0] <= ev.min_speed_mps <= ev.max_speed_mps <= before[1]
-    else:
-        assert ev.max_speed_mps is None
+    assert ev.advice is not None
+    assert ev.advice.min_speed_mps is not None
+    assert ev.advice.min_speed_mps < before[0]  # this fix's own band reaches lower
+    assert (ev.min_speed_mps, ev.max_speed_mps) == before  # but the coasted band does not
 
 
 def test_no_coasting_on_a_fix_beyond_the_match_range() -> None:

@@ -1089,18 +1089,17 @@ def _warns_within(
 def _narrowed(
     band: tuple[float, float], previous: tuple[float, float] | None, w: _Work
 ) -> tuple[float, float] | None:
-    """A coasted fix's band: inside the band shown on the previous fix as well as this
-    fix's (it never widens on a position it could not confirm); none where the previous
-    fix showed none or the two do not meet."""
-    lo, hi = (
-        (1.0, 0.0) if previous is None else (max(band[0], previous[0]), min(band[1], previous[1]))
-    )
-    if lo > hi:
-        w.band = None
-        w.band_cause = None
-        return None
-    w.band = (lo, hi)
-    return (lo, hi)
+    """A coasted fix's band: inside the last band shown as well as this fix's (it never
+    widens on a position it could not confirm); none where none was shown or the two do
+    not meet."""
+    if previous is not None:
+        lo, hi = max(band[0], previous[0]), min(band[1], previous[1])
+        if lo <= hi:
+            w.band = (lo, hi)
+            return (lo, hi)
+    w.band = None
+    w.band_cause = None
+    return None
 
 
 def _check_timing(
