@@ -67,7 +67,6 @@ def evaluation_row(e: Evaluation) -> Row:
         "max_speed_mps": _r(e.max_speed_mps),
         "time_to_green_s": _r(e.time_to_green_s),
         "spat_age_s": _r(e.spat_age_s),
-        "coasting": e.coasting,
     }
 
 
@@ -88,6 +87,7 @@ def step_row(scenario: str, step: Step) -> Row:
         "heading_deg": _r(step.fix.heading_deg),
     }
     row.update(evaluation_row(step.evaluation))
+    row["coasting"] = step.evaluation.coasting
     return row
 
 
