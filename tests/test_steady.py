@@ -311,6 +311,9 @@ def test_demo_at_half_a_metre_of_noise_shows_one_warning_episode_per_approach(
     assert expected == 2
     assert _flips(warnings) == expected
     assert all(c.passed for c in check_story(run))
+    for st_ in run.steps:  # and the hold never hid a warning the equations gave
+        advice = st_.evaluation.advice
+        assert st_.evaluation.warning or advice is None or not advice.rlvw_warning
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
