@@ -364,7 +364,7 @@ def _write_parquet(rows: Iterable[Row], path: str) -> int:
             return pa.float64()
         if name in _INT_COLUMNS:
             return pa.int64()
-        return pa.bool_() if name == "warning" else pa.string()
+        return pa.bool_() if name in ("warning", "coasting") else pa.string()
 
     writer = None
     batch: list[Row] = []

@@ -61,6 +61,7 @@ def evaluation_row(e: Evaluation) -> Row:
         "distance_m": _r(e.distance_m),
         "speed_mps": _r(e.speed_mps),
         "warning": e.warning,
+        "coasting": e.coasting,
         "approach_state": int(e.approach_state),
         "approach_state_name": e.approach_state.name,
         "min_speed_mps": _r(e.min_speed_mps),
@@ -87,7 +88,6 @@ def step_row(scenario: str, step: Step) -> Row:
         "heading_deg": _r(step.fix.heading_deg),
     }
     row.update(evaluation_row(step.evaluation))
-    row["coasting"] = step.evaluation.coasting
     return row
 
 
