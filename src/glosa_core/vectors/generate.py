@@ -20,7 +20,8 @@ import pyproj
 
 from glosa_core.errors import InvalidInputError
 from glosa_core.mapdata import MapData
-from glosa_core.vectors.families import geometry, glosa, lanematch, rlvw, timemark
+from glosa_core.spat import Spat
+from glosa_core.vectors.families import geometry, glosa, lanematch, rlvw, scenarios, timemark
 from glosa_core.vectors.families._common import ERROR_FIELD, Builder
 from glosa_core.vectors.families.maps import synthetic_geometry
 from glosa_core.vectors.model import VECTOR_FORMAT_VERSION, FieldSpec, Provenance, VectorFile
@@ -51,7 +52,7 @@ __all__ = [
     "synthetic_geometry",
 ]
 
-AREAS: Final = ("timemark", "geometry", "lanematch", "rlvw", "glosa")
+AREAS: Final = ("timemark", "geometry", "lanematch", "rlvw", "glosa", "scenarios")
 
 _FIELDS: Final[dict[str, dict[str, FieldSpec]]] = {
     "timemark": timemark.FIELDS,
@@ -59,6 +60,7 @@ _FIELDS: Final[dict[str, dict[str, FieldSpec]]] = {
     "lanematch": lanematch.FIELDS,
     "rlvw": rlvw.FIELDS,
     "glosa": glosa.FIELDS,
+    "scenarios": scenarios.FIELDS,
 }
 
 
@@ -76,7 +78,13 @@ def _provenance(generated_on: str, editions: tuple[str, ...]) -> Provenance:
     )
 
 
-def build_vector_files(*, generated_on: str, example_map: MapData) -> tuple[VectorFile, ...]:
+Captures = tuple[MapData, Spat, float]
+"""The shipped 12110 MAP, the 12111 SPaT and its receive time (UNIX s)."""
+
+
+def build_vector_files(
+    *, generated_on: str, example_map: MapData, captures: Captures | None = None
+) -> tuple[VectorFile, ...]:
     """The conformance vectors, one file per area (in :data:`AREAS` order).
 
     Parameters
@@ -87,6 +95,10 @@ def build_vector_files(*, generated_on: str, example_map: MapData) -> tuple[Vect
     example_map : MapData
         The built-in example MAP (``glosa_core/data/example_map.jer.json`` read with
         :func:`~glosa_core.readers.read_map`); its first intersection is matched against.
+    captures : (MapData, Spat, float), optional
+        The shipped 12110 MAP and 12111 SPaT captures with the SPaT's receive time
+        (``vectors export --samples DIR`` reads them): adds the scenario case built from
+        them, with their values embedded. Without them that case is left out.
 
     Returns
     -------
@@ -103,7 +115,7 @@ def build_vector_files(*, generated_on: str, example_map: MapData) -> tuple[Vect
     >>> files = build_vector_files(generated_on="2026-12-12", example_map=read_example_map())
     >>> [f.file_name for f in files]  # doctest: +NORMALIZE_WHITESPACE
     ['timemark.v1.json', 'geometry.v1.json', 'lanematch.v1.json', 'rlvw.v1.json',
-     'glosa.v1.json']
+     'glosa.v1.json', 'scenarios.v1.json']
     """
     if not isinstance(example_map, MapData):
         raise InvalidInputError("example_map", "a MapData", example_map)
@@ -117,6 +129,9 @@ def build_vector_files(*, generated_on: str, example_map: MapData) -> tuple[Vect
     lanematch.build(builders["lanematch"], example)
     rlvw.build(builders["rlvw"])
     glosa.build(builders["glosa"])
+    scenarios.build(builders["scenarios"])
+    if captures is not None:
+        scenarios.build_captures(builders["scenarios"], *captures)
     return tuple(
         VectorFile(
             area=area,

@@ -32,6 +32,7 @@ __all__ = [
     "FieldSpec",
     "JsonObject",
     "JsonValue",
+    "PER_FIX_FUNCTIONS",
     "Provenance",
     "VectorCase",
     "VectorFile",
@@ -50,6 +51,9 @@ RESULTS_FORMAT: Final = "glosa-core-vector-results"
 VECTOR_FORMAT_VERSION: Final = 1
 ERROR_INVALID_INPUT: Final = "invalid-input"
 """The ``error`` output of a case whose inputs the function must refuse."""
+PER_FIX_FUNCTIONS: Final = frozenset({"evaluate"})
+"""Functions whose cases are streams: every output field is a list, one entry per fix
+(``docs/porting.md``, "Scenario vectors"); the checker compares them fix by fix."""
 
 NotApplicable: TypeAlias = Literal[-1] | None
 
@@ -282,6 +286,10 @@ def _check_inputs(path: str, function: str, inputs: JsonObject) -> None:
     if names is None:
         raise InvalidInputError(f"{path}.function", f"one of {sorted(FUNCTION_INPUTS)}", function)
     check_keys(f"{path}.inputs", inputs, frozenset(names))
+    if function in PER_FIX_FUNCTIONS:
+        from glosa_core.vectors.replay import check_scenario_inputs
+
+        check_scenario_inputs(f"{path}.inputs", inputs)
     if "options" in inputs:
         check_keys(f"{path}.inputs.options", _obj(f"{path}.inputs.options", inputs["options"]),
                    _OPTIONS_KEYS)  # fmt: skip

@@ -560,6 +560,12 @@ def _confidence(i: JsonObject, _m: Mapping[str, JsonValue], _c: CompiledMaps) ->
     return {"likely_confidence": time_interval_confidence_probability(_int(i, "code"))}
 
 
+def _evaluate(i: JsonObject, m: Mapping[str, JsonValue], _c: CompiledMaps) -> JsonObject:
+    from glosa_core.vectors.replay import replay_scenario  # it reads MAPs with this module
+
+    return replay_scenario(i, m)
+
+
 REFERENCE_FUNCTIONS: Final[dict[str, Evaluator]] = {
     "time_mark_seconds": _time_mark_seconds,
     "seconds_until": _seconds_until,
@@ -577,6 +583,7 @@ REFERENCE_FUNCTIONS: Final[dict[str, Evaluator]] = {
     "glosa_advice": _glosa_advice,
     "glosa_band": _glosa_band,
     "time_interval_confidence_probability": _confidence,
+    "evaluate": _evaluate,
 }
 """The vector ``function`` names and glosa_core's evaluator for each."""
 

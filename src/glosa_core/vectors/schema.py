@@ -158,6 +158,30 @@ FUNCTION_INPUTS: Final[dict[str, _Inputs]] = {
     "time_interval_confidence_probability": {
         "code": ("integer", "TimeIntervalConfidence, 0..15"),
     },
+    "evaluate": {
+        "maps": (
+            "array",
+            "MAP intersections received: {map (a key of the file's maps), region, revision,"
+            " vehicle_max_speed_002mps (0.02 m/s, null: none), receive_unix_s (UNIX s)}",
+        ),
+        "spats": (
+            "array",
+            "SPaTs received, in receive order: {receive_unix_s, moy, intersections: [{"
+            "intersection_id, region, revision, status (bit n = 1 << n), moy, timestamp_ms,"
+            " states: [{signal_group, events: [{phase_state 0..9, timing: null or"
+            " {start_ds, min_end_ds, max_end_ds, likely_ds, confidence, next_ds}}]}]}]}",
+        ),
+        "fixes": (
+            "array",
+            "fixes in time order: {time_unix_s, lat_deg, lon_deg, speed_mps, heading_deg"
+            " (null: unknown), elevation_m (null), maps, spats (indices of the messages held)}",
+        ),
+        "config": (
+            "object",
+            "AppConfig fields the case sets (others: the defaults of docs/porting.md);"
+            " glosa: an object of GlosaOptions fields",
+        ),
+    },
 }
 """Every vector function's inputs: JSON type and description (unit, range, values)."""
 
