@@ -29,6 +29,7 @@ from typing import Final, final
 
 from glosa_core.errors import InvalidInputError
 from glosa_core.vectors.model import (
+    PER_FIX_FUNCTIONS,
     VECTOR_FORMAT_VERSION,
     JsonObject,
     JsonValue,
@@ -62,6 +63,8 @@ class FieldFailure:
     expected: JsonValue
     got: JsonValue
     tolerance: float
+    fix_index: int | None = None
+    """For a scenario case (a per-fix function), the index of the fix; else ``None``."""
 
 
 @final
@@ -141,6 +144,42 @@ def _check_case(
     return out
 
 
+def _check_per_fix(
+    case_id: str,
+    expected: JsonObject,
+    tolerance: Mapping[str, float],
+    got: JsonObject,
+    minus_one_fields: frozenset[str],
+    known_fields: frozenset[str],
+) -> list[FieldFailure]:
+    """A scenario case: every field a list, one entry per fix, compared fix by fix (the
+    first failing fix of each field is reported, with its index)."""
+    out = []
+    names = list(expected)
+    if "error" in got and "error" not in expected:
+        names.append("error")
+    names.extend(sorted(n for n in got if n not in known_fields and n not in expected))
+    for name in names:
+        tol = tolerance.get(name, 0.0)
+        exp: JsonValue = expected.get(name, _ABSENT)
+        value: JsonValue = got.get(name, _MISSING)
+        if not isinstance(exp, list) or not isinstance(value, list):
+            if not _matches(exp, value, tol) or name not in expected:
+                out.append(FieldFailure(case_id=case_id, field=name, expected=exp, got=value,
+                                        tolerance=tol))  # fmt: skip
+            continue
+        for k in range(max(len(exp), len(value))):
+            e: JsonValue = exp[k] if k < len(exp) else _ABSENT
+            g: JsonValue = value[k] if k < len(value) else _MISSING
+            if name in minus_one_fields and e == -1 and g is None:
+                continue
+            if k >= len(exp) or k >= len(value) or not _matches(e, g, tol):
+                out.append(FieldFailure(case_id=case_id, field=name, expected=e, got=g,
+                                        tolerance=tol, fix_index=k))  # fmt: skip
+                break
+    return out
+
+
 def check_results(files: tuple[VectorFile, ...], results: Mapping[str, JsonObject]) -> CheckReport:
     """Check ``results`` (case id -> outputs) against every case of ``files``.
 
@@ -180,7 +219,8 @@ def check_results(files: tuple[VectorFile, ...], results: Mapping[str, JsonObjec
                 )
                 failed += 1
                 continue
-            case_failures = _check_case(
+            check = _check_per_fix if case.function in PER_FIX_FUNCTIONS else _check_case
+            case_failures = check(
                 case.id, case.expected, case.tolerance, got, minus_one, known_fields
             )
             failures.extend(case_failures)
@@ -207,7 +247,8 @@ def format_report(report: CheckReport) -> list[str]:
     ``N passed, M failed``.
 
     Each failure line reads ``FAIL <case id> <field>: expected <e>, got <g>, tolerance
-    <t>``.
+    <t>``; for a scenario case ``FAIL <case id> fix <k> <field>: ...`` (the first fix at
+    which that field differs).
 
     Examples
     --------
@@ -219,8 +260,8 @@ def format_report(report: CheckReport) -> list[str]:
     4 passed, 1 failed
     """
     lines = [
-        f"FAIL {f.case_id} {f.field}: expected {_show(f.expected)}, got {_show(f.got)}, "
-        f"tolerance {f.tolerance!r}"
+        f"FAIL {f.case_id} {'' if f.fix_index is None else f'fix {f.fix_index} '}{f.field}:"
+        f" expected {_show(f.expected)}, got {_show(f.got)}, tolerance {f.tolerance!r}"
         for f in report.failures
     ]
     if report.unknown_ids:
@@ -293,8 +334,8 @@ def check_record(
     ``vector_set`` (``glosa_core_version``, ``format_version``, ``generated_on``,
     ``sha256`` and per-file ``files``), ``only``, ``ok``, ``passed``, ``failed``,
     ``counts`` (``files`` and ``functions``: ``cases``, ``passed``, ``failed`` each),
-    ``failures`` (``case_id``, ``file``, ``function``, ``field``, ``expected``, ``got``,
-    ``tolerance``) and ``unknown_ids``. ``files`` are the checked files (after
+    ``failures`` (``case_id``, ``file``, ``function``, ``field``, ``fix_index`` (the fix
+    of a scenario case, else ``null``), ``expected``, ``got``, ``tolerance``) and ``unknown_ids``. ``files`` are the checked files (after
     :func:`select_cases`); ``vector_set`` the whole set they come from, whose digests the
     record gives (default ``files``).
     """
@@ -321,6 +362,7 @@ def check_record(
             "file": where[x.case_id][0],
             "function": where[x.case_id][1],
             "field": x.field,
+            "fix_index": x.fix_index,
             "expected": x.expected,
             "got": x.got,
             "tolerance": x.tolerance,

@@ -14,7 +14,7 @@ import sys
 from typing import TextIO
 
 from glosa_core._command import CliError, check_output_path, describe
-from glosa_core.errors import InvalidInputError
+from glosa_core.errors import GlosaError, InvalidInputError
 from glosa_core.vectors.model import JsonObject, VectorFile
 
 __all__ = ["add_vectors_parser", "run_check", "run_export", "run_reference_command"]
@@ -24,18 +24,30 @@ def _today() -> str:
     return dt.datetime.now(dt.UTC).date().isoformat()
 
 
-def run_export(directory: str, *, generated_on: str, out: TextIO) -> int:
-    """Write the vector files into ``directory``; print one line per file."""
+def run_export(
+    directory: str, *, generated_on: str, out: TextIO, samples: str | None = None
+) -> int:
+    """Write the vector files into ``directory``; print one line per file. With
+    ``samples`` (the J2735 samples folder), the scenario case built from the 12110 MAP and
+    12111 SPaT captures is added (their values embedded)."""
     from glosa_core.vectors.generate import build_vector_files
-    from glosa_core.vectors.io import read_example_map, write_vector_files
+    from glosa_core.vectors.io import read_captures, read_example_map, write_vector_files
 
-    files = build_vector_files(generated_on=generated_on, example_map=read_example_map())
+    captures = None
+    if samples is not None:
+        try:
+            captures = read_captures(samples)
+        except (GlosaError, OSError) as exc:
+            raise _in_file(f"--samples {samples}", exc) from None
+    files = build_vector_files(
+        generated_on=generated_on, example_map=read_example_map(), captures=captures
+    )
     for f, path in zip(files, write_vector_files(directory, files), strict=True):
         out.write(f"{path}: {len(f.cases)} cases\n")
     return 0
 
 
-def _in_file(path: str | os.PathLike[str], exc: InvalidInputError | OSError) -> CliError:
+def _in_file(path: str | os.PathLike[str], exc: GlosaError | OSError) -> CliError:
     """An error about a file's content, as a CliError whose message starts with the file."""
     text = describe(exc)
     where = os.fspath(path)
@@ -136,7 +148,7 @@ def run_check(
 def _dispatch(args: argparse.Namespace) -> int:
     date: str = args.date or _today()
     if args.vectors_command == "export":
-        return run_export(args.dir, generated_on=date, out=sys.stdout)
+        return run_export(args.dir, generated_on=date, out=sys.stdout, samples=args.samples)
     if args.vectors_command == "run-reference":
         return run_reference_command(
             args.out, vectors_dir=args.vectors, generated_on=date, out=sys.stdout
@@ -162,6 +174,12 @@ def add_vectors_parser(
     exp = vsub.add_parser("export", help="write the vector files (one per area) into DIR")
     exp.add_argument("dir", metavar="DIR")
     exp.add_argument("--date", help=date_help)
+    exp.add_argument(
+        "--samples",
+        metavar="DIR",
+        help="J2735 samples folder: add the scenario case built from its 12110 MAP and 12111"
+        " SPaT captures (values embedded in the vectors)",
+    )
     ref = vsub.add_parser("run-reference", help="write glosa_core's own outputs as a results file")
     ref.add_argument("out", metavar="OUT")
     ref.add_argument("--vectors", metavar="DIR", help="vector files (default: generate them)")

@@ -10,6 +10,7 @@ from pathlib import Path
 from glosa_core.errors import InvalidInputError
 from glosa_core.mapdata import MapData
 from glosa_core.readers import read_map
+from glosa_core.spat import Spat
 from glosa_core.vectors.model import (
     RESULTS_FORMAT,
     VECTOR_FORMAT_VERSION,
@@ -25,6 +26,7 @@ __all__ = [
     "load_results",
     "load_results_document",
     "load_vector_files",
+    "read_captures",
     "read_example_map",
     "results_document",
     "write_json",
@@ -39,6 +41,27 @@ def read_example_map() -> MapData:
     """The built-in example MAP (``glosa_core/data/example_map.jer.json``)."""
     text = resources.files("glosa_core").joinpath("data", "example_map.jer.json").read_bytes()
     return read_map(text)
+
+
+CAPTURE_MAP_FILE = "jpo-ode__12110_MAP__ode-json-v8.json"
+CAPTURE_SPAT_FILE = "jpo-ode__12111_SPAT__ode-json-v8.json"
+
+
+def read_captures(directory: str | os.PathLike[str]) -> tuple[MapData, Spat, float]:
+    """The shipped 12110 MAP and 12111 SPaT captures (ODE JSON) from ``directory`` (the
+    J2735 samples folder, ``vectors export --samples DIR``), with the SPaT's receive time
+    (its ``odeReceivedAt``), for the scenario case built from them. They are read, never
+    copied: the case embeds the values it uses."""
+    from glosa_core.readers import read_message
+
+    folder = Path(directory)
+    decoded_map = read_message((folder / CAPTURE_MAP_FILE).read_bytes())
+    decoded_spat = read_message((folder / CAPTURE_SPAT_FILE).read_bytes())
+    if not isinstance(decoded_map.message, MapData):
+        raise InvalidInputError(CAPTURE_MAP_FILE, "a MAP", decoded_map.form.value)
+    if not isinstance(decoded_spat.message, Spat) or decoded_spat.received_at_unix_s is None:
+        raise InvalidInputError(CAPTURE_SPAT_FILE, "a SPaT with odeReceivedAt", "other")
+    return decoded_map.message, decoded_spat.message, decoded_spat.received_at_unix_s
 
 
 def _read_json(path: str | os.PathLike[str]) -> JsonValue:

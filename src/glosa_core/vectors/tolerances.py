@@ -16,6 +16,8 @@ from glosa_core.frame import FAST_VS_PROJ_ATOL_M
 __all__ = [
     "ANGLE_ATOL_DEG",
     "ENU_ATOL_M",
+    "EVALUATE_SPEED_ATOL_MPS",
+    "EVALUATE_TIME_ATOL_S",
     "FIELD_TOLERANCES",
     "LATLON_ATOL_DEG",
     "LENGTH_ATOL_M",
@@ -36,6 +38,12 @@ LENGTH_ATOL_M: Final = 1e-6  # distances along and across lanes, stopping distan
 ANGLE_ATOL_DEG: Final = 1e-6
 SPEED_ATOL_MPS: Final = 1e-9  # band roots without cancellation: ~1e-14 m/s in double
 PROBABILITY_ATOL: Final = 1e-9
+# evaluate (scenario vectors): times are differences of UNIX seconds (float64 resolves
+# 2.4e-7 s at 1.7e9 s; a few subtractions in another order stay below 1e-5 s); the band
+# divides distances (through the local frame, 1e-6 m) by times from those: 1e-4 m/s, 1/200
+# of the 0.02 m/s J2735 speed unit.
+EVALUATE_TIME_ATOL_S: Final = 1e-5
+EVALUATE_SPEED_ATOL_MPS: Final = 1e-4
 
 FIELD_TOLERANCES: Final[dict[str, float]] = {
     "time_s": TIME_ATOL_S,
@@ -71,6 +79,11 @@ _FUNCTION_FIELD_TOLERANCES: Final[dict[tuple[str, str], float]] = {
     # A placed lane's positions go through the local frame (node-LatLon anchors, computed
     # lanes' rotation): the frame's bound, not the integer-cm bound of node offsets.
     ("lane_placement", "xy_m"): ENU_ATOL_M,
+    ("evaluate", "remaining_s"): EVALUATE_TIME_ATOL_S,
+    ("evaluate", "time_to_green_s"): EVALUATE_TIME_ATOL_S,
+    ("evaluate", "distance_m"): LENGTH_ATOL_M,
+    ("evaluate", "min_speed_mps"): EVALUATE_SPEED_ATOL_MPS,
+    ("evaluate", "max_speed_mps"): EVALUATE_SPEED_ATOL_MPS,
 }
 
 
