@@ -581,29 +581,30 @@ def _yellow_and_band_cases(b: Builder) -> None:
         t = T0 + 0.5 * k
         plan = [g for start, g in plans if start <= t][-1]
         s.add_spat(spat_message(t - 0.04, plan), t - 0.02)
-        s.fix(t, -190.0 + 6.0 * 0.5 * k, -1.83, 6.0)
+        s.fix(t, -150.0 + 10.0 * 0.5 * k, -1.83, 10.0)
     b.add(
         "yellow-learning",
-        "yellow_s null: 0 until a yellow is seen, then its length (3.5 s) for equation (1)",
+        "yellow_s null: learned from the first yellow seen; in the green 2 s short of the"
+        " line's reach it decides the warning (none with the learned yellow, one with 0 s)",
         "evaluate",
         s.inputs(yellow_s=None, max_spat_age_s=1.0),
     )
     # Band hysteresis: a red ending at T0+8 s, the vehicle slowing and speeding up.
     s = Stream()
     s.add_map("s1", T0 - 0.5)
-    groups = {2: (Ev(RED, T0 + 8.0), Ev(GREEN, T0 + 30.0, start=T0 + 8.0))}
+    groups = {2: (Ev(RED, T0 + 12.0), Ev(GREEN, T0 + 30.0, start=T0 + 12.0))}
     x, v = -120.0, 13.0
-    for k in range(30):
+    for k in range(40):
         t = T0 + 0.2 * k
         s.add_spat(spat_message(t - 0.04, groups), t - 0.02)
         s.fix(t, x, -1.83, v)
-        a = -2.0 if k < 12 else 1.5
-        v = max(2.0, v + a * 0.2)
+        a = -3.0 if k < 20 else 2.0
+        v = min(13.0, max(2.0, v + a * 0.2))
         x += v * 0.2
     b.add(
         "band-hysteresis",
-        "GLOSA on red: each bound widens by at most band_widen_rate_mps_per_s per s, narrows"
-        " at once",
+        "GLOSA on red while braking to 2 m/s and speeding up: the maximum widens by at most"
+        " band_widen_rate_mps_per_s per s, narrows at once",
         "evaluate",
         s.inputs(band_widen_rate_mps_per_s=0.5),
     )
@@ -613,17 +614,15 @@ def _map_cases(b: Builder) -> None:
     s = Stream()
     s.add_map("s1", T0 - 0.5)
     s.add_map("s2", T0 - 0.4)
-    groups = _red_until(T0 + 2.0)
+    groups = _red_until(T0 + 6.0)
     groups2 = {2: (Ev(GREEN, T0 + 30.0),)}
-    x = -40.0
-    for k in range(60):
-        t = T0 + 0.1 * k
-        if k == 12:
-            s.add_map("s1-renumbered", t - 0.05, revision=1)
+    for k in range(40):
+        t = T0 + 0.5 * k
+        if k == 4:
+            s.add_map("s1-renumbered", t - 0.2, revision=1)
         s.add_spat(spat_message(t - 0.04, groups), t - 0.02)
         s.add_spat(spat_message(t - 0.04, groups2, intersection=9102), t - 0.02)
-        s.fix(t, x, -1.83, 10.0)
-        x += 2.5
+        s.fix(t, -80.0 + 5.0 * k, -1.83, 10.0)
     b.add(
         "two-maps-and-a-new-revision",
         "MAPs 9101 and 9102 held; 9101 revision 1 renumbers its lanes (re-acquired as lane"
