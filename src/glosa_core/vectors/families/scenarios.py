@@ -338,31 +338,34 @@ def _lane_cases(b: Builder) -> None:
     groups = _red_until(T0 + 25.0)
     s.add_spat(spat_message(T0 - 0.04, groups), T0 - 0.02)
     s.fix(T0, -80.0, 40.0, 10.0)  # off every lane: no-lane
-    for k in range(1, 26):
+    for k in range(1, 30):
         t = T0 + 0.1 * k
         x = -80.0 + k
-        off = 8 <= k <= 14  # thirty metres north of the lanes: misses, then the drop
+        # thirty metres north of the lanes: lane_drop_fixes - 1 misses (held), then
+        # lane_drop_fixes misses (dropped)
+        off = 8 <= k <= 11 or 15 <= k <= 19
         s.add_spat(spat_message(t - 0.04, groups), t - 0.02)
         s.fix(t, x, 30.0 if off else -1.83, 10.0)
     b.add(
         "lane-acquire-hold-drop",
-        "no lane, lane-acquiring for 2 fixes, held; 7 fixes off the lanes: no-lane, dropped"
-        " after lane_drop_fixes; acquired again",
+        "no lane, lane-acquiring for 2 fixes, held; 4 fixes off the lanes (no-lane), back:"
+        " still held; 5 off: dropped after lane_drop_fixes, acquired again",
         "evaluate",
         s.inputs(),
     )
 
     s = Stream()
     s.add_map("s1", T0 - 0.5)
-    for k in range(22):
+    for k in range(28):
         t = T0 + 0.1 * k
-        y = -1.83 if k < 5 else (-3.9 if k < 13 else -5.2)
+        y = -1.83 if k < 5 else (-3.9 if k < 13 else (-5.2 if k < 18 else -2.0))
         s.add_spat(spat_message(t - 0.04, groups), t - 0.02)
         s.fix(t, -90.0 + k, y, 10.0)
     b.add(
         "lane-hold-and-switch",
         "lane 1 held; 8 fixes nearer lane 2 but within lane 1's half width + margin (held),"
-        " then outside it: switch to lane 2 (group 4) after lane_switch_fixes",
+        " then outside it: switch to lane 2 (group 4); back nearer lane 1: switch back after"
+        " lane_switch_fixes",
         "evaluate",
         s.inputs(),
     )
