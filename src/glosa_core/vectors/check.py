@@ -334,8 +334,8 @@ def check_record(
     ``vector_set`` (``glosa_core_version``, ``format_version``, ``generated_on``,
     ``sha256`` and per-file ``files``), ``only``, ``ok``, ``passed``, ``failed``,
     ``counts`` (``files`` and ``functions``: ``cases``, ``passed``, ``failed`` each),
-    ``failures`` (``case_id``, ``file``, ``function``, ``field``, ``fix_index`` (the fix
-    of a scenario case, else ``null``), ``expected``, ``got``, ``tolerance``) and ``unknown_ids``. ``files`` are the checked files (after
+    ``failures`` (``case_id``, ``file``, ``function``, ``field``, ``fix_index`` (only in
+    the failures of scenario cases: the fix), ``expected``, ``got``, ``tolerance``) and ``unknown_ids``. ``files`` are the checked files (after
     :func:`select_cases`); ``vector_set`` the whole set they come from, whose digests the
     record gives (default ``files``).
     """
@@ -356,19 +356,18 @@ def check_record(
         "files": {k: dict(v) for k, v in by_file.items()},
         "functions": {k: dict(v) for k, v in by_function.items()},
     }
-    failures: list[JsonValue] = [
-        {
+    failures: list[JsonValue] = []
+    for x in report.failures:
+        row: JsonObject = {
             "case_id": x.case_id,
             "file": where[x.case_id][0],
             "function": where[x.case_id][1],
             "field": x.field,
-            "fix_index": x.fix_index,
-            "expected": x.expected,
-            "got": x.got,
-            "tolerance": x.tolerance,
         }
-        for x in report.failures
-    ]
+        if x.fix_index is not None:
+            row["fix_index"] = x.fix_index
+        row.update({"expected": x.expected, "got": x.got, "tolerance": x.tolerance})
+        failures.append(row)
     return {
         "format": CHECK_RECORD_FORMAT,
         "format_version": VECTOR_FORMAT_VERSION,
