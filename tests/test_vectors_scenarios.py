@@ -74,9 +74,7 @@ def _column(expected: JsonObject, name: str) -> list[JsonValue]:
     return value
 
 
-def _failures_with(
-    evaluator: Evaluator, *, only: str | None = None
-) -> tuple[set[str], list[str]]:
+def _failures_with(evaluator: Evaluator, *, only: str | None = None) -> tuple[set[str], list[str]]:
     """Failing scenario case ids and report lines with ``evaluate`` replaced (on every
     scenario case, or only on case ``only``)."""
     functions = {**REFERENCE_FUNCTIONS, "evaluate": evaluator}
@@ -121,7 +119,8 @@ def test_scenario_cases_reach_every_reason_code() -> None:
 def test_every_scenario_case_has_one_entry_per_fix_in_every_column() -> None:
     for c in _scenarios().cases:
         fixes = c.inputs["fixes"]
-        assert isinstance(fixes, list) and fixes, c.id
+        assert isinstance(fixes, list), c.id
+        assert fixes, c.id
         assert list(c.expected) == list(PER_FIX_FIELDS), c.id
         for name in PER_FIX_FIELDS:
             assert len(_column(c.expected, name)) == len(fixes), (c.id, name)
@@ -191,7 +190,8 @@ def test_band_case_is_narrower_than_the_band_of_each_fix_somewhere() -> None:
 
 
 def _num(value: JsonValue) -> float:
-    assert isinstance(value, int | float) and not isinstance(value, bool)
+    assert isinstance(value, int | float)
+    assert not isinstance(value, bool)
     return float(value)
 
 
@@ -218,9 +218,7 @@ def test_vector_file_round_trips_through_json_strictly() -> None:
     with pytest.raises(InvalidInputError, match=r"cases\[0\]\.inputs\.fixes\[1\]"):
         vector_file_from_json(doc)
     doc = json.loads(json.dumps(f.to_json()))
-    doc["cases"][2]["inputs"]["spats"][0]["intersections"][0]["states"][0]["events"][0][
-        "phase"
-    ] = 3
+    doc["cases"][2]["inputs"]["spats"][0]["intersections"][0]["states"][0]["events"][0]["phase"] = 3
     with pytest.raises(InvalidInputError, match=r"cases\[2\]\.inputs\.spats\[0\]"):
         vector_file_from_json(doc)
     doc = json.loads(json.dumps(f.to_json()))
@@ -239,7 +237,9 @@ def test_a_wrong_entry_is_reported_with_case_fix_index_and_field() -> None:
     speeds = results[case_id]["max_speed_mps"]
     assert isinstance(speeds, list)
     speeds[15] = _num(speeds[15]) + 2 * EVALUATE_SPEED_ATOL_MPS
-    del results["scenarios.evaluate.paper-rlvw1"]["warning"][-1]  # type: ignore[union-attr]
+    warnings = results["scenarios.evaluate.paper-rlvw1"]["warning"]
+    assert isinstance(warnings, list)
+    warnings.pop()
     report = check_results(files, results)
     lines = format_report(report)
     assert f"FAIL {case_id} fix 13 lane_id: expected 2, got 1, tolerance 0.0" in lines
@@ -284,7 +284,7 @@ def test_planted_lane_acquire_count_off_by_one_is_caught() -> None:
     )
     assert "scenarios.evaluate.lane-acquire-hold-drop" in failed
     assert len(failed) >= 15
-    assert any(" fix 3 reason: expected \"ok\", got \"lane-acquiring\"" in line for line in lines)
+    assert any(' fix 3 reason: expected "ok", got "lane-acquiring"' in line for line in lines)
 
 
 def test_planted_lane_switch_and_drop_counts_off_by_one_are_caught() -> None:
@@ -357,9 +357,7 @@ def test_planted_yellow_never_learned_is_caught() -> None:
 
 
 def test_planted_band_without_hysteresis_is_caught() -> None:
-    failed, _ = _failures_with(
-        _with_config(band_widen_rate_mps_per_s=1e6), only="band-hysteresis"
-    )
+    failed, _ = _failures_with(_with_config(band_widen_rate_mps_per_s=1e6), only="band-hysteresis")
     assert "scenarios.evaluate.band-hysteresis" in failed
 
 
@@ -390,8 +388,10 @@ def test_capture_case_from_the_samples_passes_and_embeds_the_values() -> None:
     case = next(c for c in f.cases if c.id == "scenarios.evaluate.capture-12110-12111")
     assert len(f.cases) == len(_scenarios().cases) + 1
     reasons = _column(case.expected, "reason")
-    assert "no-spat-for-intersection" in reasons and reasons[-1] == "ok"
+    assert "no-spat-for-intersection" in reasons
+    assert reasons[-1] == "ok"
     assert "capture-12110" in f.maps
     text = json.dumps(f.to_json())
-    assert "samples" not in text and ".json" not in text  # values embedded, no file named
+    assert "samples" not in text  # values embedded, no file named
+    assert ".json" not in text
     assert check_results((f,), run_reference((f,))).ok

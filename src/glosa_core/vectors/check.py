@@ -335,9 +335,10 @@ def check_record(
     ``sha256`` and per-file ``files``), ``only``, ``ok``, ``passed``, ``failed``,
     ``counts`` (``files`` and ``functions``: ``cases``, ``passed``, ``failed`` each),
     ``failures`` (``case_id``, ``file``, ``function``, ``field``, ``fix_index`` (only in
-    the failures of scenario cases: the fix), ``expected``, ``got``, ``tolerance``) and ``unknown_ids``. ``files`` are the checked files (after
-    :func:`select_cases`); ``vector_set`` the whole set they come from, whose digests the
-    record gives (default ``files``).
+    the failures of scenario cases: the fix), ``expected``, ``got``, ``tolerance``) and
+    ``unknown_ids``. ``files`` are the checked files (after :func:`select_cases`);
+    ``vector_set`` the whole set they come from, whose digests the record gives (default
+    ``files``).
     """
     where = {c.id: (f.file_name, c.function) for f in files for c in f.cases}
     failed = set(report.failed_ids)
@@ -358,16 +359,16 @@ def check_record(
     }
     failures: list[JsonValue] = []
     for x in report.failures:
-        row: JsonObject = {
+        entry: JsonObject = {
             "case_id": x.case_id,
             "file": where[x.case_id][0],
             "function": where[x.case_id][1],
             "field": x.field,
         }
         if x.fix_index is not None:
-            row["fix_index"] = x.fix_index
-        row.update({"expected": x.expected, "got": x.got, "tolerance": x.tolerance})
-        failures.append(row)
+            entry["fix_index"] = x.fix_index
+        entry.update({"expected": x.expected, "got": x.got, "tolerance": x.tolerance})
+        failures.append(entry)
     return {
         "format": CHECK_RECORD_FORMAT,
         "format_version": VECTOR_FORMAT_VERSION,

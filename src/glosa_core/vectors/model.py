@@ -26,13 +26,13 @@ from glosa_core.errors import InvalidInputError
 
 __all__ = [
     "ERROR_INVALID_INPUT",
+    "PER_FIX_FUNCTIONS",
     "RESULTS_FORMAT",
     "VECTOR_FORMAT",
     "VECTOR_FORMAT_VERSION",
     "FieldSpec",
     "JsonObject",
     "JsonValue",
-    "PER_FIX_FUNCTIONS",
     "Provenance",
     "VectorCase",
     "VectorFile",

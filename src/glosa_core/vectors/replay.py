@@ -96,9 +96,17 @@ MAP_ENTRY_KEYS: Final = frozenset(
     {"map", "region", "revision", "vehicle_max_speed_002mps", "receive_unix_s"}
 )
 FIX_KEYS: Final = frozenset(
-    {"time_unix_s", "lat_deg", "lon_deg", "speed_mps", "heading_deg", "elevation_m", "maps",
-     "spats"}
-)  # fmt: skip
+    {
+        "time_unix_s",
+        "lat_deg",
+        "lon_deg",
+        "speed_mps",
+        "heading_deg",
+        "elevation_m",
+        "maps",
+        "spats",
+    }
+)
 SPAT_KEYS: Final[dict[str, frozenset[str]]] = {
     "spat": frozenset({"receive_unix_s", "moy", "intersections"}),
     "intersection": frozenset(
@@ -242,8 +250,9 @@ def spat_from_json(path: str, raw: JsonValue) -> ReceivedSpat:
                 for e, ev in enumerate(_list(f"{sp}.events", st["events"]))
             )
             states.append(
-                MovementState(signal_group=_int(f"{sp}.signal_group", st["signal_group"]),
-                              events=events)  # fmt: skip
+                MovementState(
+                    signal_group=_int(f"{sp}.signal_group", st["signal_group"]), events=events
+                )
             )
         intersections.append(
             IntersectionState(
@@ -414,8 +423,12 @@ def replay_scenario(
     check_keys("inputs", inputs, frozenset({"maps", "spats", "fixes", "config"}))
     config = config_from_json(inputs["config"])
     compiled: dict[str, CompiledIntersection] = {}
-    prepared = [_prepared(k, raw, maps, compiled) for k, raw in enumerate(_list("maps", inputs["maps"]))]
-    received = [spat_from_json(f"spats[{k}]", raw) for k, raw in enumerate(_list("spats", inputs["spats"]))]
+    prepared = [
+        _prepared(k, raw, maps, compiled) for k, raw in enumerate(_list("maps", inputs["maps"]))
+    ]
+    received = [
+        spat_from_json(f"spats[{k}]", raw) for k, raw in enumerate(_list("spats", inputs["spats"]))
+    ]
     columns: dict[str, list[JsonValue]] = {name: [] for name in PER_FIX_FIELDS}
     state = AppState()
     for k, raw in enumerate(_list("fixes", inputs["fixes"])):

@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Final, final
 
 from glosa_core.edition import J2735Edition
+from glosa_core.errors import InvalidInputError
 from glosa_core.frame import LocalFrame
 from glosa_core.geometry import compile_intersection
 from glosa_core.mapdata import (
@@ -126,9 +127,12 @@ def _geometry(ident: int, ref: Position3D, lane_base: int) -> IntersectionGeomet
         ),
     )
     return IntersectionGeometry(
-        id=IntersectionReferenceId(id=ident), revision=0, ref_point=ref, lanes=lanes,
+        id=IntersectionReferenceId(id=ident),
+        revision=0,
+        ref_point=ref,
+        lanes=lanes,
         lane_width_cm=366,
-    )  # fmt: skip
+    )
 
 
 _REF2: Final = Position3D(lat_e7=REF.lat_e7, lon_e7=REF.lon_e7 + 35000, elevation_dm=16770)
@@ -174,6 +178,10 @@ class Ev:
     timed: bool = True
 
 
+Groups = Mapping[int, Sequence[Ev]]
+"""Signal group -> its MovementEvents (current first)."""
+
+
 def _mark(when: When, stamped: float, edition: J2735Edition) -> int | None:
     if when is None:
         return None
@@ -208,7 +216,7 @@ def _clock(unix_s: float) -> tuple[int, int]:
 
 def spat_message(
     stamped: float,
-    groups: dict[int, Sequence[Ev]],
+    groups: Groups,
     *,
     edition: J2735Edition = J2735Edition.J2735_2016,
     intersection: int = 9101,
@@ -308,23 +316,13 @@ class Stream:
 
 
 def _num(value: JsonValue) -> float:
-    assert isinstance(value, int | float) and not isinstance(value, bool)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InvalidInputError("receive_unix_s", "a number", value)
     return float(value)
 
 
-def _red_until(end: float) -> dict[int, Sequence[Ev]]:
+def _red_until(end: float) -> Groups:
     return {2: (Ev(RED, end), Ev(GREEN, end + 20.0, start=end)), 4: (Ev(GREEN, end),)}
-
-
-def _approach(s: Stream, n: int, *, x0: float, v: float, groups: dict[int, Sequence[Ev]],
-              dt: float = 0.1, t0: float = T0, y: float = -1.83) -> float:  # fmt: skip
-    """``n`` fixes along y at speed v from x0 at 10 Hz, each with a fresh SPaT."""
-    t = t0
-    for k in range(n):
-        t = t0 + k * dt
-        s.add_spat(spat_message(t - 0.04, groups), t - 0.02)
-        s.fix(t, x0 + v * k * dt, y, v)
-    return t
 
 
 # ---------------------------------------------------------------------------------------
@@ -414,12 +412,11 @@ def _spat_cases(b: Builder) -> None:
     def fix(k: int, spats: list[int]) -> None:
         s.fix(at(k), -80.0 + k, -1.83, 10.0, spats=spats)
 
-    def sp(stamped: float, receive: float, **kw: object) -> int:
-        intersection = kw.pop("intersection", 9101)
-        stamp = kw.pop("timestamp_ms", None)
-        assert isinstance(intersection, int) and (stamp is None or isinstance(stamp, int))
-        return s.add_spat(spat_message(stamped, groups, intersection=intersection,
-                                       timestamp_ms=stamp), receive)  # fmt: skip
+    def sp(
+        stamped: float, receive: float, *, intersection: int = 9101, timestamp_ms: int | None = None
+    ) -> int:
+        spat = spat_message(stamped, groups, intersection=intersection, timestamp_ms=timestamp_ms)
+        return s.add_spat(spat, receive)
 
     fix(0, [])
     fix(1, [])
@@ -448,7 +445,7 @@ def _timing_cases(b: Builder) -> None:
     s.add_map("s1", T0 - 0.5)
     end = T0 + 25.0
     ok = _red_until(end)
-    variants: list[tuple[dict[int, Sequence[Ev]], int]] = [
+    variants: list[tuple[Groups, int]] = [
         (ok, _FIXED),
         ({2: (Ev(RED, timed=False),)}, _FIXED),  # no-timing
         ({2: (Ev(RED, Mark(36001)),)}, _FIXED),  # end-time-unknown
@@ -484,8 +481,10 @@ def _timing_cases(b: Builder) -> None:
     )
 
 
-def _trust_case(b: Builder, name: str, description: str,
-                phases: Sequence[tuple[float, dict[int, Sequence[Ev]]]], n: int) -> None:  # fmt: skip
+Plans = Sequence[tuple[float, Groups]]
+
+
+def _trust_case(b: Builder, name: str, description: str, phases: Plans, n: int) -> None:
     """Fixes at 5 Hz; each fix's SPaT is the last phase plan whose start is reached."""
     s = Stream()
     s.add_map("s1", T0 - 0.5)
@@ -678,9 +677,14 @@ def _paper_cases(b: Builder) -> None:
             if rx not in map_index:
                 map_index[rx] = len(s.maps)
                 s.maps.append(
-                    {"map": "example", "region": None, "revision": 0,
-                     "vehicle_max_speed_002mps": None, "receive_unix_s": rx}
-                )  # fmt: skip
+                    {
+                        "map": "example",
+                        "region": None,
+                        "revision": 0,
+                        "vehicle_max_speed_002mps": None,
+                        "receive_unix_s": rx,
+                    }
+                )
             stamped = now - SPAT_STAMP_BEFORE_FIX_S
             k = s.add_spat(controller.spat_at(stamped), stamped + SPAT_LATENCY_S)
             s.fixes.append(
@@ -752,9 +756,14 @@ def build_captures(b: Builder, map_12110: MapData, spat_12111: Spat, receive: fl
     )
     s = Stream(frame=compiled.frame)
     s.maps.append(
-        {"map": "capture-12110", "region": geometry.id.region, "revision": geometry.revision,
-         "vehicle_max_speed_002mps": None, "receive_unix_s": receive - 1.0}
-    )  # fmt: skip
+        {
+            "map": "capture-12110",
+            "region": geometry.id.region,
+            "revision": geometry.revision,
+            "vehicle_max_speed_002mps": None,
+            "receive_unix_s": receive - 1.0,
+        }
+    )
     real = s.add_spat(spat_12111, receive)
     renamed = s.add_spat(aliased, receive)
     for k in range(8):
