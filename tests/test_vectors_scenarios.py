@@ -89,17 +89,17 @@ def _failures_with(evaluator: Evaluator, *, only: str | None = None) -> tuple[se
 def _with_config(**changes: JsonValue) -> Evaluator:
     """The reference on inputs whose config is changed (a port with other parameters)."""
 
-    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], _c: CompiledMaps) -> JsonObject:
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
         config = i["config"]
         assert isinstance(config, dict)
-        return replay_scenario({**i, "config": {**config, **changes}}, m)
+        return replay_scenario({**i, "config": {**config, **changes}}, m, c)
 
     return wrapper
 
 
 def _with_step(step: Step) -> Evaluator:
-    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], _c: CompiledMaps) -> JsonObject:
-        return replay_scenario(i, m, step=step)
+    def wrapper(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
+        return replay_scenario(i, m, c, step=step)
 
     return wrapper
 

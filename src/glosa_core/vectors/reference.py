@@ -560,10 +560,10 @@ def _confidence(i: JsonObject, _m: Mapping[str, JsonValue], _c: CompiledMaps) ->
     return {"likely_confidence": time_interval_confidence_probability(_int(i, "code"))}
 
 
-def _evaluate(i: JsonObject, m: Mapping[str, JsonValue], _c: CompiledMaps) -> JsonObject:
+def _evaluate(i: JsonObject, m: Mapping[str, JsonValue], c: CompiledMaps) -> JsonObject:
     from glosa_core.vectors.replay import replay_scenario  # it reads MAPs with this module
 
-    return replay_scenario(i, m)
+    return replay_scenario(i, m, c)
 
 
 REFERENCE_FUNCTIONS: Final[dict[str, Evaluator]] = {

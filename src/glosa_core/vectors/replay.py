@@ -37,7 +37,7 @@ from glosa_core.app import (
 )
 from glosa_core.edition import J2735Edition
 from glosa_core.errors import InvalidInputError
-from glosa_core.geometry import CompiledIntersection, compile_intersection
+from glosa_core.geometry import compile_intersection
 from glosa_core.glosa import GlosaOptions, TimingPolicy
 from glosa_core.mapdata import (
     AllowedManeuvers,
@@ -55,6 +55,7 @@ from glosa_core.spat import (
     TimeChangeDetails,
 )
 from glosa_core.vectors.model import JsonObject, JsonValue, check_keys, decode_float, encode_float
+from glosa_core.vectors.reference import CompiledMaps, geometry_from_json
 
 __all__ = [
     "CONFIG_KEYS",
@@ -322,10 +323,8 @@ def config_from_json(raw: JsonValue) -> AppConfig:
 
 
 def _prepared(
-    k: int, raw: JsonValue, maps: Mapping[str, JsonValue], cache: dict[str, CompiledIntersection]
+    k: int, raw: JsonValue, maps: Mapping[str, JsonValue], cache: CompiledMaps
 ) -> PreparedMap:
-    from glosa_core.vectors.reference import geometry_from_json
-
     path = f"maps[{k}]"
     entry = _obj(path, raw)
     check_keys(path, entry, MAP_ENTRY_KEYS)
@@ -335,7 +334,7 @@ def _prepared(
     region = _opt_int(f"{path}.region", entry["region"])
     revision = _int(f"{path}.revision", entry["revision"])
     speed = _opt_int(f"{path}.vehicle_max_speed_002mps", entry["vehicle_max_speed_002mps"])
-    key = f"{name}|{region}|{revision}|{speed}"
+    key = (f"evaluate:{name}|{region}|{revision}|{speed}", _SCENARIO_RADIUS_KEY)
     if key not in cache:
         base = geometry_from_json(_obj(f"maps.{name}", maps[name]))
         limits = (
@@ -404,25 +403,25 @@ def _encode(ev: Evaluation) -> list[JsonValue]:
 def replay_scenario(
     inputs: JsonObject,
     maps: Mapping[str, JsonValue],
-    cache: Mapping[object, object] | None = None,
+    cache: CompiledMaps | None = None,
     *,
     step: Step = evaluate,
 ) -> JsonObject:
     """Replay one scenario case through ``step`` (default
     :func:`~glosa_core.app.evaluate`) and return its output columns.
 
-    ``cache`` is unused (the vector evaluators' signature); compiled MAPs are cached per
-    call. A wrapper around ``step`` plants a behaviour change (the tests do).
+    ``cache`` holds the compiled MAPs across the cases of a file (filled as needed; keyed
+    by MAP name, region, revision and speed limit). A wrapper around ``step`` plants a
+    behaviour change (the tests do).
 
     Raises
     ------
     InvalidInputError
         For inputs that are not a scenario case (naming the path).
     """
-    del cache
+    compiled: CompiledMaps = {} if cache is None else cache
     check_keys("inputs", inputs, frozenset({"maps", "spats", "fixes", "config"}))
     config = config_from_json(inputs["config"])
-    compiled: dict[str, CompiledIntersection] = {}
     prepared = [
         _prepared(k, raw, maps, compiled) for k, raw in enumerate(_list("maps", inputs["maps"]))
     ]
