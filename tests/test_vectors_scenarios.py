@@ -395,3 +395,34 @@ def test_capture_case_from_the_samples_passes_and_embeds_the_values() -> None:
     assert "samples" not in text  # values embedded, no file named
     assert ".json" not in text
     assert check_results((f,), run_reference((f,))).ok
+
+
+def test_cli_export_with_samples_adds_the_capture_case_and_a_bad_folder_is_one_line(
+    tmp_path: Path,
+) -> None:
+    import subprocess
+    import sys
+
+    def cli(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run(
+            [sys.executable, "-m", "glosa_core", "vectors", *args],
+            capture_output=True,
+            text=True,
+            check=False,
+            cwd=_REPO,
+        )
+
+    done = cli("export", str(tmp_path / "none"), "--date", _DATE, "--samples", str(tmp_path))
+    assert done.returncode == 2
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert "--samples" in done.stderr
+    samples = _samples()
+    out = tmp_path / "vectors"
+    done = cli("export", str(out), "--date", _DATE, "--samples", str(samples))
+    assert done.returncode == 0, done.stderr
+    n = len(_scenarios().cases) + 1
+    assert f"{out / 'scenarios.v1.json'}: {n} cases" in done.stdout.splitlines()
+    res = tmp_path / "results.json"
+    assert cli("run-reference", str(res), "--vectors", str(out)).returncode == 0
+    done = cli("check", str(res), "--vectors", str(out), "--only", "evaluate")
+    assert (done.returncode, done.stdout.splitlines()) == (0, [f"{n} passed, 0 failed"])

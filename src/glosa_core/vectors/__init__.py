@@ -1,7 +1,9 @@
 """Conformance vectors: what ports and certification labs check against.
 
 * :func:`build_vector_files` (pure) generates one :class:`VectorFile` per area
-  (timemark, geometry, lanematch, rlvw, glosa) from glosa_core itself;
+  (timemark, geometry, lanematch, rlvw, glosa, scenarios) from glosa_core itself; the
+  scenario cases are streams replayed through ``evaluate``
+  (:mod:`glosa_core.vectors.replay`), checked fix by fix;
 * :func:`run_reference` (pure) gives glosa_core's outputs for every case, as a results
   mapping;
 * :func:`check_results` (pure) compares any results mapping with the vectors and returns

@@ -3,7 +3,7 @@
 :func:`build_vector_files` returns one :class:`~glosa_core.vectors.model.VectorFile` per
 area. Each area's cases and output fields live in its own module of
 :mod:`glosa_core.vectors.families` (``timemark``, ``geometry``, ``lanematch``, ``rlvw``,
-``glosa``). Each case's ``expected`` is glosa_core's own output for its inputs
+``glosa``, ``scenarios``). Each case's ``expected`` is glosa_core's own output for its inputs
 (:func:`~glosa_core.vectors.reference.evaluate_case`); which cases exist, and which of
 them must be refused, is written there by hand, row by row of the documented tables, so a
 change of behaviour shows up as a changed vector file (or as a failing generation, for a

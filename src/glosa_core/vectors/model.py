@@ -1,10 +1,12 @@
 """The typed values of the conformance vectors and their JSON encoding (pure).
 
 A vector file is one :class:`VectorFile` per area (``timemark``, ``geometry``,
-``lanematch``, ``rlvw``, ``glosa``): a :class:`Provenance` header, a table of output
+``lanematch``, ``rlvw``, ``glosa``, ``scenarios``): a :class:`Provenance` header, a table of output
 fields (:class:`FieldSpec`: unit and how "not applicable" is written), the MAPs its cases
 refer to, and the :class:`VectorCase` list. ``docs/porting.md`` describes the format for
-implementers; this module is its definition.
+implementers; this module is its definition. The cases of a function in
+:data:`PER_FIX_FUNCTIONS` (``evaluate``, the scenario vectors) are streams whose every
+output field is a list with one entry per fix.
 
 JSON encoding of numbers. JSON has no infinity or NaN: ``math.inf`` is written as the
 string ``"inf"``, ``-math.inf`` as ``"-inf"`` and NaN (only ever an invalid input) as

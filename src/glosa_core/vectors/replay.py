@@ -120,6 +120,7 @@ SPAT_KEYS: Final[dict[str, frozenset[str]]] = {
     ),
 }
 _GLOSA_KEYS: Final = frozenset(f.name for f in dataclasses.fields(GlosaOptions))
+_DEFAULT_CONFIG: Final = AppConfig()
 CONFIG_KEYS: Final = frozenset(f.name for f in dataclasses.fields(AppConfig))
 """The AppConfig fields a case may set (``glosa`` is an object of GlosaOptions fields)."""
 
@@ -275,7 +276,9 @@ def spat_from_json(path: str, raw: JsonValue) -> ReceivedSpat:
 
 
 def config_from_json(raw: JsonValue) -> AppConfig:
-    """The AppConfig of a case: the fields it names, the defaults for the others.
+    """The AppConfig of a case: the fields it names, the defaults for the others. Each
+    value is read as its field's default is typed (integer counts, booleans, numbers or
+    ``null``; ``edition``, ``maneuver`` and ``glosa`` as in ``docs/porting.md``).
 
     >>> config_from_json({"lane_acquire_fixes": 1, "glosa": {"timing": "min-end-time"}}
     ...                  ).glosa.timing.value
@@ -315,7 +318,11 @@ def config_from_json(raw: JsonValue) -> AppConfig:
                 else:
                     options[key] = decode_float(f"{path}.{key}", v)
             kwargs[name] = GlosaOptions(**options)  # type: ignore[arg-type]
-        elif name.endswith("_fixes"):
+        elif isinstance(getattr(_DEFAULT_CONFIG, name), bool):
+            if not isinstance(value, bool):
+                raise InvalidInputError(path, "true or false", value)
+            kwargs[name] = value
+        elif isinstance(getattr(_DEFAULT_CONFIG, name), int):
             kwargs[name] = _int(path, value)
         else:
             kwargs[name] = _opt_num(path, value)
