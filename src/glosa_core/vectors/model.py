@@ -1,10 +1,12 @@
 """The typed values of the conformance vectors and their JSON encoding (pure).
 
 A vector file is one :class:`VectorFile` per area (``timemark``, ``geometry``,
-``lanematch``, ``rlvw``, ``glosa``): a :class:`Provenance` header, a table of output
+``lanematch``, ``rlvw``, ``glosa``, ``scenarios``): a :class:`Provenance` header, a table of output
 fields (:class:`FieldSpec`: unit and how "not applicable" is written), the MAPs its cases
 refer to, and the :class:`VectorCase` list. ``docs/porting.md`` describes the format for
-implementers; this module is its definition.
+implementers; this module is its definition. The cases of a function in
+:data:`PER_FIX_FUNCTIONS` (``evaluate``, the scenario vectors) are streams whose every
+output field is a list with one entry per fix.
 
 JSON encoding of numbers. JSON has no infinity or NaN: ``math.inf`` is written as the
 string ``"inf"``, ``-math.inf`` as ``"-inf"`` and NaN (only ever an invalid input) as
@@ -26,6 +28,7 @@ from glosa_core.errors import InvalidInputError
 
 __all__ = [
     "ERROR_INVALID_INPUT",
+    "PER_FIX_FUNCTIONS",
     "RESULTS_FORMAT",
     "VECTOR_FORMAT",
     "VECTOR_FORMAT_VERSION",
@@ -50,6 +53,9 @@ RESULTS_FORMAT: Final = "glosa-core-vector-results"
 VECTOR_FORMAT_VERSION: Final = 1
 ERROR_INVALID_INPUT: Final = "invalid-input"
 """The ``error`` output of a case whose inputs the function must refuse."""
+PER_FIX_FUNCTIONS: Final = frozenset({"evaluate"})
+"""Functions whose cases are streams: every output field is a list, one entry per fix
+(``docs/porting.md``, "Scenario vectors"); the checker compares them fix by fix."""
 
 NotApplicable: TypeAlias = Literal[-1] | None
 
@@ -282,6 +288,10 @@ def _check_inputs(path: str, function: str, inputs: JsonObject) -> None:
     if names is None:
         raise InvalidInputError(f"{path}.function", f"one of {sorted(FUNCTION_INPUTS)}", function)
     check_keys(f"{path}.inputs", inputs, frozenset(names))
+    if function in PER_FIX_FUNCTIONS:
+        from glosa_core.vectors.replay import check_scenario_inputs
+
+        check_scenario_inputs(f"{path}.inputs", inputs)
     if "options" in inputs:
         check_keys(f"{path}.inputs.options", _obj(f"{path}.inputs.options", inputs["options"]),
                    _OPTIONS_KEYS)  # fmt: skip
