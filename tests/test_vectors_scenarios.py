@@ -160,9 +160,16 @@ def test_lane_cases_acquire_hold_switch_and_drop() -> None:
     _, e = _case("lane-acquire-hold-drop")
     reasons = _column(e, "reason")
     assert reasons[:4] == ["no-lane", "lane-acquiring", "lane-acquiring", "ok"]
-    assert reasons[8:12] == ["no-lane"] * 4  # lane_drop_fixes - 1 misses: still held
+    coasting = _column(e, "coasting")
+    # lane_drop_fixes - 1 misses: still held, and coasted (lane_coast_fixes 4, within 1 s)
+    assert reasons[8:12] == ["ok"] * 4
+    assert coasting[8:12] == [True] * 4
     assert reasons[12:15] == ["ok"] * 3
-    assert reasons[15:20] == ["no-lane"] * 5  # dropped at the 5th
+    assert coasting[12:15] == [False] * 3
+    assert reasons[15:19] == ["ok"] * 4  # coasted again
+    assert coasting[15:19] == [True] * 4
+    assert reasons[19] == "no-lane"  # dropped at the 5th miss
+    assert not coasting[19]
     assert reasons[20:23] == ["lane-acquiring", "lane-acquiring", "ok"]
     _, e = _case("lane-hold-and-switch")
     lanes = _column(e, "lane_id")

@@ -64,6 +64,9 @@ FIELDS: Final[dict[str, FieldSpec]] = {
     ),
     "distance_m": field_spec("m", "per fix: along the lane to the stop line"),
     "warning": field_spec("-", "per fix: the RLVW warning (false when not applicable)"),
+    "coasting": field_spec(
+        "-", "per fix: true where the held lane is coasted (dead reckoning on a missed fix)"
+    ),
     "approach_state": field_spec("-", "per fix: ApproachState 1..4 (4: no recommendation)"),
     "min_speed_mps": field_spec("m/s", "per fix: lower bound of the advised band"),
     "max_speed_mps": field_spec("m/s", "per fix: upper bound of the advised band"),
@@ -84,6 +87,8 @@ BASE_CONFIG: Final[JsonObject] = {
     "lane_switch_margin_m": 0.5,
     "lane_drop_fixes": 5,
     "lane_hold_width_factor": 2.0,
+    "lane_coast_fixes": 4,
+    "lane_coast_max_s": 1.0,
     "band_widen_rate_mps_per_s": 1.0,
     "width_factor": 1.0,
     "heading_tolerance_deg": 45.0,
