@@ -22,6 +22,7 @@ from glosa_core.geometry import (
     _NODE_CELLS_PER_NODE,
     CompiledIntersection,
     LaneFilter,
+    _array_slots,
     _lane_in,
     _segment_entry_budget,
     _segment_grid_cell_budget,
@@ -222,10 +223,13 @@ def test_index_size_is_bounded_by_a_function_of_the_segments(name: str) -> None:
         index = c.segment_index[filt]
         lanes = {ln.lane_id: ln for ln in c.geometry.lanes}
         m = sum(1 for li in c.seg_lane if _lane_in(filt, lanes[c.lane_ids[li]]))
-        assert index.entries == len(index.entry_rows)
+        stored = sum(len(segs) for row in index.cells.values() for _, segs in row)
+        assert index.entries == stored
         assert index.entries <= _segment_entry_budget(m)
         assert index.grid.nx * index.grid.ny <= _segment_grid_cell_budget(m)
-        slots = sum(p.shape[1] * p.shape[2] * p.shape[3] for p in index.slot_params.values())
+        slots = sum(
+            p.shape[1] * p.shape[2] * p.shape[3] for p in _array_slots(c, filt).slot_params.values()
+        )
         # Each stored cell's slots: its lanes times its most segments of one lane.
         most_segments = max((int(code) % 1024 for code in index.shape.tolist()), default=1)
         assert slots <= index.entries * most_segments

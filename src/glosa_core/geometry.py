@@ -342,16 +342,15 @@ class _SegmentIndex:
 
     For the scalar matcher, ``cells`` maps a flat cell index to its candidates, a tuple of
     ``(lane_index, segments)``, each segment a row ``(s, ax_m, ay_m, dx_m, dy_m, len2_m2)``
-    (slices of ``entry_rows``, every stored candidate in cell order; an absent cell has no
-    candidates; a C port keeps the same as CSR arrays). ``row_of_cell``: ``(nx*ny,)``
-    int32, the row of a cell or -1 (the array twin's lookup).
-    ``shape``: per row, ``lanes * 1024 + segments`` (lanes, and most segments of one lane).
-    For the array twin, rows are grouped by shape: ``slot_params[code]`` is ``(5, L, S, m)``
-    (ax, ay, dx, dy, len2 of candidate slot (lane j, segment i) of the ``m`` rows of that
-    shape, padded with the padding segment), ``slot_segments[code]`` the ``(L, S, m)``
-    segment ids, and ``slot_of_row`` a row's column in its shape's arrays. When the largest
-    shape has at most 32 slots, ``padded_params`` ``(5, L, S, rows)`` and
-    ``padded_segments`` ``(L, S, rows)`` hold every row padded to it (for small blocks).
+    (the rows of ``CompiledIntersection.lane_segments``); an absent cell has no
+    candidates. Cells whose candidates are equal share one tuple (most neighbouring cells
+    hold the same segments; a C port keeps the same as CSR arrays, cell -> row ->
+    segments). ``row_of_cell``: ``(nx*ny,)`` int32, the row of a cell or -1 (the array
+    twin's lookup). ``shape``: per row, ``lanes * 1024 + segments`` (lanes, and most
+    segments of one lane). ``entry_seg``, ``entry_row``, ``entry_lane_slot`` and
+    ``entry_slot_in_lane``: per stored candidate (cell order), its segment, its row, its
+    lane's place in the row and its place in that lane's candidates (from these
+    :func:`_array_slots` builds the array twin's slot arrays on first use).
     ``entries`` is the number of stored (cell, segment) candidates.
 
     Size: the cell size starts at ``cell_m`` and doubles until the grid has at most
@@ -362,15 +361,34 @@ class _SegmentIndex:
 
     grid: _Grid
     cells: dict[int, tuple[tuple[int, tuple[_SegmentRow, ...]], ...]]
-    entry_rows: tuple[_SegmentRow, ...]
     row_of_cell: npt.NDArray[np.int32]
     shape: npt.NDArray[np.int32]
+    entry_seg: IntArray
+    entry_row: IntArray
+    entry_lane_slot: IntArray
+    entry_slot_in_lane: IntArray
+    entries: int
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class _ArraySlots:
+    """The array twin's candidate slots of one :class:`_SegmentIndex` (built by
+    :func:`_array_slots` on the first :func:`~glosa_core.lanematch.match_lane_array`).
+
+    Rows are grouped by shape: ``slot_params[code]`` is ``(5, L, S, m)`` (ax, ay, dx, dy,
+    len2 of candidate slot (lane j, segment i) of the ``m`` rows of that shape, padded
+    with the padding segment), ``slot_segments[code]`` the ``(L, S, m)`` segment ids, and
+    ``slot_of_row`` a row's column in its shape's arrays. When the largest shape has at
+    most 32 slots, ``padded_params`` ``(5, L, S, rows)`` and ``padded_segments``
+    ``(L, S, rows)`` hold every row padded to it (for small blocks).
+    """
+
     slot_of_row: IntArray
     slot_params: dict[int, FloatArray]
     slot_segments: dict[int, IntArray]
     padded_params: FloatArray | None
     padded_segments: IntArray | None
-    entries: int
 
 
 @final
@@ -472,6 +490,10 @@ class CompiledIntersection:
     segment_index: dict[LaneFilter, _SegmentIndex]
     node_index_grid: dict[LaneFilter, _NodeIndex]
     reach_box_deg: tuple[float, float, float, float] | None
+    # The array twin's slot arrays per lane filter, built on first use by _array_slots()
+    # (the scalar matcher, the per-fix path, never needs them). Filled once per filter,
+    # always with the same arrays (a pure function of the fields above).
+    array_slots_cache: dict[LaneFilter, _ArraySlots]
 
     def lane_index(self, lane_id: int) -> int | None:
         """Index of a placed lane, or ``None``."""
@@ -500,6 +522,7 @@ def _segment_boxes(
 def _segment_indexes(
     lanes: list[Lane],
     seg_lane: list[int],
+    seg_rows: list[_SegmentRow],
     arrays: dict[str, npt.NDArray[np.float64] | IntArray],
     radius_m: float,
     cell_m: float,
@@ -509,8 +532,9 @@ def _segment_indexes(
     grid is within the ingress filter's own budgets."""
     n_seg = len(seg_lane)
     every = np.arange(n_seg, dtype=np.int64)
+    lane_of_seg = arrays["seg_lane"].astype(np.int64)
     grid, key, seg = _segment_pairs(every, arrays, radius_m, cell_m)
-    out = {LaneFilter.ALL: _segment_structure(grid, key, seg, arrays, n_seg)}
+    out = {LaneFilter.ALL: _segment_structure(grid, key, seg, lane_of_seg, seg_rows)}
     lane_ok = [_lane_in(LaneFilter.INGRESS, ln) for ln in lanes]
     ok = np.array([lane_ok[li] for li in seg_lane], dtype=bool)
     m = int(ok.sum())
@@ -518,10 +542,11 @@ def _segment_indexes(
     if grid.nx * grid.ny <= _segment_grid_cell_budget(m) and int(keep.sum()) <= (
         _segment_entry_budget(m)
     ):
-        out[LaneFilter.INGRESS] = _segment_structure(grid, key[keep], seg[keep], arrays, n_seg)
+        ingress = _segment_structure(grid, key[keep], seg[keep], lane_of_seg, seg_rows)
     else:
         grid, key, seg = _segment_pairs(every[ok], arrays, radius_m, cell_m)
-        out[LaneFilter.INGRESS] = _segment_structure(grid, key, seg, arrays, n_seg)
+        ingress = _segment_structure(grid, key, seg, lane_of_seg, seg_rows)
+    out[LaneFilter.INGRESS] = ingress
     return out
 
 
@@ -593,15 +618,12 @@ def _segment_pairs(
 
 
 def _segment_structure(
-    grid: _Grid,
-    key: IntArray,
-    seg: IntArray,
-    arrays: dict[str, npt.NDArray[np.float64] | IntArray],
-    n_seg: int,
+    grid: _Grid, key: IntArray, seg: IntArray, seg_lane: IntArray, seg_rows: list[_SegmentRow]
 ) -> _SegmentIndex:
-    """The index of sorted candidate pairs: the scalar CSR and the array twin's slots."""
+    """The index of sorted candidate pairs: the scalar CSR and the array twin's entry
+    places (its slot arrays are built lazily, by :func:`_array_slots`)."""
     nx, ny = grid.nx, grid.ny
-    lane = arrays["seg_lane"][seg].astype(np.int64)
+    lane = seg_lane[seg]
     n_ent = int(key.size)
     new_row = np.ones(n_ent, dtype=bool)
     new_row[1:] = key[1:] != key[:-1]
@@ -623,38 +645,95 @@ def _segment_structure(
     shape = (lanes_per_row * _SHAPE_BASE + segs_per_row).astype(np.int32)
     row_of_cell = np.full(nx * ny, -1, dtype=np.int32)
     row_of_cell[row_keys] = np.arange(n_rows, dtype=np.int32)
-
-    # The scalar matcher's candidates, CSR: cell -> row -> its lanes' groups -> segments.
-    seg_rows = list(
-        zip(
-            range(n_seg),
-            *(arrays[f][:n_seg].tolist() for f in
-              ("seg_ax_m", "seg_ay_m", "seg_dx_m", "seg_dy_m", "seg_len2_m2")),
-            strict=True,
-        )
-    )  # fmt: skip
-    entry_rows = tuple([seg_rows[s] for s in seg.tolist()])
-    bounds = group_first.tolist()
-    groups = [
-        (lane_i, entry_rows[a:b])
-        for lane_i, a, b in zip(
-            lane[group_first].tolist(), bounds, [*bounds[1:], n_ent][: len(bounds)], strict=True
-        )
-    ]
-    row_bounds = row_groups_first.tolist()
-    cells = {
-        k: tuple(groups[a:b])
-        for k, a, b in zip(
-            row_keys.tolist(),
-            row_bounds,
-            [*row_bounds[1:], len(groups)][: len(row_bounds)],
-            strict=True,
-        )
-    }
-
-    # The array twin's slots, one set of arrays per shape.
     slot_in_lane = np.arange(n_ent) - group_first[group_of_ent]
-    lane_slot = group_of_ent - row_groups_first[row_of_ent]
+
+    # The scalar matcher's candidates, cell -> its lanes' groups -> segment rows. Tuples
+    # are built once per distinct row (candidate list) and shared by the cells holding it.
+    rep = _first_equal_row(
+        seg, row_first, row_of_ent, slot_in_row=np.arange(n_ent) - row_first[row_of_ent]
+    )
+    seg_list = seg.tolist()
+    group_bounds = [*group_first.tolist(), n_ent]
+    group_lane = lane[group_first].tolist()
+    row_bounds = [*row_groups_first.tolist(), int(group_first.size)]
+    rep_list = rep.tolist()
+    row_candidates: dict[int, tuple[tuple[int, tuple[_SegmentRow, ...]], ...]] = {}
+    for r in range(n_rows):
+        if rep_list[r] == r:
+            row_candidates[r] = tuple(
+                [
+                    (
+                        group_lane[g],
+                        tuple(
+                            [seg_rows[s] for s in seg_list[group_bounds[g] : group_bounds[g + 1]]]
+                        ),
+                    )
+                    for g in range(row_bounds[r], row_bounds[r + 1])
+                ]
+            )
+    cells = dict(zip(row_keys.tolist(), [row_candidates[r] for r in rep_list], strict=True))
+    return _SegmentIndex(
+        grid=grid,
+        cells=cells,
+        row_of_cell=row_of_cell,
+        shape=shape,
+        entry_seg=seg,
+        entry_row=row_of_ent,
+        entry_lane_slot=group_of_ent - row_groups_first[row_of_ent],
+        entry_slot_in_lane=slot_in_lane,
+        entries=n_ent,
+    )
+
+
+# Multipliers of the row fingerprint in _first_equal_row (any odd 64-bit constants: a
+# collision is detected and only costs the sharing).
+_ROW_HASH_SEG: Final = 0x9E3779B97F4A7C15
+_ROW_HASH_POS: Final = 0xC2B2AE3D27D4EB4F
+
+
+def _first_equal_row(
+    seg: IntArray, row_first: IntArray, row_of_ent: IntArray, slot_in_row: IntArray
+) -> IntArray:
+    """For each row of the sorted candidates (entries ``row_first[r]`` to the next row's
+    first), the first row with exactly the same segments in the same order (itself if
+    none earlier). Rows are compared through a fingerprint (a wrapping sum over the
+    entries of a product of segment and place), then checked entry by entry; on any
+    fingerprint collision every row is its own (no sharing)."""
+    n_rows = int(row_first.size)
+    n_ent = int(seg.size)
+    if n_rows == 0:
+        return np.zeros(0, dtype=np.int64)
+    u_seg = seg.astype(np.uint64) + np.uint64(1)
+    u_pos = slot_in_row.astype(np.uint64) + np.uint64(1)
+    mix = (u_seg * np.uint64(_ROW_HASH_SEG)) ^ (u_pos * np.uint64(_ROW_HASH_POS))
+    mix ^= mix >> np.uint64(29)
+    row_len = np.diff(np.append(row_first, n_ent))
+    finger = np.add.reduceat(mix * np.uint64(_ROW_HASH_SEG), row_first)
+    finger += row_len.astype(np.uint64) * np.uint64(_ROW_HASH_POS)
+    _, first, inverse = np.unique(finger, return_index=True, return_inverse=True)
+    rep = first[inverse.reshape(-1)].astype(np.int64)
+    same_len = bool(np.all(row_len[rep] == row_len))
+    if same_len and bool(np.all(seg[row_first[rep][row_of_ent] + slot_in_row] == seg)):
+        return rep
+    return np.arange(n_rows, dtype=np.int64)
+
+
+def _array_slots(compiled: CompiledIntersection, lane_filter: LaneFilter) -> _ArraySlots:
+    """The array twin's slot arrays of ``compiled``'s segment index for ``lane_filter``,
+    built on the first call and kept in ``compiled.array_slots_cache`` (the same arrays
+    every time: they depend only on the compiled intersection)."""
+    cached = compiled.array_slots_cache.get(lane_filter)
+    if cached is not None:
+        return cached
+    index = compiled.segment_index[lane_filter]
+    arrays = compiled.arrays
+    n_seg = len(compiled.seg_lane)
+    seg = index.entry_seg
+    row_of_ent = index.entry_row
+    lane_slot = index.entry_lane_slot
+    slot_in_lane = index.entry_slot_in_lane
+    shape = index.shape
+    n_rows = int(shape.size)
     slot_of_row = np.zeros(n_rows, dtype=np.int64)
     slot_params: dict[int, FloatArray] = {}
     slot_segments: dict[int, IntArray] = {}
@@ -671,27 +750,23 @@ def _segment_structure(
         slot_params[code] = np.ascontiguousarray(params_of_segment[:, ids])
     # A small block of positions runs as one group of the largest shape when that is small
     # (at most _PADDED_MAX slots): every row's slots padded to it, contiguous over rows.
-    big_l = int(lanes_per_row.max()) if n_rows else 0
-    big_s = int(segs_per_row.max()) if n_rows else 0
+    big_l = int(shape.max()) // _SHAPE_BASE if n_rows else 0
+    big_s = int((shape % _SHAPE_BASE).max()) if n_rows else 0
     padded_params: FloatArray | None = None
     padded_segments: IntArray | None = None
     if 0 < big_l * big_s <= _PADDED_MAX:
         padded_segments = np.full((big_l, big_s, n_rows), n_seg, dtype=np.int64)
         padded_segments[lane_slot, slot_in_lane, row_of_ent] = seg
         padded_params = np.ascontiguousarray(params_of_segment[:, padded_segments])
-    return _SegmentIndex(
-        grid=grid,
-        padded_params=padded_params,
-        padded_segments=padded_segments,
-        cells=cells,
-        entry_rows=entry_rows,
-        row_of_cell=row_of_cell,
-        shape=shape,
+    slots = _ArraySlots(
         slot_of_row=slot_of_row,
         slot_params=slot_params,
         slot_segments=slot_segments,
-        entries=n_ent,
+        padded_params=padded_params,
+        padded_segments=padded_segments,
     )
+    compiled.array_slots_cache[lane_filter] = slots
+    return slots
 
 
 def _node_index(
@@ -879,7 +954,9 @@ def compile_intersection(
         node_lane=tuple(node_lane),
         node_index=tuple(node_idx),
         arrays=arrays,
-        segment_index=_segment_indexes(lanes, seg_lane, arrays, radius, cell),
+        segment_index=_segment_indexes(
+            lanes, seg_lane, [row for rows in lane_rows for row in rows], arrays, radius, cell
+        ),
         node_index_grid={
             f: _node_index(f, lanes, node_lane, node_x, node_y, cell) for f in LaneFilter
         },
@@ -896,6 +973,7 @@ def compile_intersection(
         seg_side=tuple(seg["seg_side"]),
         seg_node=tuple(seg_node),
         reach_box_deg=_reach_box_deg(arrays, len(seg_lane), radius, frame),
+        array_slots_cache={},
     )
 
 

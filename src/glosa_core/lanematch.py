@@ -44,7 +44,7 @@ import numpy.typing as npt
 
 from glosa_core._check import check_nonnegative, check_positive, check_range
 from glosa_core.errors import InvalidInputError
-from glosa_core.geometry import CompiledIntersection, LaneFilter, _SegmentRow
+from glosa_core.geometry import CompiledIntersection, LaneFilter, _array_slots, _SegmentRow
 from glosa_core.mapdata import AllowedManeuvers, Lane
 
 __all__ = [
@@ -552,6 +552,7 @@ def match_lane_array(
     if index.shape.size == 0:  # no segment in the filter: nothing is ever near
         _no_lane(out, np.arange(size))
         return out
+    slots = _array_slots(compiled, lane_filter)  # built on the first call, then kept
     step = _MATCH_CHUNK
     for start in range(0, size, step):
         eb, nb, hb = e[start : start + step], n[start : start + step], h[start : start + step]
@@ -567,22 +568,22 @@ def match_lane_array(
         empty = np.nonzero(~stored)[0]
         _no_lane(out, start + empty)
         codes = np.unique(shape[stored]).tolist()
-        if eb.shape[0] < _GROUPED_MIN and len(codes) > 1 and index.padded_params is not None:
-            assert index.padded_segments is not None
+        if eb.shape[0] < _GROUPED_MIN and len(codes) > 1 and slots.padded_params is not None:
+            assert slots.padded_segments is not None
             big_l = max(c // _SHAPE_BASE for c in codes)
             big_s = max(c % _SHAPE_BASE for c in codes)
             sel = np.nonzero(stored)[0]
             _match_slots(
-                compiled, index.padded_params, index.padded_segments, big_l, big_s, eb[sel],
+                compiled, slots.padded_params, slots.padded_segments, big_l, big_s, eb[sel],
                 nb[sel], hb[sel], row[sel], heading_tolerance_deg, width_factor,
                 ambiguity_margin_m, out, start + sel,
             )  # fmt: skip
             continue
-        slot = index.slot_of_row[np.maximum(row, 0)]
+        slot = slots.slot_of_row[np.maximum(row, 0)]
         for code in codes:
             sel = np.nonzero(shape == code)[0]
             _match_slots(
-                compiled, index.slot_params[code], index.slot_segments[code],
+                compiled, slots.slot_params[code], slots.slot_segments[code],
                 code // _SHAPE_BASE, code % _SHAPE_BASE, eb[sel], nb[sel], hb[sel], slot[sel],
                 heading_tolerance_deg, width_factor, ambiguity_margin_m, out, start + sel,
             )  # fmt: skip
