@@ -325,6 +325,8 @@ class _Grid:
 
 # One candidate segment in a cell: (segment index, ax_m, ay_m, dx_m, dy_m, len2_m2).
 _SegmentRow = tuple[int, float, float, float, float, float]
+# A cell's candidates for the scalar matcher: (lane index, that lane's segment rows), ...
+_CellCandidates = tuple[tuple[int, tuple[_SegmentRow, ...]], ...]
 
 
 @final
@@ -360,7 +362,7 @@ class _SegmentIndex:
     """
 
     grid: _Grid
-    cells: dict[int, tuple[tuple[int, tuple[_SegmentRow, ...]], ...]]
+    cells: dict[int, _CellCandidates]
     row_of_cell: npt.NDArray[np.int32]
     shape: npt.NDArray[np.int32]
     entry_seg: IntArray
@@ -534,7 +536,7 @@ def _segment_indexes(
     every = np.arange(n_seg, dtype=np.int64)
     lane_of_seg = arrays["seg_lane"].astype(np.int64)
     grid, key, seg = _segment_pairs(every, arrays, radius_m, cell_m)
-    out = {LaneFilter.ALL: _segment_structure(grid, key, seg, lane_of_seg, seg_rows)}
+    every_index, every_rows = _segment_structure(grid, key, seg, lane_of_seg, seg_rows, None)
     lane_ok = [_lane_in(LaneFilter.INGRESS, ln) for ln in lanes]
     ok = np.array([lane_ok[li] for li in seg_lane], dtype=bool)
     m = int(ok.sum())
@@ -542,12 +544,13 @@ def _segment_indexes(
     if grid.nx * grid.ny <= _segment_grid_cell_budget(m) and int(keep.sum()) <= (
         _segment_entry_budget(m)
     ):
-        ingress = _segment_structure(grid, key[keep], seg[keep], lane_of_seg, seg_rows)
+        # The same grid and test on a subset: the ingress cells are ALL's, filtered.
+        kept = _filtered_rows(every_rows, lane_ok)
+        ingress, _ = _segment_structure(grid, key[keep], seg[keep], lane_of_seg, seg_rows, kept)
     else:
         grid, key, seg = _segment_pairs(every[ok], arrays, radius_m, cell_m)
-        ingress = _segment_structure(grid, key, seg, lane_of_seg, seg_rows)
-    out[LaneFilter.INGRESS] = ingress
-    return out
+        ingress, _ = _segment_structure(grid, key, seg, lane_of_seg, seg_rows, None)
+    return {LaneFilter.ALL: every_index, LaneFilter.INGRESS: ingress}
 
 
 def _segment_pairs(
@@ -617,11 +620,23 @@ def _segment_pairs(
     return (grid, key[order], seg[order])
 
 
+# The scalar candidates of one lane filter, by stored row (cell): the rows' flat cell
+# indexes, for each the first row with the same candidates (its representative), and the
+# candidates of each representative (an empty tuple for the others).
+_ScalarRows = tuple[list[int], list[int], list[_CellCandidates]]
+
+
 def _segment_structure(
-    grid: _Grid, key: IntArray, seg: IntArray, seg_lane: IntArray, seg_rows: list[_SegmentRow]
-) -> _SegmentIndex:
-    """The index of sorted candidate pairs: the scalar CSR and the array twin's entry
-    places (its slot arrays are built lazily, by :func:`_array_slots`)."""
+    grid: _Grid,
+    key: IntArray,
+    seg: IntArray,
+    seg_lane: IntArray,
+    seg_rows: list[_SegmentRow],
+    scalar: _ScalarRows | None,
+) -> tuple[_SegmentIndex, _ScalarRows]:
+    """The index of sorted candidate pairs: the scalar matcher's candidates per cell (from
+    ``scalar`` when given, else built here) and the array twin's entry places (its slot
+    arrays are built lazily, by :func:`_array_slots`)."""
     nx, ny = grid.nx, grid.ny
     lane = seg_lane[seg]
     n_ent = int(key.size)
@@ -647,32 +662,28 @@ def _segment_structure(
     row_of_cell[row_keys] = np.arange(n_rows, dtype=np.int32)
     slot_in_lane = np.arange(n_ent) - group_first[group_of_ent]
 
-    # The scalar matcher's candidates, cell -> its lanes' groups -> segment rows. Tuples
-    # are built once per distinct row (candidate list) and shared by the cells holding it.
-    rep = _first_equal_row(
-        seg, row_first, row_of_ent, slot_in_row=np.arange(n_ent) - row_first[row_of_ent]
-    )
-    seg_list = seg.tolist()
-    group_bounds = [*group_first.tolist(), n_ent]
-    group_lane = lane[group_first].tolist()
-    row_bounds = [*row_groups_first.tolist(), int(group_first.size)]
-    rep_list = rep.tolist()
-    row_candidates: dict[int, tuple[tuple[int, tuple[_SegmentRow, ...]], ...]] = {}
-    for r in range(n_rows):
-        if rep_list[r] == r:
-            row_candidates[r] = tuple(
-                [
-                    (
-                        group_lane[g],
-                        tuple(
-                            [seg_rows[s] for s in seg_list[group_bounds[g] : group_bounds[g + 1]]]
-                        ),
-                    )
-                    for g in range(row_bounds[r], row_bounds[r + 1])
-                ]
-            )
-    cells = dict(zip(row_keys.tolist(), [row_candidates[r] for r in rep_list], strict=True))
-    return _SegmentIndex(
+    if scalar is None:
+        # The scalar matcher's candidates, cell -> its lanes' groups -> segment rows.
+        # Tuples are built once per distinct row (candidate list) and shared by the cells
+        # holding it: most neighbouring cells hold the same segments.
+        rep = _first_equal_row(
+            seg, row_first, row_of_ent, slot_in_row=np.arange(n_ent) - row_first[row_of_ent]
+        )
+        seg_list = seg.tolist()
+        group_bounds = [*group_first.tolist(), n_ent]
+        group_lane = lane[group_first].tolist()
+        row_bounds = [*row_groups_first.tolist(), int(group_first.size)]
+        built: list[_CellCandidates] = [()] * n_rows
+        for r in np.nonzero(rep == np.arange(n_rows))[0].tolist():
+            groups: list[tuple[int, tuple[_SegmentRow, ...]]] = []
+            for g in range(row_bounds[r], row_bounds[r + 1]):
+                segs = seg_list[group_bounds[g] : group_bounds[g + 1]]
+                groups.append((group_lane[g], tuple([seg_rows[i] for i in segs])))
+            built[r] = tuple(groups)
+        scalar = (row_keys.tolist(), rep.tolist(), built)
+    keys, reps, rows = scalar
+    cells = dict(zip(keys, [rows[r] for r in reps], strict=True))
+    index = _SegmentIndex(
         grid=grid,
         cells=cells,
         row_of_cell=row_of_cell,
@@ -683,6 +694,32 @@ def _segment_structure(
         entry_slot_in_lane=slot_in_lane,
         entries=n_ent,
     )
+    return index, scalar
+
+
+def _filtered_rows(scalar: _ScalarRows, lane_ok: list[bool]) -> _ScalarRows:
+    """The scalar candidates of a lane filter that keeps the lanes ``lane_ok`` of a
+    larger filter with the same grid and candidate test (``scalar``, that filter's):
+    each distinct row filtered once, cells left with no lane dropped."""
+    keys, reps, rows = scalar
+    kept = [tuple([group for group in row if lane_ok[group[0]]]) for row in rows]
+    # Renumber: the representative of a kept cell is still the first kept cell with it.
+    out_keys: list[int] = []
+    out_reps: list[int] = []
+    new_of_old: dict[int, int] = {}
+    out_rows: list[_CellCandidates] = []
+    for k, r in zip(keys, reps, strict=True):
+        row = kept[r]
+        if not row:
+            continue
+        if r not in new_of_old:
+            new_of_old[r] = len(out_keys)
+            out_rows.append(row)
+        else:
+            out_rows.append(())
+        out_keys.append(k)
+        out_reps.append(new_of_old[r])
+    return (out_keys, out_reps, out_rows)
 
 
 # Multipliers of the row fingerprint in _first_equal_row (any odd 64-bit constants: a
