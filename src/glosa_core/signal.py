@@ -115,7 +115,7 @@ class SignalColor(enum.Enum):
     @property
     def is_timed(self) -> bool:
         """True for the colours whose phase has an end time: green, yellow, red."""
-        return self in (SignalColor.GREEN, SignalColor.YELLOW, SignalColor.RED)
+        return self is SignalColor.GREEN or self is SignalColor.YELLOW or self is SignalColor.RED
 
 
 _COLOR: Final[dict[MovementPhaseState, SignalColor]] = {
@@ -152,7 +152,9 @@ def signal_color(state: MovementPhaseState) -> SignalColor:
     >>> signal_color(MovementPhaseState.PERMISSIVE_CLEARANCE)
     <SignalColor.YELLOW: 'yellow'>
     """
-    return _COLOR[MovementPhaseState(state)]
+    if type(state) is MovementPhaseState:  # the decoded messages' case: one dict lookup
+        return _COLOR[state]
+    return _COLOR[MovementPhaseState(state)]  # an int (or anything else) checked by value
 
 
 # J2735 DE_TimeIntervalConfidence: the probability that likelyTime is right, by code.

@@ -432,13 +432,24 @@ def _year_start_unix(year: int) -> float:
 
 
 def _year_of(unix_s: float) -> int:
-    # The UTC calendar year of a UNIX time >= 0: estimate from the mean year, then correct.
+    # The UTC calendar year of a UNIX time >= 0.
+    return _year_and_starts(unix_s)[0]
+
+
+def _year_and_starts(unix_s: float) -> tuple[int, float, float]:
+    # (year, its first instant, the next year's first instant) of a UNIX time >= 0:
+    # estimate the year from the mean year, then correct. The two starts are returned
+    # because message_time_unix needs them (each is computed once).
     year = 1970 + int(unix_s // _MEAN_YEAR_S)
-    while _year_start_unix(year) > unix_s:
+    start = _year_start_unix(year)
+    while start > unix_s:
         year -= 1
-    while _year_start_unix(year + 1) <= unix_s:
+        start = _year_start_unix(year)
+    after = _year_start_unix(year + 1)
+    while after <= unix_s:
         year += 1
-    return year
+        start, after = after, _year_start_unix(year + 1)
+    return (year, start, after)
 
 
 def message_time_unix(
@@ -489,24 +500,34 @@ def message_time_unix(
     >>> dt.datetime.fromtimestamp(t, dt.UTC).isoformat(timespec="milliseconds")
     '2024-12-10T17:34:35.176+00:00'
     """
-    mo = check_int("moy", moy, 0, MOY_MAX) if moy is not None else None
-    ms = (
-        check_int("timestamp_ms", timestamp_ms, 0, DSECOND_UNAVAILABLE)
-        if (timestamp_ms is not None)
-        else None
-    )
-    receive = check_range("receive_unix_s", receive_unix_s, 0.0, _RECEIVE_MAX_UNIX_S, hi_open=True)
-    skew = check_range("clock_skew_s", clock_skew_s, 0.0, 30.0)
+    # Each check's common case inline (once per fix on the application's path), the
+    # check functions otherwise (they raise, or convert exactly as for the common case).
+    mo = moy
+    if mo is not None and not (type(mo) is int and 0 <= mo <= MOY_MAX):
+        mo = check_int("moy", moy, 0, MOY_MAX)
+    ms = timestamp_ms
+    if ms is not None and not (type(ms) is int and 0 <= ms <= DSECOND_UNAVAILABLE):
+        ms = check_int("timestamp_ms", timestamp_ms, 0, DSECOND_UNAVAILABLE)
+    receive = receive_unix_s
+    if not (type(receive) is float and 0.0 <= receive < _RECEIVE_MAX_UNIX_S):
+        receive = check_range(
+            "receive_unix_s", receive_unix_s, 0.0, _RECEIVE_MAX_UNIX_S, hi_open=True
+        )
+    skew = clock_skew_s
+    if not (type(skew) is float and 0.0 <= skew <= 30.0):
+        skew = check_range("clock_skew_s", clock_skew_s, 0.0, 30.0)
     if ms is None or ms == DSECOND_UNAVAILABLE:
         return None
     if ms > DSECOND_LEAP_LAST:
         raise InvalidInputError("timestamp_ms", "0..60999 or 65535 (61000..65534 reserved)", ms)
     second_in_minute = 60.0 if ms >= DSECOND_LEAP_FIRST else ms / 1000.0
     if mo is not None and mo != MOY_INVALID:
-        year = _year_of(receive)
+        # The year before, of, and after the receive time: the nearest candidate wins
+        # (the earliest on a tie).
+        year, start, after = _year_and_starts(receive)
         best = _year_start_unix(year - 1) + mo * 60.0 + second_in_minute
-        for y in (year, year + 1):
-            cand = _year_start_unix(y) + mo * 60.0 + second_in_minute
+        for year_start in (start, after):
+            cand = year_start + mo * 60.0 + second_in_minute
             if abs(cand - receive) < abs(best - receive):
                 best = cand
         return best
