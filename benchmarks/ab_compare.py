@@ -8,9 +8,11 @@ Usage::
 The other tree's ``glosa_core`` is copied to a temporary folder as ``glosa_core_before``
 (imports rewritten) and imported beside this one; each figure alternates the two call by
 call (a garbage collection before each call), so a busy machine slows both alike.
-Printed: ``prepare_map`` on 12110 (median ms),
-``match_lane_array`` and ``approach_geodetic_array`` (fixes per second, best of repeats)
-at N = 1e3 and 1e5 on the benchmark's 12110 fixes, and the scalar matchers (us per call).
+Printed: ``prepare_map`` on 12110 (median ms), ``evaluate`` along the full-update scene
+of ``run.py`` (12110, 3000 fixes, state carried; the median per call of each pass, then
+the median over passes), ``match_lane_array`` and ``approach_geodetic_array`` (fixes per
+second, best of repeats) at N = 1e3 and 1e5 on the benchmark's 12110 fixes, and the
+scalar matchers (us per call). ``--evaluate-only`` prints the first two figures only.
 Nothing is asserted.
 """
 
@@ -39,15 +41,53 @@ import run
 
 
 def _load_before(src: Path) -> dict[str, ModuleType]:
+    """The other tree's modules, and ``_scenes`` built on them (key ``"_scenes"``)."""
     tmp = Path(tempfile.mkdtemp(prefix="glosa_ab_"))
     dest = tmp / "glosa_core_before"
     shutil.copytree(src / "glosa_core", dest)
     for path in dest.rglob("*.py"):
         text = path.read_text()
         path.write_text(re.sub(r"\bglosa_core\b", "glosa_core_before", text))
+    scenes_src = Path(__file__).resolve().parent / "_scenes.py"
+    (tmp / "_scenes_before.py").write_text(
+        re.sub(r"\bglosa_core\b", "glosa_core_before", scenes_src.read_text())
+    )
     sys.path.insert(0, str(tmp))
     names = ("app", "batch", "lanematch", "readers", "signal")
-    return {n: importlib.import_module(f"glosa_core_before.{n}") for n in names}
+    out = {n: importlib.import_module(f"glosa_core_before.{n}") for n in names}
+    out["_scenes"] = importlib.import_module("_scenes_before")
+    return out
+
+
+def _evaluate_pass(app: ModuleType, a: scenes.Approach) -> float:
+    """One pass of evaluate along the approach, state carried: the median per call, us."""
+    clock = time.perf_counter_ns
+    config = app.AppConfig()
+    state = app.AppState()
+    times = []
+    for fix, maps, spat in zip(a.fixes, a.maps, a.spats, strict=True):
+        held = (spat,)
+        t0 = clock()
+        _, state = app.evaluate(fix, maps, held, state, config)
+        times.append(clock() - t0)
+    return statistics.median(times) / 1e3
+
+
+def _evaluate_row(before: dict[str, ModuleType], passes: int) -> None:
+    old = before["_scenes"]
+    a = scenes.approach("12110", scenes.map_12110(), 2, 3000, scenes.SEED)
+    b = old.approach("12110", old.map_12110(), 2, 3000, old.SEED)
+    after_us: list[float] = []
+    before_us: list[float] = []
+    for _ in range(passes + 1):  # the first pass of each warms up
+        gc.collect()
+        after_us.append(_evaluate_pass(glosa_core.app, a))
+        gc.collect()
+        before_us.append(_evaluate_pass(before["app"], b))
+    us_b = statistics.median(before_us[1:])
+    us_a = statistics.median(after_us[1:])
+    print(f"evaluate 12110 (median per call, {passes} alternating passes): before {us_b:.2f} us, "
+          f"after {us_a:.2f} us, {us_b / us_a:.2f}x")  # fmt: skip
 
 
 def _alternate(calls: dict[str, Callable[[], object]], repeats: int) -> dict[str, list[float]]:
@@ -93,6 +133,8 @@ def _batch_row(
 
 
 def main(argv: list[str]) -> int:
+    evaluate_only = "--evaluate-only" in argv
+    argv = [x for x in argv if x != "--evaluate-only"]
     if len(argv) != 1:
         raise SystemExit(__doc__)
     before = _load_before(Path(argv[0]))
@@ -104,11 +146,14 @@ def main(argv: list[str]) -> int:
             "after": lambda: glosa_core.app.prepare_map(msg_after, receive_unix_s=0.0),
             "before": lambda: before["app"].prepare_map(msg_before, receive_unix_s=0.0),
         },
-        7,
+        21,
     )
     ms = {k: statistics.median(v) * 1e3 for k, v in t.items()}
-    print(f"prepare_map 12110: before {ms['before']:.1f} ms, after {ms['after']:.2f} ms, "
-          f"{ms['before'] / ms['after']:.0f}x")  # fmt: skip
+    print(f"prepare_map 12110: before {ms['before']:.2f} ms, after {ms['after']:.2f} ms, "
+          f"{ms['before'] / ms['after']:.2f}x")  # fmt: skip
+    _evaluate_row(before, 7)
+    if evaluate_only:
+        return 0
     a = scenes.approach("12110", scenes.map_12110(), 2, 300, scenes.SEED)
     c_after = glosa_core.app.prepare_map(msg_after, receive_unix_s=0.0)[0].compiled
     c_before = before["app"].prepare_map(msg_before, receive_unix_s=0.0)[0].compiled

@@ -490,6 +490,9 @@ class CompiledIntersection:
     node_index: tuple[int, ...]
     arrays: dict[str, npt.NDArray[np.float64] | IntArray]
     segment_index: dict[LaneFilter, _SegmentIndex]
+    # segment_index[LaneFilter.INGRESS] again, for the per-fix matcher: a dict lookup by an
+    # Enum key hashes it through a Python-level __hash__ (about 0.3 us in CPython).
+    ingress_index: _SegmentIndex
     node_index_grid: dict[LaneFilter, _NodeIndex]
     reach_box_deg: tuple[float, float, float, float] | None
     # The array twin's slot arrays per lane filter, built on first use by _array_slots()
@@ -973,6 +976,9 @@ def compile_intersection(
     n0y = [float(p.xy_m[0, 1]) for p in placed if p.xy_m is not None]
     arrays["lane_node0_x_m"] = np.array([*n0x, 0.0], dtype=np.float64)
     arrays["lane_node0_y_m"] = np.array([*n0y, 0.0], dtype=np.float64)
+    segment_index = _segment_indexes(
+        lanes, seg_lane, [row for rows in lane_rows for row in rows], arrays, radius, cell
+    )
     return CompiledIntersection(
         geometry=geometry,
         frame=frame,
@@ -991,9 +997,8 @@ def compile_intersection(
         node_lane=tuple(node_lane),
         node_index=tuple(node_idx),
         arrays=arrays,
-        segment_index=_segment_indexes(
-            lanes, seg_lane, [row for rows in lane_rows for row in rows], arrays, radius, cell
-        ),
+        segment_index=segment_index,
+        ingress_index=segment_index[LaneFilter.INGRESS],
         node_index_grid={
             f: _node_index(f, lanes, node_lane, node_x, node_y, cell) for f in LaneFilter
         },

@@ -270,7 +270,10 @@ def _match_lane_core(
     ambiguity_margin_m: float,
 ) -> _Core:
     """:func:`match_lane` after its checks, as a :data:`_Core` tuple (arguments valid)."""
-    index = compiled.segment_index[lane_filter]
+    if lane_filter is LaneFilter.INGRESS:
+        index = compiled.ingress_index  # the same index, without the Enum-keyed lookup
+    else:
+        index = compiled.segment_index[lane_filter]
     k = index.grid.flat_index(east_m, north_m)
     # The grid covers every point within the search radius of a segment; a cell that is
     # not stored has no segment within reach.

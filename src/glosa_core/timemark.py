@@ -413,7 +413,12 @@ def seconds_of_hour(unix_s: float) -> float:
     >>> seconds_of_hour(1733852080.359)  # 2024-12-10T17:34:40.359Z
     2080.359
     """
-    t = check_finite("unix_s", unix_s)
+    # The common case (a finite float, as on the application's path) without the call.
+    t = (
+        unix_s
+        if type(unix_s) is float and math.isfinite(unix_s)
+        else check_finite("unix_s", unix_s)
+    )
     # A UNIX time in float64 resolves about 0.2 us today: round to the microsecond.
     return round(t - math.floor(t / HOUR_S) * HOUR_S, 6)
 
