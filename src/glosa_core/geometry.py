@@ -540,6 +540,7 @@ def _segment_indexes(
     lane_of_seg = arrays["seg_lane"].astype(np.int64)
     grid, key, seg = _segment_pairs(every, arrays, radius_m, cell_m)
     every_index, every_rows = _segment_structure(grid, key, seg, lane_of_seg, seg_rows, None)
+    assert every_rows is not None
     lane_ok = [_lane_in(LaneFilter.INGRESS, ln) for ln in lanes]
     ok = np.array([lane_ok[li] for li in seg_lane], dtype=bool)
     m = int(ok.sum())
@@ -548,7 +549,7 @@ def _segment_indexes(
         _segment_entry_budget(m)
     ):
         # The same grid and test on a subset: the ingress cells are ALL's, filtered.
-        kept = _filtered_rows(every_rows, lane_ok)
+        kept = _filtered_cells(every_rows, lane_ok)
         ingress, _ = _segment_structure(grid, key[keep], seg[keep], lane_of_seg, seg_rows, kept)
     else:
         grid, key, seg = _segment_pairs(every[ok], arrays, radius_m, cell_m)
@@ -635,11 +636,12 @@ def _segment_structure(
     seg: IntArray,
     seg_lane: IntArray,
     seg_rows: list[_SegmentRow],
-    scalar: _ScalarRows | None,
-) -> tuple[_SegmentIndex, _ScalarRows]:
-    """The index of sorted candidate pairs: the scalar matcher's candidates per cell (from
-    ``scalar`` when given, else built here) and the array twin's entry places (its slot
-    arrays are built lazily, by :func:`_array_slots`)."""
+    cells: dict[int, _CellCandidates] | None,
+) -> tuple[_SegmentIndex, _ScalarRows | None]:
+    """The index of sorted candidate pairs: the scalar matcher's candidates per cell
+    (``cells`` when given, else built here and also returned by row, for
+    :func:`_filtered_cells`) and the array twin's entry places (its slot arrays are built
+    lazily, by :func:`_array_slots`)."""
     nx, ny = grid.nx, grid.ny
     lane = seg_lane[seg]
     n_ent = int(key.size)
@@ -665,7 +667,8 @@ def _segment_structure(
     row_of_cell[row_keys] = np.arange(n_rows, dtype=np.int32)
     slot_in_lane = np.arange(n_ent) - group_first[group_of_ent]
 
-    if scalar is None:
+    scalar: _ScalarRows | None = None
+    if cells is None:
         # The scalar matcher's candidates, cell -> its lanes' groups -> segment rows.
         # Tuples are built once per distinct row (candidate list) and shared by the cells
         # holding it: most neighbouring cells hold the same segments.
@@ -683,9 +686,9 @@ def _segment_structure(
                 segs = seg_list[group_bounds[g] : group_bounds[g + 1]]
                 groups.append((group_lane[g], tuple([seg_rows[i] for i in segs])))
             built[r] = tuple(groups)
-        scalar = (row_keys.tolist(), rep.tolist(), built)
-    keys, reps, rows = scalar
-    cells = dict(zip(keys, [rows[r] for r in reps], strict=True))
+        keys, reps = row_keys.tolist(), rep.tolist()
+        cells = dict(zip(keys, [built[r] for r in reps], strict=True))
+        scalar = (keys, reps, built)
     index = _SegmentIndex(
         grid=grid,
         cells=cells,
@@ -700,29 +703,13 @@ def _segment_structure(
     return index, scalar
 
 
-def _filtered_rows(scalar: _ScalarRows, lane_ok: list[bool]) -> _ScalarRows:
-    """The scalar candidates of a lane filter that keeps the lanes ``lane_ok`` of a
-    larger filter with the same grid and candidate test (``scalar``, that filter's):
+def _filtered_cells(scalar: _ScalarRows, lane_ok: list[bool]) -> dict[int, _CellCandidates]:
+    """The scalar candidates per cell of a lane filter that keeps the lanes ``lane_ok`` of
+    a larger filter with the same grid and candidate test (``scalar``, that filter's):
     each distinct row filtered once, cells left with no lane dropped."""
     keys, reps, rows = scalar
-    kept = [tuple([group for group in row if lane_ok[group[0]]]) for row in rows]
-    # Renumber: the representative of a kept cell is still the first kept cell with it.
-    out_keys: list[int] = []
-    out_reps: list[int] = []
-    new_of_old: dict[int, int] = {}
-    out_rows: list[_CellCandidates] = []
-    for k, r in zip(keys, reps, strict=True):
-        row = kept[r]
-        if not row:
-            continue
-        if r not in new_of_old:
-            new_of_old[r] = len(out_keys)
-            out_rows.append(row)
-        else:
-            out_rows.append(())
-        out_keys.append(k)
-        out_reps.append(new_of_old[r])
-    return (out_keys, out_reps, out_rows)
+    kept = [tuple([group for group in row if lane_ok[group[0]]]) if row else () for row in rows]
+    return {k: kept[r] for k, r in zip(keys, reps, strict=True) if kept[r]}
 
 
 # Multipliers of the row fingerprint in _first_equal_row (any odd 64-bit constants: a
