@@ -17,12 +17,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from glosa_core import geometry
 from glosa_core.app import prepare_map
 from glosa_core.geometry import (
     _NODE_CELLS_PER_NODE,
     CompiledIntersection,
     LaneFilter,
     _array_slots,
+    _first_equal_row,
     _lane_in,
     _segment_entry_budget,
     _segment_grid_cell_budget,
@@ -287,3 +289,44 @@ def test_reach_box_holds_every_fix_a_matcher_can_match() -> None:
                 assert lat_lo <= lat <= lat_hi
                 assert lon_lo <= lon <= lon_hi
     assert checked > 1000
+
+
+def _runs_of(rows: list[list[int]]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(seg, run_first, run_of_ent, slot_in_run) of rows laid end to end, as
+    _segment_structure passes them to _first_equal_row."""
+    seg = np.array([s for row in rows for s in row], dtype=np.int64)
+    lengths = [len(row) for row in rows]
+    first = np.cumsum([0, *lengths[:-1]]).astype(np.int64)
+    run_of = np.repeat(np.arange(len(rows)), lengths).astype(np.int64)
+    slot = np.arange(seg.size, dtype=np.int64) - first[run_of]
+    return seg, first, run_of, slot
+
+
+_ROWS = st.lists(
+    st.lists(st.integers(0, 6), min_size=1, max_size=4).map(sorted), min_size=1, max_size=40
+)
+
+
+@settings(max_examples=200, deadline=None)
+@given(_ROWS)
+def test_first_equal_row_is_the_first_row_with_the_same_segments(rows: list[list[int]]) -> None:
+    """Property: for every row (a cell's sorted candidate segments), _first_equal_row gives
+    the first row holding exactly the same segments (the cells that share one tuple of
+    candidates hold equal candidates, and every distinct list is built once)."""
+    rep = _first_equal_row(*_runs_of(rows)).tolist()
+    assert rep == [rows.index(row) for row in rows]
+
+
+@settings(max_examples=100, deadline=None)
+@given(_ROWS)
+def test_first_equal_row_never_shares_unequal_rows_on_fingerprint_collisions(
+    rows: list[list[int]],
+) -> None:
+    """Property: with every fingerprint of one length colliding (the segment multiplier
+    0), a row's representative still holds exactly its segments (the entry-by-entry check
+    falls back to no sharing). In the compiled build the module constant cannot be
+    patched, and the property is checked with the real fingerprint."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(geometry, "_ROW_HASH_SEG", 0)
+        rep = _first_equal_row(*_runs_of(rows)).tolist()
+    assert all(rows[r] == row and r <= i for i, (r, row) in enumerate(zip(rep, rows, strict=True)))
