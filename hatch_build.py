@@ -26,6 +26,10 @@ COMPILE_ENV_VAR = "GLOSA_CORE_COMPILE"
 
 # The scalar core and the evaluate hot path (docs/performance.md, "The compiled build").
 COMPILED_MODULES = (
+    "_app_display",
+    "_app_locate",
+    "_app_model",
+    "_app_trust",
     "_check",
     "_kinematics",
     "app",
