@@ -17,6 +17,7 @@ from glosa_core.signal import MovementPhaseState
 from glosa_core.sim.gps import GpsNoise
 from glosa_core.sim.scenarios import SCENARIOS, run_scenario, scenario
 from glosa_core.sim.story import check_story
+from tests._build import bool_converted_when_compiled
 from tests.test_app import T0, example_prepared, fix_on_lane1, spat
 
 S = MovementPhaseState
@@ -180,14 +181,18 @@ def test_no_coasting_on_a_fix_beyond_the_match_range() -> None:
 def test_lane_coast_parameters_are_checked() -> None:
     with pytest.raises(InvalidInputError, match="lane_coast_fixes"):
         AppConfig(lane_coast_fixes=-1)
-    with pytest.raises(InvalidInputError, match="lane_coast_fixes"):
-        AppConfig(lane_coast_fixes=True)
     with pytest.raises(InvalidInputError, match="lane_coast_max_s"):
         AppConfig(lane_coast_max_s=11.0)
     with pytest.raises(InvalidInputError, match="warning_min_on_s"):
         GlosaOptions(warning_min_on_s=-0.1)
     with pytest.raises(InvalidInputError, match="warning_release_margin_m"):
         GlosaOptions(warning_release_margin_m=float("nan"))
+
+
+@bool_converted_when_compiled
+def test_a_bool_lane_coast_count_is_refused() -> None:
+    with pytest.raises(InvalidInputError, match="lane_coast_fixes"):
+        AppConfig(lane_coast_fixes=True)
 
 
 # ---------------------------------------------------------------------------------------

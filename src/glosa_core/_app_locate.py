@@ -14,7 +14,7 @@ from typing import Final
 
 from glosa_core._app_model import AppConfig, Fix, PreparedMap, Reason, _Work
 from glosa_core.frame import MATCH_RANGE_M
-from glosa_core.geometry import LaneFilter
+from glosa_core.geometry import CompiledIntersection, LaneFilter
 from glosa_core.lanematch import (
     DEFAULT_AMBIGUITY_MARGIN_M,
     MatchStatus,
@@ -176,20 +176,17 @@ def _coast(
     w.last_distance_speed_mps = fix.speed_mps
     w.last_distance_unix_s = now
     w.coasting = True
-    return (prepared, lane, _coasted_match(w.lane_id, distance), Reason.OK)
+    return (prepared, lane, _coasted_match(prepared.compiled, w.lane_id, distance), Reason.OK)
 
 
-def _coasted_match(lane_id: int, distance_m: float) -> _FixMatch:
+def _coasted_match(compiled: CompiledIntersection, lane_id: int, distance_m: float) -> _FixMatch:
     """The match a coasted fix goes on with: the held lane at the predicted along-path
     distance; no straight distance, lateral offset or width (no position to take them
-    from). A struct filled by hand in a port."""
-    m = _FixMatch.__new__(_FixMatch)
-    m.status = MatchStatus.MATCHED
+    from). A struct filled by hand in a port: built from a core that found no lane (so
+    nothing is read from ``compiled``), then given the lane and the distance."""
+    m = _FixMatch(compiled, (MatchStatus.MATCHED, -1, -1, -1, 0.0, 0.0, None), 0.0, 0.0)
     m.lane_id = lane_id
     m.distance_to_stop_m = distance_m
-    m.straight_to_stop_m = None
-    m.lateral_offset_m = None
-    m.half_width_m = None
     return m
 
 
