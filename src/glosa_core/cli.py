@@ -6,6 +6,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from glosa_core.analysis.cli import add_analyze_parser
 from glosa_core.demo import add_demo_arguments
 from glosa_core.replay import add_replay_arguments
 from glosa_core.vectors.cli import add_vectors_parser
@@ -40,6 +41,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     add_replay_arguments(replay)
     replay.set_defaults(func=_replay)
+    add_analyze_parser(sub)  # analyze, analyze-corpus (glosa_core.analysis, the analyze extra)
     # Listed here for --help; its own parser (glosa_core.sumo.cli) reads its arguments.
     sub.add_parser(
         "sumo-eval",

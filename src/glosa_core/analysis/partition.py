@@ -1,0 +1,251 @@
+"""The partitions of an analysis and the tasks that run them (I/O: spill files, Parquet).
+
+Three kinds of task, the same whether they run in this process or on Dask workers:
+
+1. :func:`split_file`, one per log file: the file read by
+   :class:`~glosa_core.logs.LogReader` and put in receive-time order exactly as the serial
+   replay does (:func:`~glosa_core.replay_log.in_time_order` of that one file); each
+   record gets the key ``(receive_unix_s, file_index, position)``. MAP and SPaT records
+   go to one spill file, BSM records to one spill file per vehicle bucket
+   (``crc32(vehicle_id) mod buckets``).
+2. :func:`control_pass`, once: the MAP/SPaT spills of all files merged by key, replayed
+   for what they say on their own (intersections, SPaT ages, MAPs that do not compile)
+   and for the green onsets of every signal group (the actual times the time-to-green
+   error needs).
+3. :func:`replay_bucket`, one per bucket: every MAP/SPaT spill and the bucket's BSM
+   spills merged by key and run through :func:`~glosa_core.replay_log.replay_records`,
+   the one implementation of the log replay. Its rows go to ``fixes/part-NNNNN.parquet``
+   and into the per-approach counters.
+
+The key order is the serial replay's order (``heapq.merge`` by receive time, earlier
+files first for equal times) whenever each file's records are in order after its
+reorder window (:data:`~glosa_core.replay_log.REORDER_WINDOW`); :class:`FileSplit` counts
+the records that are not (``late_after_window``). Vehicles are independent (each has its
+own ``AppState``; the held MAPs and SPaTs do not depend on BSMs), so a bucket's rows equal
+the serial replay's rows of its vehicles. Memory per task: the reorder window, one batch
+of each spill, the bucket's vehicle states and the held messages; never a whole file.
+"""
+
+from __future__ import annotations
+
+import heapq
+import os
+import pickle
+import zlib
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import BinaryIO, Final, final
+
+from glosa_core.analysis.summary import GreenChanges, SummaryAccumulator, green_changes
+from glosa_core.app import AppConfig
+from glosa_core.bsm import BasicSafetyMessage
+from glosa_core.logs import MAX_PROBLEMS_KEPT, LogCounts, LogReader, LogRecord
+from glosa_core.replay_log import LogReplaySummary, _write_parquet, in_time_order, replay_records
+
+__all__ = [
+    "SPILL_BATCH_RECORDS",
+    "BucketResult",
+    "ControlResult",
+    "FileSplit",
+    "ReplayOptions",
+    "bucket_of",
+    "control_pass",
+    "merge_counts",
+    "replay_bucket",
+    "split_file",
+]
+
+SPILL_BATCH_RECORDS: Final = 2000  # records pickled together in a spill file
+
+_Key = tuple[float, int, int]
+_Entry = tuple[_Key, LogRecord]
+
+
+def bucket_of(vehicle_id: str, buckets: int) -> int:
+    """The bucket of a vehicle: ``crc32(vehicle_id) mod buckets`` (stable across processes).
+
+    >>> bucket_of("0A0B0C0D", 8)
+    0
+    """
+    return zlib.crc32(vehicle_id.encode("utf-8")) % buckets
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ReplayOptions:
+    """What every task needs to know: the work folder, the buckets and the replay's
+    parameters (as ``replay --log``)."""
+
+    work_dir: str
+    fixes_dir: str
+    buckets: int
+    config: AppConfig
+    aliases: Mapping[int, int] = field(default_factory=dict)
+    script_start_unix_s: float = 0.0
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class FileSplit:
+    """What :func:`split_file` read from one file and where it spilled it."""
+
+    index: int
+    source: str
+    counts: LogCounts
+    control_path: str
+    bucket_paths: tuple[str, ...]
+    bsm_records: int
+    late_after_window: int
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ControlResult:
+    """The MAP/SPaT stream on its own: its summary and the green onsets."""
+
+    summary: LogReplaySummary
+    changes: GreenChanges
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class BucketResult:
+    """One bucket's replay: its summary (BSM side), counters and Parquet file."""
+
+    bucket: int
+    summary: LogReplaySummary
+    accumulator: SummaryAccumulator
+    parquet_path: str | None
+    rows: int
+
+
+class _Spill:
+    """A pickle stream of batches of entries (append only)."""
+
+    __slots__ = ("_batch", "_handle", "count")
+
+    def __init__(self, path: str) -> None:
+        self._handle: BinaryIO = open(path, "wb")  # noqa: SIM115
+        self._batch: list[_Entry] = []
+        self.count = 0
+
+    def add(self, entry: _Entry) -> None:
+        self._batch.append(entry)
+        self.count += 1
+        if len(self._batch) >= SPILL_BATCH_RECORDS:
+            self._flush()
+
+    def _flush(self) -> None:
+        if self._batch:
+            pickle.dump(self._batch, self._handle, protocol=pickle.HIGHEST_PROTOCOL)
+            self._batch = []
+
+    def close(self) -> None:
+        self._flush()
+        self._handle.close()
+
+
+def _read_spill(path: str) -> Iterator[_Entry]:
+    with open(path, "rb") as handle:
+        while True:
+            try:
+                batch: list[_Entry] = pickle.load(handle)  # our own spill files only
+            except EOFError:
+                return
+            yield from batch
+
+
+def split_file(index: int, source: str, options: ReplayOptions) -> FileSplit:
+    """Task 1: read one log file and spill its records (see the module docstring)."""
+    reader = LogReader(script_start_unix_s=options.script_start_unix_s)
+    stem = os.path.join(options.work_dir, f"{index:05d}")
+    control = _Spill(f"{stem}.ctl.pkl")
+    paths = tuple(f"{stem}.b{b:04d}.pkl" for b in range(options.buckets))
+    spills = [_Spill(p) for p in paths]
+    late = 0
+    latest = float("-inf")
+    try:
+        for seq, record in enumerate(in_time_order([reader.read(source)])):
+            t = record.receive_unix_s
+            if t < latest:
+                late += 1
+            latest = max(latest, t)
+            entry = ((t, index, seq), record)
+            message = record.message
+            if isinstance(message, BasicSafetyMessage):
+                spills[bucket_of(message.vehicle_id, options.buckets)].add(entry)
+            else:
+                control.add(entry)
+    finally:
+        control.close()
+        for s in spills:
+            s.close()
+    return FileSplit(
+        index=index,
+        source=source,
+        counts=reader.counts,
+        control_path=f"{stem}.ctl.pkl",
+        bucket_paths=paths,
+        bsm_records=sum(s.count for s in spills),
+        late_after_window=late,
+    )
+
+
+def _merged(paths: Sequence[str]) -> Iterator[LogRecord]:
+    streams = [_read_spill(p) for p in paths]
+    for _key, record in heapq.merge(*streams, key=lambda e: e[0]):
+        yield record
+
+
+def control_pass(splits: Sequence[FileSplit], options: ReplayOptions) -> ControlResult:
+    """Task 2: the MAP/SPaT stream of all files, on its own."""
+    paths = [s.control_path for s in sorted(splits, key=lambda s: s.index)]
+    summary = LogReplaySummary()
+    for _row in replay_records(
+        _merged(paths), config=options.config, aliases=options.aliases, summary=summary
+    ):
+        pass  # no BSM: no rows
+    changes = green_changes(_merged(paths), options.aliases)
+    return ControlResult(summary=summary, changes=changes)
+
+
+def replay_bucket(
+    bucket: int, splits: Sequence[FileSplit], control: ControlResult, options: ReplayOptions
+) -> BucketResult:
+    """Task 3: the replay of one bucket's vehicles, to Parquet and counters."""
+    ordered = sorted(splits, key=lambda s: s.index)
+    paths = [s.control_path for s in ordered] + [s.bucket_paths[bucket] for s in ordered]
+    summary = LogReplaySummary()
+    accumulator = SummaryAccumulator(changes=control.changes)
+    rows = replay_records(
+        _merged(paths), config=options.config, aliases=options.aliases, summary=summary
+    )
+    path = os.path.join(options.fixes_dir, f"part-{bucket:05d}.parquet")
+    n = _write_parquet(accumulator.tap(rows), path)
+    for p in paths[len(ordered) :]:
+        Path(p).unlink(missing_ok=True)  # a bucket's BSM spills are read once
+    return BucketResult(
+        bucket=bucket,
+        summary=summary,
+        accumulator=accumulator,
+        parquet_path=path if n else None,
+        rows=n,
+    )
+
+
+def merge_counts(counts: Sequence[LogCounts]) -> LogCounts:
+    """The sum of several readers' counts (problems kept up to MAX_PROBLEMS_KEPT)."""
+    total = LogCounts()
+    for c in counts:
+        for mine, theirs in (
+            (total.read_by_kind, c.read_by_kind),
+            (total.skipped_by_kind, c.skipped_by_kind),
+            (total.skipped_by_reason, c.skipped_by_reason),
+        ):
+            for k, n in theirs.items():
+                mine[k] = mine.get(k, 0) + n
+        total.blank_lines += c.blank_lines
+        room = MAX_PROBLEMS_KEPT - len(total.problems)
+        total.problems.extend(c.problems[: max(room, 0)])
+    return total
