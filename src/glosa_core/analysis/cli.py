@@ -161,9 +161,9 @@ def _on_dask(
         from distributed import progress as dask_progress
 
         with contextlib.redirect_stdout(progress):
-            dask_progress([*split_futures, control_future, *bucket_futures])
-    results: list[BucketResult] = client.gather(bucket_futures)
-    splits: list[FileSplit] = client.gather(split_futures)
+            dask_progress([*split_futures, control_future, *bucket_futures])  # type: ignore[no-untyped-call]
+    results: list[BucketResult] = client.gather(bucket_futures)  # type: ignore[no-untyped-call]
+    splits: list[FileSplit] = client.gather(split_futures)  # type: ignore[no-untyped-call]
     control: ControlResult = control_future.result()
     return results, splits, control
 
@@ -327,15 +327,15 @@ def _start(args: argparse.Namespace, stack: contextlib.ExitStack) -> tuple[Clien
     from distributed import Client, LocalCluster
 
     if args.scheduler:
-        client = stack.enter_context(Client(args.scheduler))
+        client = stack.enter_context(Client(args.scheduler))  # type: ignore[no-untyped-call]
         return client, max(len(client.nthreads()), 1)
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     cluster = stack.enter_context(
-        LocalCluster(
+        LocalCluster(  # type: ignore[no-untyped-call]
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
         )
     )
-    return stack.enter_context(Client(cluster)), workers
+    return stack.enter_context(Client(cluster)), workers  # type: ignore[no-untyped-call]
 
 
 def analyze_main(argv: Sequence[str] | None = None) -> int:

@@ -40,7 +40,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Final, TextIO, final
+from typing import Any, Final, TextIO, final
 
 from glosa_core.readers._build import (
     _LANE_DIRECTION_BITS,
@@ -157,7 +157,7 @@ def _example_jer() -> dict[str, object]:
 
 def _ref_of(k: int) -> tuple[float, float]:
     """The reference point (lat, lon degrees) of intersection ``k``."""
-    (g,) = _example_jer()["intersections"]  # type: ignore[misc]
+    g: dict[str, Any] = _example_jer()["intersections"][0]  # type: ignore[index]
     lat, lon = g["refPoint"]["lat"] / 1e7, g["refPoint"]["long"] / 1e7
     return (
         round(lat + (k // GRID_COLUMNS) * GRID_STEP_DEG, 7),
@@ -168,11 +168,11 @@ def _ref_of(k: int) -> tuple[float, float]:
 def ode_map_body(k: int) -> dict[str, object]:
     """The MAP of intersection ``k`` in ODE JSON spelling."""
     body = _example_jer()
-    (g,) = body["intersections"]  # type: ignore[misc]
-    g = dict(g)
+    g: dict[str, Any] = dict(body["intersections"][0])  # type: ignore[index]
     lat, lon = _ref_of(k)
     g["id"] = {"id": FIRST_INTERSECTION_ID + k}
-    g["refPoint"] = {"latitude": lat, "longitude": lon, "elevation": g["refPoint"]["elevation"] / 10}
+    elevation_m = g["refPoint"]["elevation"] / 10
+    g["refPoint"] = {"latitude": lat, "longitude": lon, "elevation": elevation_m}
     g["laneSet"] = [_ode_lane(lane) for lane in g["laneSet"]]
     body["intersections"] = [g]
     return body
@@ -301,7 +301,9 @@ def _bsm_events(
         if heading is not None and vehicle.mirrored:
             heading = (heading + 180.0) % 360.0
         speed_units = round(p.speed_mps * 50)
-        heading_json = "null" if heading is None else str(round(round(heading * 80) % 28800 / 80, 4))
+        heading_json = (
+            "null" if heading is None else str(round(round(heading * 80) % 28800 / 80, 4))
+        )
         data = (
             f'{{"coreData": {{"msgCnt": {n % 128}, "id": "{vehicle.hex_id}",'
             f' "secMark": {round(t * 1000) % 60000},'
@@ -331,9 +333,7 @@ def _controllers(k: int, rng: random.Random) -> tuple[FixedTimeController, Fixed
     return a, b
 
 
-def _spat_at(
-    controllers: tuple[FixedTimeController, FixedTimeController], unix_s: float
-) -> Spat:
+def _spat_at(controllers: tuple[FixedTimeController, FixedTimeController], unix_s: float) -> Spat:
     first, second = (c.spat_at(unix_s) for c in controllers)
     (a,), (b,) = first.intersections, second.intersections
     return Spat(intersections=(dataclasses.replace(a, states=a.states + b.states),))

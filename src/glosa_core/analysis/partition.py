@@ -28,6 +28,7 @@ of each spill, the bucket's vehicle states and the held messages; never a whole 
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import os
 import pickle
@@ -35,12 +36,13 @@ import zlib
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import BinaryIO, Final, final
+from typing import Any, BinaryIO, Final, final
 
-from glosa_core.analysis.summary import GreenChanges, SummaryAccumulator, green_changes
+from glosa_core.analysis.summary import GreenChanges, GreenTracker, SummaryAccumulator
 from glosa_core.app import AppConfig
 from glosa_core.bsm import BasicSafetyMessage
 from glosa_core.logs import MAX_PROBLEMS_KEPT, LogCounts, LogReader, LogRecord
+from glosa_core.mapdata import MapData
 from glosa_core.replay_log import LogReplaySummary, _write_parquet, in_time_order, replay_records
 
 __all__ = [
@@ -120,13 +122,44 @@ class BucketResult:
     rows: int
 
 
+_FIELDS: dict[type, tuple[str, ...]] = {}
+
+
+def _field_names(cls: type) -> tuple[str, ...]:
+    names = _FIELDS.get(cls)
+    if names is None:
+        names = _FIELDS[cls] = tuple(f.name for f in dataclasses.fields(cls))
+    return names
+
+
+def _rebuild(cls: type, values: tuple[object, ...]) -> object:
+    """A dataclass instance from its field values, as pickled (already validated once)."""
+    obj: object = object.__new__(cls)
+    for name, value in zip(_field_names(cls), values, strict=True):
+        object.__setattr__(obj, name, value)
+    return obj
+
+
+class _Pickler(pickle.Pickler):
+    """Pickles slotted dataclasses as ``(_rebuild, (cls, values))``: the standard
+    ``__setstate__`` of a slotted dataclass looks its fields up for every instance,
+    which made unpickling the spills a quarter of the run time."""
+
+    def reducer_override(self, obj: object) -> Any:
+        cls = type(obj)
+        if dataclasses.is_dataclass(cls) and "__slots__" in cls.__dict__:
+            return _rebuild, (cls, tuple(getattr(obj, n) for n in _field_names(cls)))
+        return NotImplemented
+
+
 class _Spill:
     """A pickle stream of batches of entries (append only)."""
 
-    __slots__ = ("_batch", "_handle", "count")
+    __slots__ = ("_batch", "_handle", "_pickler", "count")
 
     def __init__(self, path: str) -> None:
         self._handle: BinaryIO = open(path, "wb")  # noqa: SIM115
+        self._pickler = _Pickler(self._handle, protocol=pickle.HIGHEST_PROTOCOL)
         self._batch: list[_Entry] = []
         self.count = 0
 
@@ -138,7 +171,8 @@ class _Spill:
 
     def _flush(self) -> None:
         if self._batch:
-            pickle.dump(self._batch, self._handle, protocol=pickle.HIGHEST_PROTOCOL)
+            self._pickler.dump(self._batch)
+            self._pickler.clear_memo()
             self._batch = []
 
     def close(self) -> None:
@@ -165,6 +199,7 @@ def split_file(index: int, source: str, options: ReplayOptions) -> FileSplit:
     spills = [_Spill(p) for p in paths]
     late = 0
     latest = float("-inf")
+    last_map: dict[object, MapData] = {}
     try:
         for seq, record in enumerate(in_time_order([reader.read(source)])):
             t = record.receive_unix_s
@@ -175,8 +210,16 @@ def split_file(index: int, source: str, options: ReplayOptions) -> FileSplit:
             message = record.message
             if isinstance(message, BasicSafetyMessage):
                 spills[bucket_of(message.vehicle_id, options.buckets)].add(entry)
-            else:
-                control.add(entry)
+                continue
+            if isinstance(message, MapData):
+                # A MAP repeats (1 Hz): the same object again pickles as a reference.
+                same = last_map.get(message.intersections)
+                if same is not None:
+                    entry = (entry[0], dataclasses.replace(record, message=same))
+                else:
+                    last_map.clear()
+                    last_map[message.intersections] = message
+            control.add(entry)
     finally:
         control.close()
         for s in spills:
@@ -202,12 +245,13 @@ def control_pass(splits: Sequence[FileSplit], options: ReplayOptions) -> Control
     """Task 2: the MAP/SPaT stream of all files, on its own."""
     paths = [s.control_path for s in sorted(splits, key=lambda s: s.index)]
     summary = LogReplaySummary()
+    tracker = GreenTracker(options.aliases)
+    records = tracker.tap(_merged(paths))
     for _row in replay_records(
-        _merged(paths), config=options.config, aliases=options.aliases, summary=summary
+        records, config=options.config, aliases=options.aliases, summary=summary
     ):
         pass  # no BSM: no rows
-    changes = green_changes(_merged(paths), options.aliases)
-    return ControlResult(summary=summary, changes=changes)
+    return ControlResult(summary=summary, changes=tracker.changes)
 
 
 def replay_bucket(

@@ -38,6 +38,7 @@ __all__ = [
     "ApproachKey",
     "ApproachStats",
     "GreenChanges",
+    "GreenTracker",
     "SummaryAccumulator",
     "green_changes",
     "summary_rows",
@@ -81,31 +82,52 @@ def _spat_time(intersection_moy: int | None, stamp: int | None, receive: float) 
     return receive if t is None else t
 
 
+class GreenTracker:
+    """Collects the green onsets of every signal group from SPaT records fed in time order
+    (see :func:`green_changes`)."""
+
+    __slots__ = ("_aliases", "_last", "changes")
+
+    def __init__(self, aliases: Mapping[int, int]) -> None:
+        self._aliases = dict(aliases)
+        self._last: dict[tuple[int, int], tuple[float, bool]] = {}
+        self.changes: GreenChanges = {}
+
+    def add(self, record: LogRecord) -> None:
+        """Look at one record (anything but a SPaT is ignored)."""
+        message = record.message
+        if not isinstance(message, Spat):
+            return
+        for s in message.intersections:
+            t = _spat_time(s.moy, s.timestamp_ms, record.receive_unix_s)
+            iid = self._aliases.get(s.id.id, s.id.id)
+            for m in s.states:
+                key = (iid, m.signal_group)
+                green = signal_color(m.current.state) is SignalColor.GREEN
+                held = self._last.get(key)
+                if held is not None and t < held[0]:
+                    continue  # older than one already seen: late or reordered
+                if held is not None and green and not held[1] and t - held[0] <= MAX_CHANGE_GAP_S:
+                    self.changes.setdefault(key, []).append(round(t, 3))
+                self._last[key] = (t, green)
+
+    def tap(self, records: Iterable[LogRecord]) -> Iterator[LogRecord]:
+        """The records, looked at as they pass."""
+        for record in records:
+            self.add(record)
+            yield record
+
+
 def green_changes(records: Iterable[LogRecord], aliases: Mapping[int, int]) -> GreenChanges:
     """The green onsets each signal group shows in a SPaT stream (records in time order).
 
     SPaTs older than the last one seen for a signal group (late, reordered) are ignored.
     Keys use the MAP's intersection id (``aliases`` applied), regions are ignored.
     """
-    last: dict[tuple[int, int], tuple[float, bool]] = {}
-    out: GreenChanges = {}
+    tracker = GreenTracker(aliases)
     for record in records:
-        message = record.message
-        if not isinstance(message, Spat):
-            continue
-        for s in message.intersections:
-            t = _spat_time(s.moy, s.timestamp_ms, record.receive_unix_s)
-            iid = aliases.get(s.id.id, s.id.id)
-            for m in s.states:
-                key = (iid, m.signal_group)
-                green = signal_color(m.current.state) is SignalColor.GREEN
-                held = last.get(key)
-                if held is not None and t < held[0]:
-                    continue
-                if held is not None and green and not held[1] and t - held[0] <= MAX_CHANGE_GAP_S:
-                    out.setdefault(key, []).append(round(t, 3))
-                last[key] = (t, green)
-    return out
+        tracker.add(record)
+    return tracker.changes
 
 
 @dataclass(slots=True)
@@ -266,9 +288,10 @@ def write_summary_csv(rows: Iterable[Mapping[str, object]], out: TextIO) -> None
         share = row["reason_share"]
         problems = row["spat_trust_problems"]
         ttg = row["ttg_error"]
-        assert isinstance(share, dict) and isinstance(problems, dict) and isinstance(ttg, dict)
+        assert isinstance(share, dict)
+        assert isinstance(problems, dict)
+        assert isinstance(ttg, dict)
         values: list[object] = [row[h] for h in head]
         values += [ttg[s] for s in stats]
         values += [share.get(r, 0.0) for r in reasons] + [problems.get(r, 0) for r in trust]
         writer.writerow(["" if v is None else v for v in values])
-
