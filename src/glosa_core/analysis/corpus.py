@@ -78,6 +78,7 @@ BSM_LATENCY_S: Final = 0.03
 STALE_STAMP_S: Final = 2.0  # a stale SPaT was stamped this long before it is received
 OUTAGE_S: Final = 2.0  # a SPaT outage lasts this long
 NOISE_SEEDS: Final = 4  # GPS noise seeds per scenario in the drive pool
+TAIL_S: Final = 45.0  # the RSUs send this long after the last start (the longest drive)
 _LANE_GROUPS: Final = (2, 6)  # lane 1 and its mirror, lane 2
 _RX_FORMAT: Final = '{{"metadata": {{"odeReceivedAt": "{rx}", "schemaVersion": 8}}, "payload":'
 _BSM_TYPE: Final = "us.dot.its.jpo.ode.plugin.j2735.J2735Bsm"
@@ -386,7 +387,7 @@ def _rsu_lines(
 ) -> Iterator[str]:
     controllers = _controllers(k, rng)
     map_json = json.dumps(ode_map_body(k))
-    start, end = params.start_unix_s, params.start_unix_s + params.duration_s + 60.0
+    start, end = params.start_unix_s, params.start_unix_s + params.duration_s + TAIL_S
     steps = math.ceil((end - start) / SPAT_PERIOD_S)
     per_map = round(MAP_PERIOD_S / SPAT_PERIOD_S)
     outage_until = -math.inf
