@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -44,7 +45,7 @@ def _logs(corpus: CorpusWritten) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def serial(corpus: CorpusWritten, tmp_path_factory: pytest.TempPathFactory) -> object:
+def serial(corpus: CorpusWritten, tmp_path_factory: pytest.TempPathFactory) -> Any:
     """The serial replay (replay_log, one process, one pass) of the corpus as a table."""
     reader = LogReader()
     path = tmp_path_factory.mktemp("serial") / "serial.parquet"
@@ -57,7 +58,7 @@ def serial(corpus: CorpusWritten, tmp_path_factory: pytest.TempPathFactory) -> o
     return pq.read_table(path).sort_by(SORT)
 
 
-def _table(result: AnalysisResult) -> object:
+def _table(result: AnalysisResult) -> Any:
     return pa.concat_tables([pq.read_table(p) for p in result.parquet_paths]).sort_by(SORT)
 
 
@@ -67,7 +68,7 @@ def in_process(corpus: CorpusWritten, tmp_path_factory: pytest.TempPathFactory) 
 
 
 def test_partitioned_replay_in_process_equals_the_serial_replay(
-    in_process: AnalysisResult, serial: object
+    in_process: AnalysisResult, serial: Any
 ) -> None:
     table = _table(in_process)
     assert table.num_rows > 1000
@@ -123,7 +124,7 @@ def local_client(request: pytest.FixtureRequest) -> Iterator[object]:
 def test_dask_replay_equals_the_serial_replay_whatever_the_workers(
     local_client: object,
     corpus: CorpusWritten,
-    serial: object,
+    serial: Any,
     in_process: AnalysisResult,
     tmp_path: Path,
 ) -> None:
@@ -142,7 +143,7 @@ def cli_serial(corpus: CorpusWritten, tmp_path_factory: pytest.TempPathFactory) 
     return out
 
 
-def _folder_table(folder: Path) -> object:
+def _folder_table(folder: Path) -> Any:
     parts = sorted((folder / "fixes").glob("*.parquet"))
     return pa.concat_tables([pq.read_table(p) for p in parts]).sort_by(SORT)
 
@@ -150,7 +151,7 @@ def _folder_table(folder: Path) -> object:
 def test_cli_on_a_worker_process_writes_identical_fixes_and_summary(
     corpus: CorpusWritten,
     tmp_path: Path,
-    serial: object,
+    serial: Any,
     cli_serial: Path,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
@@ -202,7 +203,7 @@ def test_the_issue_17_log_with_an_alias_equals_replay_log(tmp_path: Path) -> Non
 
 
 def test_a_run_removes_an_earlier_runs_parts(
-    corpus: CorpusWritten, tmp_path: Path, serial: object
+    corpus: CorpusWritten, tmp_path: Path, serial: Any
 ) -> None:
     (tmp_path / "fixes").mkdir()
     (tmp_path / "fixes" / "part-00007.parquet").write_bytes(b"an earlier run's bucket")

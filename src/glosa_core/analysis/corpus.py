@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import heapq
 import json
 import math
@@ -254,7 +255,9 @@ class _Point:
     heading_deg: float | None
 
 
-def _drive_pool() -> list[tuple[_Point, ...]]:
+@functools.cache
+def _drive_pool() -> tuple[tuple[_Point, ...], ...]:
+    """The drives (simulated once per process: the same for every corpus)."""
     ref_lat, ref_lon = _ref_of(0)
     pool = []
     for sc in SCENARIOS:
@@ -274,7 +277,7 @@ def _drive_pool() -> list[tuple[_Point, ...]]:
                     for s in run.steps
                 )
             )
-    return pool
+    return tuple(pool)
 
 
 @final
