@@ -91,6 +91,7 @@ def test_time_to_green_error_is_predicted_minus_the_next_green_onset() -> None:
     acc.add(_row("a", T0, time_to_green_s=5.0))  # predicted T0+5.0, actual T0+5.5
     acc.add(_row("a", T0 + 6.0, time_to_green_s=40.0))  # predicted T0+46.0, actual T0+45.5
     acc.add(_row("a", T0 + 50.0, time_to_green_s=3.0))  # no later green in the log
+    acc.finish()
     stats = acc.approaches[(7, 1)]
     assert stats.ttg_error_ms == {-500: 1, 500: 1}
     assert stats.ttg_without_actual == 1
@@ -147,6 +148,9 @@ def test_merging_partitions_by_vehicle_equals_one_accumulator(
         )
         whole.add(row)
         parts[vehicle in ("b", "d")].add(row)
+    whole.finish()
+    for p in parts:
+        p.finish()
     merged = SummaryAccumulator()
     for p in reversed(parts):
         merged.merge(p)

@@ -55,7 +55,7 @@ __all__ = [
     "analyze_main",
 ]
 
-BUCKETS_PER_WORKER: Final = 4  # vehicle buckets per worker, for load balance
+BUCKETS_PER_WORKER: Final = 2  # vehicle buckets per worker (each re-reads the MAP/SPaT stream)
 
 
 @final
@@ -82,7 +82,7 @@ def _combine(
         aliases=dict(c.aliases),
         spat_ages_s=list(c.spat_ages_s),
     )
-    accumulator = SummaryAccumulator(changes=control.changes)
+    accumulator = SummaryAccumulator()
     for b in sorted(buckets, key=lambda b: b.bucket):
         s = b.summary
         for reason, n in s.fixes_by_reason.items():
@@ -137,7 +137,7 @@ def analyze(
         if client is None:
             splits = [split_file(i, p, options) for i, p in enumerate(sources)]
             control = control_pass(splits, options)
-            results = [replay_bucket(b, splits, control, options) for b in range(buckets)]
+            results = [replay_bucket(b, splits, options) for b in range(buckets)]
         else:
             results, splits, control = _on_dask(client, sources, options, progress)
     finally:
@@ -152,16 +152,16 @@ def _on_dask(
         client.submit(split_file, i, p, options, pure=False, key=f"split-{i}")
         for i, p in enumerate(sources)
     ]
-    control_future = client.submit(control_pass, split_futures, options, pure=False)
     bucket_futures = [
-        client.submit(replay_bucket, b, split_futures, control_future, options, pure=False)
+        client.submit(replay_bucket, b, split_futures, options, pure=False)
         for b in range(options.buckets)
     ]
+    control_future = client.submit(control_pass, split_futures, options, pure=False)
     if progress is not None:
         from distributed import progress as dask_progress
 
         with contextlib.redirect_stdout(progress):
-            dask_progress([*split_futures, control_future, *bucket_futures])  # type: ignore[no-untyped-call]
+            dask_progress([*split_futures, *bucket_futures, control_future])  # type: ignore[no-untyped-call]
     results: list[BucketResult] = client.gather(bucket_futures)  # type: ignore[no-untyped-call]
     splits: list[FileSplit] = client.gather(split_futures)  # type: ignore[no-untyped-call]
     control: ControlResult = control_future.result()

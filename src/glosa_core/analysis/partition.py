@@ -8,14 +8,14 @@ Three kinds of task, the same whether they run in this process or on Dask worker
    record gets the key ``(receive_unix_s, file_index, position)``. MAP and SPaT records
    go to one spill file, BSM records to one spill file per vehicle bucket
    (``crc32(vehicle_id) mod buckets``).
-2. :func:`control_pass`, once: the MAP/SPaT spills of all files merged by key, replayed
-   for what they say on their own (intersections, SPaT ages, MAPs that do not compile)
-   and for the green onsets of every signal group (the actual times the time-to-green
-   error needs).
+2. :func:`control_pass`, once, beside the buckets: the MAP/SPaT spills of all files
+   merged by key, replayed for what they say on their own (intersections, SPaT ages,
+   MAPs that do not compile) and for the green onsets of every signal group.
 3. :func:`replay_bucket`, one per bucket: every MAP/SPaT spill and the bucket's BSM
    spills merged by key and run through :func:`~glosa_core.replay_log.replay_records`,
    the one implementation of the log replay. Its rows go to ``fixes/part-NNNNN.parquet``
-   and into the per-approach counters.
+   and into the per-approach counters (the green onsets the time-to-green error needs
+   are collected from the same stream as it passes).
 
 The key order is the serial replay's order (``heapq.merge`` by receive time, earlier
 files first for equal times) whenever each file's records are in order after its
@@ -242,7 +242,7 @@ def _merged(paths: Sequence[str]) -> Iterator[LogRecord]:
 
 
 def control_pass(splits: Sequence[FileSplit], options: ReplayOptions) -> ControlResult:
-    """Task 2: the MAP/SPaT stream of all files, on its own."""
+    """Task 2: the MAP/SPaT stream of all files, on its own (runs beside the buckets)."""
     paths = [s.control_path for s in sorted(splits, key=lambda s: s.index)]
     summary = LogReplaySummary()
     tracker = GreenTracker(options.aliases)
@@ -254,19 +254,19 @@ def control_pass(splits: Sequence[FileSplit], options: ReplayOptions) -> Control
     return ControlResult(summary=summary, changes=tracker.changes)
 
 
-def replay_bucket(
-    bucket: int, splits: Sequence[FileSplit], control: ControlResult, options: ReplayOptions
-) -> BucketResult:
-    """Task 3: the replay of one bucket's vehicles, to Parquet and counters."""
+def replay_bucket(bucket: int, splits: Sequence[FileSplit], options: ReplayOptions) -> BucketResult:
+    """Task 3: the replay of one bucket's vehicles, to Parquet and counters (the green
+    onsets for the time-to-green error are collected from the same merged stream)."""
     ordered = sorted(splits, key=lambda s: s.index)
     paths = [s.control_path for s in ordered] + [s.bucket_paths[bucket] for s in ordered]
     summary = LogReplaySummary()
-    accumulator = SummaryAccumulator(changes=control.changes)
-    rows = replay_records(
-        _merged(paths), config=options.config, aliases=options.aliases, summary=summary
-    )
+    accumulator = SummaryAccumulator()
+    records = accumulator.watch(_merged(paths), options.aliases)
+    rows = replay_records(records, config=options.config, aliases=options.aliases, summary=summary)
     path = os.path.join(options.fixes_dir, f"part-{bucket:05d}.parquet")
     n = _write_parquet(accumulator.tap(rows), path)
+    accumulator.finish()
+    accumulator.changes = {}  # not needed by the caller: the control pass has them
     for p in paths[len(ordered) :]:
         Path(p).unlink(missing_ok=True)  # a bucket's BSM spills are read once
     return BucketResult(

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import bisect
 import csv
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Final, TextIO
 
@@ -86,11 +86,16 @@ class GreenTracker:
     """Collects the green onsets of every signal group from SPaT records fed in time order
     (see :func:`green_changes`)."""
 
-    __slots__ = ("_aliases", "_last", "changes")
+    __slots__ = ("_aliases", "_last", "_on_onset", "changes")
 
-    def __init__(self, aliases: Mapping[int, int]) -> None:
+    def __init__(
+        self,
+        aliases: Mapping[int, int],
+        on_onset: Callable[[tuple[int, int], float], None] | None = None,
+    ) -> None:
         self._aliases = dict(aliases)
         self._last: dict[tuple[int, int], tuple[float, bool]] = {}
+        self._on_onset = on_onset
         self.changes: GreenChanges = {}
 
     def add(self, record: LogRecord) -> None:
@@ -108,7 +113,10 @@ class GreenTracker:
                 if held is not None and t < held[0]:
                     continue  # older than one already seen: late or reordered
                 if held is not None and green and not held[1] and t - held[0] <= MAX_CHANGE_GAP_S:
-                    self.changes.setdefault(key, []).append(round(t, 3))
+                    onset = round(t, 3)
+                    self.changes.setdefault(key, []).append(onset)
+                    if self._on_onset is not None:
+                        self._on_onset(key, onset)
                 self._last[key] = (t, green)
 
     def tap(self, records: Iterable[LogRecord]) -> Iterator[LogRecord]:
@@ -186,13 +194,45 @@ def _quantile(counts: list[tuple[int, int]], n: int, q: float) -> int:
     return counts[-1][0]
 
 
+_Pending = tuple[float, float, ApproachStats]  # fix time, predicted green, where to count
+
+
 @dataclass(slots=True)
 class SummaryAccumulator:
-    """Per-approach counters fed with replay rows (one vehicle's rows in time order)."""
+    """Per-approach counters fed with replay rows (one vehicle's rows in time order).
+
+    The green onsets are either given (``changes``) or collected while the records
+    stream past (:meth:`watch`, before the replay): a fix whose green has not been seen
+    yet waits (``_pending``, one cycle's worth per signal group) until the onset arrives
+    or :meth:`finish` counts it as ``ttg_without_actual``. Either way a fix is compared
+    with the first onset after it in the whole log, since a signal group's onsets arrive
+    in increasing order.
+    """
 
     changes: GreenChanges = field(default_factory=dict)
     approaches: dict[ApproachKey, ApproachStats] = field(default_factory=dict)
     _warning: dict[str, bool] = field(default_factory=dict)
+    _pending: dict[tuple[int, int], list[_Pending]] = field(default_factory=dict)
+
+    def watch(
+        self, records: Iterable[LogRecord], aliases: Mapping[int, int]
+    ) -> Iterator[LogRecord]:
+        """The records (in time order), their SPaTs' green onsets collected as they pass."""
+        tracker = GreenTracker(aliases, on_onset=self._onset)
+        tracker.changes = self.changes
+        return tracker.tap(records)
+
+    def _onset(self, key: tuple[int, int], onset: float) -> None:
+        waiting = self._pending.get(key)
+        if not waiting:
+            return
+        still = []
+        for t, predicted, stats in waiting:
+            if onset > t:
+                _count_error(stats, predicted, onset)
+            else:
+                still.append((t, predicted, stats))
+        self._pending[key] = still
 
     def add(self, row: Row) -> None:
         """Count one replay row."""
@@ -218,19 +258,26 @@ class SummaryAccumulator:
             stats.speed_advice_fixes += 1
         ttg, group, t = row["time_to_green_s"], row["signal_group"], row["time_unix_s"]
         if isinstance(ttg, float) and isinstance(group, int) and isinstance(t, float):
-            onsets = self.changes.get((key[0] if key[0] is not None else -1, group), [])
+            green_key = (key[0] if key[0] is not None else -1, group)
+            onsets = self.changes.get(green_key, [])
             i = bisect.bisect_right(onsets, t)
             if i < len(onsets):
-                error_ms = round((t + ttg - onsets[i]) * 1000.0)
-                stats.ttg_error_ms[error_ms] = stats.ttg_error_ms.get(error_ms, 0) + 1
+                _count_error(stats, t + ttg, onsets[i])
             else:
-                stats.ttg_without_actual += 1
+                self._pending.setdefault(green_key, []).append((t, t + ttg, stats))
 
     def tap(self, rows: Iterable[Row]) -> Iterator[Row]:
         """The rows, counted as they pass."""
         for row in rows:
             self.add(row)
             yield row
+
+    def finish(self) -> None:
+        """Count the fixes still waiting for a green as ``ttg_without_actual``."""
+        for waiting in self._pending.values():
+            for _t, _predicted, stats in waiting:
+                stats.ttg_without_actual += 1
+        self._pending.clear()
 
     def merge(self, other: SummaryAccumulator) -> None:
         """Add another partition's counters (its vehicles are disjoint from this one's)."""
@@ -239,6 +286,11 @@ class SummaryAccumulator:
             if mine is None:
                 mine = self.approaches[key] = ApproachStats()
             mine.merge(stats)
+
+
+def _count_error(stats: ApproachStats, predicted: float, onset: float) -> None:
+    error_ms = round((predicted - onset) * 1000.0)
+    stats.ttg_error_ms[error_ms] = stats.ttg_error_ms.get(error_ms, 0) + 1
 
 
 def _sort_key(key: ApproachKey) -> tuple[int, int]:

@@ -1,0 +1,166 @@
+"""``glosa-core analyze`` at scale: fixes per second per worker, 1 -> 2 worker scaling, end
+to end, peak memory per worker, against the serial (scalar) ``replay --log``.
+
+Usage::
+
+    python benchmarks/bench_analysis.py                       # ~3e5 fixes, 1 and 2 workers
+    python benchmarks/bench_analysis.py --vehicles 60000 --duration-s 3600 --skip-serial
+                                                              # about 1e7 fixes
+
+A seeded corpus (:mod:`glosa_core.analysis.corpus`) is written to ``--corpus`` (reused if
+its manifest matches). Then, each timed once, in this order: the serial replay (one
+process: ``replay_records`` to Parquet, as ``replay --log --format parquet``), and the
+analysis on a LocalCluster of 1, 2, ... worker processes (cluster started before the
+clock). Wall time is the figure asked for; on a shared machine the CPU seconds of each
+worker (``time.process_time`` in the worker, before and after) and the load average are
+printed beside it. Peak memory per worker is the worker process's peak RSS
+(``ru_maxrss``), its Dask runtime included. The fix tables are compared (sorted by
+vehicle and time) with the serial replay's. Nothing is asserted: these are figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import platform
+import resource
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from glosa_core.analysis.cli import analyze
+from glosa_core.analysis.corpus import CorpusParams, write_corpus
+from glosa_core.app import AppConfig
+from glosa_core.logs import LogReader
+from glosa_core.replay_log import LogReplaySummary, _write_parquet, in_time_order, replay_records
+
+SORT = [("vehicle_id", "ascending"), ("time_unix_s", "ascending"), ("line", "ascending")]
+
+
+def _worker_probe() -> tuple[float, int]:
+    """(CPU seconds so far, peak RSS KiB) of the calling process."""
+    return time.process_time(), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+
+def _corpus(folder: Path, params: CorpusParams) -> list[str]:
+    manifest = folder / "manifest.json"
+    wanted = json.loads(json.dumps(dataclasses.asdict(params)))
+    if manifest.exists() and json.loads(manifest.read_text())["params"] == wanted:
+        print(f"corpus: reused {folder}")
+    else:
+        shutil.rmtree(folder, ignore_errors=True)
+        t = time.perf_counter()
+        written = write_corpus(folder, params)
+        print(
+            f"corpus: wrote {written.bsms} BSM, {written.spats} SPaT, {written.maps} MAP"
+            f" in {time.perf_counter() - t:.1f} s"
+        )
+    files = json.loads(manifest.read_text())["files"]
+    return [str(folder / f) for f in files]
+
+
+def _table(paths: list[str]) -> Any:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    return pa.concat_tables([pq.read_table(p) for p in paths]).sort_by(SORT)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--vehicles", type=int, default=1800)
+    parser.add_argument("--intersections", type=int, default=8)
+    parser.add_argument("--files", type=int, default=4)
+    parser.add_argument("--duration-s", type=float, default=600.0)
+    parser.add_argument("--workers", default="1,2", help="comma-separated worker counts")
+    parser.add_argument("--corpus", default="/tmp/glosa-bench-corpus")
+    parser.add_argument("--out", default="/tmp/glosa-bench-out")
+    parser.add_argument("--skip-serial", action="store_true")
+    parser.add_argument("--no-compare", action="store_true", help="skip the table comparison")
+    args = parser.parse_args()
+
+    from distributed import Client, LocalCluster
+
+    params = CorpusParams(
+        vehicles=args.vehicles,
+        intersections=args.intersections,
+        files=args.files,
+        duration_s=args.duration_s,
+        seed=0,
+    )
+    logs = _corpus(Path(args.corpus), params)
+    size_mb = sum(os.path.getsize(p) for p in logs) / 1e6
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {sys.version.split()[0]}")
+    print(f"corpus: {len(logs)} files, {size_mb:.0f} MB; load average {os.getloadavg()}")
+    out = Path(args.out)
+    shutil.rmtree(out, ignore_errors=True)
+    out.mkdir(parents=True)
+
+    rows: list[tuple[str, float, float, int, str]] = []
+    serial_table = None
+    fixes = 0
+    if not args.skip_serial:
+        reader = LogReader()
+        summary = LogReplaySummary(counts=reader.counts)
+        t, c = time.perf_counter(), time.process_time()
+        fixes = _write_parquet(
+            replay_records(
+                in_time_order([reader.read(p) for p in logs]), config=AppConfig(), summary=summary
+            ),
+            str(out / "serial.parquet"),
+        )
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        rows.append(("serial replay", wall, cpu, peak, "-"))
+        if not args.no_compare:
+            serial_table = _table([str(out / "serial.parquet")])
+        print(f"serial: {fixes} fixes in {wall:.1f} s (CPU {cpu:.1f} s)", flush=True)
+
+    first_table = None
+    for n in [int(w) for w in args.workers.split(",")]:
+        with (
+            LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster,
+            Client(cluster) as client,
+        ):
+            client.wait_for_workers(n)
+            before = client.run(_worker_probe)
+            load = os.getloadavg()[0]
+            t = time.perf_counter()
+            result = analyze(logs, out / f"w{n}", buckets=4 * n, client=client)
+            wall = time.perf_counter() - t
+            after = client.run(_worker_probe)
+        cpu = sum(after[w][0] - before[w][0] for w in after)
+        peak = max(after[w][1] for w in after)
+        fixes = result.rows
+        same = "-"
+        if not args.no_compare:
+            table = _table(list(result.parquet_paths))
+            reference = serial_table if serial_table is not None else first_table
+            same = "yes" if reference is None or table.equals(reference) else "NO"
+            first_table = table if first_table is None else first_table
+        rows.append((f"analyze, {n} worker(s), load {load:.1f}", wall, cpu, peak, same))
+        print(f"{n} worker(s): {fixes} fixes in {wall:.1f} s (CPU {cpu:.1f} s)", flush=True)
+
+    print()
+    print(f"{fixes} fixes; figures of one run each; load average now {os.getloadavg()}")
+    head = ("run", "wall s", "fixes/s", "fixes/s/worker", "CPU s", "fixes/CPU-s", "peak RSS MB")
+    print(" | ".join(head) + " | same rows as serial")
+    for name, wall, cpu, peak_kib, same in rows:
+        n = 1 if name.startswith("serial") else int(name.split(", ")[1].split()[0])
+        print(
+            f"{name} | {wall:.1f} | {fixes / wall:,.0f} | {fixes / wall / n:,.0f} | {cpu:.1f} |"
+            f" {fixes / cpu:,.0f} | {peak_kib / 1024:.0f} | {same}"
+        )
+    analysed = [r for r in rows if not r[0].startswith("serial")]
+    if len(analysed) >= 2:
+        print(f"time of {analysed[1][0]} / {analysed[0][0]}: {analysed[1][1] / analysed[0][1]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
