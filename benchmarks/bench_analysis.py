@@ -32,7 +32,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from glosa_core.analysis.cli import analyze
+from glosa_core.analysis.cli import BUCKETS_PER_WORKER, analyze
 from glosa_core.analysis.corpus import CorpusParams, write_corpus
 from glosa_core.app import AppConfig
 from glosa_core.logs import LogReader
@@ -79,6 +79,7 @@ def main() -> None:
     parser.add_argument("--workers", default="1,2", help="comma-separated worker counts")
     parser.add_argument("--corpus", default="/tmp/glosa-bench-corpus")
     parser.add_argument("--out", default="/tmp/glosa-bench-out")
+    parser.add_argument("--buckets-per-worker", type=int, default=BUCKETS_PER_WORKER)
     parser.add_argument("--skip-serial", action="store_true")
     parser.add_argument("--no-compare", action="store_true", help="skip the table comparison")
     args = parser.parse_args()
@@ -132,7 +133,9 @@ def main() -> None:
             before = client.run(_worker_probe)
             load = os.getloadavg()[0]
             t = time.perf_counter()
-            result = analyze(logs, out / f"w{n}", buckets=4 * n, client=client)
+            result = analyze(
+                logs, out / f"w{n}", buckets=args.buckets_per_worker * n, client=client
+            )
             wall = time.perf_counter() - t
             after = client.run(_worker_probe)
         cpu = sum(after[w][0] - before[w][0] for w in after)

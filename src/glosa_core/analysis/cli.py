@@ -31,10 +31,8 @@ from typing import TYPE_CHECKING, Final, TextIO, final
 
 from glosa_core.analysis.partition import (
     BucketResult,
-    ControlResult,
     FileSplit,
     ReplayOptions,
-    control_pass,
     merge_counts,
     replay_bucket,
     split_file,
@@ -55,7 +53,7 @@ __all__ = [
     "analyze_main",
 ]
 
-BUCKETS_PER_WORKER: Final = 2  # vehicle buckets per worker (each re-reads the MAP/SPaT stream)
+BUCKETS_PER_WORKER: Final = 1  # vehicle buckets per worker (each re-reads the MAP/SPaT stream)
 
 
 @final
@@ -70,10 +68,9 @@ class AnalysisResult:
     rows: int
 
 
-def _combine(
-    splits: Sequence[FileSplit], control: ControlResult, buckets: Sequence[BucketResult]
-) -> AnalysisResult:
-    c = control.summary
+def _combine(splits: Sequence[FileSplit], buckets: Sequence[BucketResult]) -> AnalysisResult:
+    # What the MAP/SPaT stream says on its own is the same in every bucket (each sees it all).
+    c = min(buckets, key=lambda b: b.bucket).summary
     summary = LogReplaySummary(
         counts=merge_counts([s.counts for s in sorted(splits, key=lambda s: s.index)]),
         unusable_maps=c.unusable_maps,
@@ -136,18 +133,17 @@ def analyze(
     try:
         if client is None:
             splits = [split_file(i, p, options) for i, p in enumerate(sources)]
-            control = control_pass(splits, options)
             results = [replay_bucket(b, splits, options) for b in range(buckets)]
         else:
-            results, splits, control = _on_dask(client, sources, options, progress)
+            results, splits = _on_dask(client, sources, options, progress)
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    return _combine(splits, control, results)
+    return _combine(splits, results)
 
 
 def _on_dask(
     client: Client, sources: Sequence[str], options: ReplayOptions, progress: TextIO | None
-) -> tuple[list[BucketResult], list[FileSplit], ControlResult]:
+) -> tuple[list[BucketResult], list[FileSplit]]:
     split_futures = [
         client.submit(split_file, i, p, options, pure=False, key=f"split-{i}")
         for i, p in enumerate(sources)
@@ -156,16 +152,14 @@ def _on_dask(
         client.submit(replay_bucket, b, split_futures, options, pure=False)
         for b in range(options.buckets)
     ]
-    control_future = client.submit(control_pass, split_futures, options, pure=False)
     if progress is not None:
         from distributed import progress as dask_progress
 
         with contextlib.redirect_stdout(progress):
-            dask_progress([*split_futures, *bucket_futures, control_future])  # type: ignore[no-untyped-call]
+            dask_progress([*split_futures, *bucket_futures])  # type: ignore[no-untyped-call]
     results: list[BucketResult] = client.gather(bucket_futures)  # type: ignore[no-untyped-call]
     splits: list[FileSplit] = client.gather(split_futures)  # type: ignore[no-untyped-call]
-    control: ControlResult = control_future.result()
-    return results, splits, control
+    return results, splits
 
 
 def _document(logs: Sequence[str], result: AnalysisResult) -> dict[str, object]:

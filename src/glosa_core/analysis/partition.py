@@ -1,6 +1,6 @@
 """The partitions of an analysis and the tasks that run them (I/O: spill files, Parquet).
 
-Three kinds of task, the same whether they run in this process or on Dask workers:
+Two kinds of task, the same whether they run in this process or on Dask workers:
 
 1. :func:`split_file`, one per log file: the file read by
    :class:`~glosa_core.logs.LogReader` and put in receive-time order exactly as the serial
@@ -8,14 +8,13 @@ Three kinds of task, the same whether they run in this process or on Dask worker
    record gets the key ``(receive_unix_s, file_index, position)``. MAP and SPaT records
    go to one spill file, BSM records to one spill file per vehicle bucket
    (``crc32(vehicle_id) mod buckets``).
-2. :func:`control_pass`, once, beside the buckets: the MAP/SPaT spills of all files
-   merged by key, replayed for what they say on their own (intersections, SPaT ages,
-   MAPs that do not compile) and for the green onsets of every signal group.
-3. :func:`replay_bucket`, one per bucket: every MAP/SPaT spill and the bucket's BSM
+2. :func:`replay_bucket`, one per bucket: every MAP/SPaT spill and the bucket's BSM
    spills merged by key and run through :func:`~glosa_core.replay_log.replay_records`,
    the one implementation of the log replay. Its rows go to ``fixes/part-NNNNN.parquet``
    and into the per-approach counters (the green onsets the time-to-green error needs
-   are collected from the same stream as it passes).
+   are collected from the same stream as it passes). What the MAP/SPaT stream says on
+   its own (intersections, SPaT ages, MAPs that do not compile) is the same in every
+   bucket's summary; the caller takes it from bucket 0.
 
 The key order is the serial replay's order (``heapq.merge`` by receive time, earlier
 files first for equal times) whenever each file's records are in order after its
@@ -38,7 +37,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, BinaryIO, Final, final
 
-from glosa_core.analysis.summary import GreenChanges, GreenTracker, SummaryAccumulator
+from glosa_core.analysis.summary import SummaryAccumulator
 from glosa_core.app import AppConfig
 from glosa_core.bsm import BasicSafetyMessage
 from glosa_core.logs import MAX_PROBLEMS_KEPT, LogCounts, LogReader, LogRecord
@@ -48,17 +47,15 @@ from glosa_core.replay_log import LogReplaySummary, _write_parquet, in_time_orde
 __all__ = [
     "SPILL_BATCH_RECORDS",
     "BucketResult",
-    "ControlResult",
     "FileSplit",
     "ReplayOptions",
     "bucket_of",
-    "control_pass",
     "merge_counts",
     "replay_bucket",
     "split_file",
 ]
 
-SPILL_BATCH_RECORDS: Final = 2000  # records pickled together in a spill file
+SPILL_BATCH_RECORDS: Final = 500  # records pickled together (a merge holds one per spill)
 
 _Key = tuple[float, int, int]
 _Entry = tuple[_Key, LogRecord]
@@ -99,15 +96,6 @@ class FileSplit:
     bucket_paths: tuple[str, ...]
     bsm_records: int
     late_after_window: int
-
-
-@final
-@dataclass(frozen=True, slots=True, kw_only=True)
-class ControlResult:
-    """The MAP/SPaT stream on its own: its summary and the green onsets."""
-
-    summary: LogReplaySummary
-    changes: GreenChanges
 
 
 @final
@@ -239,19 +227,6 @@ def _merged(paths: Sequence[str]) -> Iterator[LogRecord]:
     streams = [_read_spill(p) for p in paths]
     for _key, record in heapq.merge(*streams, key=lambda e: e[0]):
         yield record
-
-
-def control_pass(splits: Sequence[FileSplit], options: ReplayOptions) -> ControlResult:
-    """Task 2: the MAP/SPaT stream of all files, on its own (runs beside the buckets)."""
-    paths = [s.control_path for s in sorted(splits, key=lambda s: s.index)]
-    summary = LogReplaySummary()
-    tracker = GreenTracker(options.aliases)
-    records = tracker.tap(_merged(paths))
-    for _row in replay_records(
-        records, config=options.config, aliases=options.aliases, summary=summary
-    ):
-        pass  # no BSM: no rows
-    return ControlResult(summary=summary, changes=tracker.changes)
 
 
 def replay_bucket(bucket: int, splits: Sequence[FileSplit], options: ReplayOptions) -> BucketResult:
