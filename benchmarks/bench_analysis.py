@@ -101,7 +101,7 @@ def main() -> None:
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
 
-    rows: list[tuple[str, float, float, int, str]] = []
+    rows: list[tuple[str, float, float, float, int, str]] = []
     serial_table = None
     fixes = 0
     if not args.skip_serial:
@@ -116,7 +116,7 @@ def main() -> None:
         )
         wall, cpu = time.perf_counter() - t, time.process_time() - c
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        rows.append(("serial replay", wall, cpu, peak, "-"))
+        rows.append(("serial replay", wall, cpu, cpu, peak, "-"))
         if not args.no_compare:
             serial_table = _table([str(out / "serial.parquet")])
         print(f"serial: {fixes} fixes in {wall:.1f} s (CPU {cpu:.1f} s)", flush=True)
@@ -139,6 +139,7 @@ def main() -> None:
             wall = time.perf_counter() - t
             after = client.run(_worker_probe)
         cpu = sum(after[w][0] - before[w][0] for w in after)
+        busiest = max(after[w][0] - before[w][0] for w in after)
         peak = max(after[w][1] for w in after)
         fixes = result.rows
         same = "-"
@@ -147,22 +148,25 @@ def main() -> None:
             reference = serial_table if serial_table is not None else first_table
             same = "yes" if reference is None or table.equals(reference) else "NO"
             first_table = table if first_table is None else first_table
-        rows.append((f"analyze, {n} worker(s), load {load:.1f}", wall, cpu, peak, same))
+        rows.append((f"analyze, {n} worker(s), load {load:.1f}", wall, cpu, busiest, peak, same))
         print(f"{n} worker(s): {fixes} fixes in {wall:.1f} s (CPU {cpu:.1f} s)", flush=True)
 
     print()
     print(f"{fixes} fixes; figures of one run each; load average now {os.getloadavg()}")
-    head = ("run", "wall s", "fixes/s", "fixes/s/worker", "CPU s", "fixes/CPU-s", "peak RSS MB")
+    head = ("run", "wall s", "fixes/s", "fixes/s/worker", "CPU s", "fixes/CPU-s")
+    head += ("busiest worker CPU s", "peak RSS MB/worker")
     print(" | ".join(head) + " | same rows as serial")
-    for name, wall, cpu, peak_kib, same in rows:
+    for name, wall, cpu, busiest, peak_kib, same in rows:
         n = 1 if name.startswith("serial") else int(name.split(", ")[1].split()[0])
         print(
             f"{name} | {wall:.1f} | {fixes / wall:,.0f} | {fixes / wall / n:,.0f} | {cpu:.1f} |"
-            f" {fixes / cpu:,.0f} | {peak_kib / 1024:.0f} | {same}"
+            f" {fixes / cpu:,.0f} | {busiest:.1f} | {peak_kib / 1024:.0f} | {same}"
         )
     analysed = [r for r in rows if not r[0].startswith("serial")]
     if len(analysed) >= 2:
-        print(f"time of {analysed[1][0]} / {analysed[0][0]}: {analysed[1][1] / analysed[0][1]:.2f}")
+        a, b = analysed[0], analysed[1]
+        print(f"wall time, {b[0]} / {a[0]}: {b[1] / a[1]:.2f}")
+        print(f"busiest worker's CPU time, {b[0]} / {a[0]}: {b[3] / a[3]:.2f}")
 
 
 if __name__ == "__main__":

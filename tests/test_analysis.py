@@ -3,6 +3,7 @@ this process and on Dask (1 and 2 workers); the per-approach summary; the CLI.""
 
 from __future__ import annotations
 
+import io
 import json
 from collections.abc import Iterator
 from pathlib import Path
@@ -128,7 +129,9 @@ def test_dask_replay_equals_the_serial_replay_whatever_the_workers(
     in_process: AnalysisResult,
     tmp_path: Path,
 ) -> None:
-    result = analyze(_logs(corpus), tmp_path, buckets=4, client=local_client)  # type: ignore[arg-type]
+    bar = io.StringIO()
+    result = analyze(_logs(corpus), tmp_path, buckets=4, client=local_client, progress=bar)  # type: ignore[arg-type]
+    assert "100% Completed" in bar.getvalue()  # Dask's progress bar, where it was asked
     assert _table(result).equals(serial)
     assert result.summary.lines() == in_process.summary.lines()
     assert result.accumulator.approaches == in_process.accumulator.approaches
