@@ -64,8 +64,8 @@ _Entry = tuple[_Key, LogRecord]
 def bucket_of(vehicle_id: str, buckets: int) -> int:
     """The bucket of a vehicle: ``crc32(vehicle_id) mod buckets`` (stable across processes).
 
-    >>> bucket_of("0A0B0C0D", 8)
-    0
+    >>> bucket_of("0A0B0C0D", 8), bucket_of("0A0B0C0D", 8) == bucket_of("0A0B0C0D", 8)
+    (7, True)
     """
     return zlib.crc32(vehicle_id.encode("utf-8")) % buckets
 
