@@ -47,8 +47,11 @@ __all__ = [
 
 MAX_CHANGE_GAP_S: Final = 1.0  # a green onset counts only if the SPaT before is this recent
 TRUST_REASONS: Final[tuple[Reason, ...]] = (
-    Reason.NO_SPAT,
+    Reason.SPAT_NOT_RECEIVED_YET,
+    Reason.NO_SPAT_FOR_INTERSECTION,
     Reason.SPAT_STALE,
+    Reason.SPAT_TIME_INVALID,
+    Reason.SPAT_CONFLICT,
     Reason.SPAT_FROM_FUTURE,
     Reason.SPAT_OUT_OF_ORDER,
     Reason.SPAT_INVALID,
@@ -60,6 +63,8 @@ TRUST_REASONS: Final[tuple[Reason, ...]] = (
     Reason.END_TIME_PASSED,
     Reason.MIN_END_MOVED_EARLIER,
     Reason.MAX_END_MOVED_LATER,
+    Reason.PHASE_CHANGED_BEFORE_MIN_END,
+    Reason.UNTRUSTED_AFTER_CONTRADICTION,
     Reason.MAX_BEFORE_MIN,
     Reason.LIKELY_OUTSIDE_RANGE,
     Reason.YELLOW_MIN_MAX_DIFFER,
