@@ -9,6 +9,7 @@ exits 1 on the first difference.
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import tempfile
@@ -30,7 +31,8 @@ def main(argv: list[str]) -> int:
     if len(argv) != 2:
         print(__doc__, file=sys.stderr)
         return 2
-    pure, compiled = argv
+    # Absolute: the runs happen in a neutral working directory.
+    pure, compiled = (os.path.abspath(a) for a in argv)
     with tempfile.TemporaryDirectory() as cwd:
         for args in RUNS:
             a = _output(pure, args, cwd)
