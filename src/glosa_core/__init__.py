@@ -28,6 +28,7 @@ from glosa_core.batch import (
     approach_geodetic_array,
     approach_one,
 )
+from glosa_core.bsm import BasicSafetyMessage, BsmCoreData, fix_from_bsm
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, GlosaError, InvalidInputError
 from glosa_core.frame import (
@@ -78,6 +79,7 @@ from glosa_core.lanematch import (
 from glosa_core.readers import (
     DecodedMessage,
     MessageForm,
+    read_bsm,
     read_map,
     read_map_csv,
     read_message,
@@ -134,6 +136,8 @@ __all__ = [
     "ApproachArrays",
     "ApproachOne",
     "ApproachState",
+    "BasicSafetyMessage",
+    "BsmCoreData",
     "CheckReport",
     "ClosestNodeMatch",
     "ClosestNodeMatchArray",
@@ -184,6 +188,7 @@ __all__ = [
     "compile_intersection",
     "encode_time_mark",
     "evaluate",
+    "fix_from_bsm",
     "frame_for",
     "glosa_advice",
     "glosa_band",
@@ -197,6 +202,7 @@ __all__ = [
     "message_time_unix",
     "node_offsets_to_enu",
     "prepare_map",
+    "read_bsm",
     "read_map",
     "read_map_csv",
     "read_message",
