@@ -204,7 +204,10 @@ def test_glosa_cases_reach_every_reason_and_state() -> None:
     got = [c.expected for c in _file("glosa").cases if c.function == "glosa_advice"]
     reasons = {e.get("reason") for e in got}
     states = {e.get("state") for e in got}
-    assert {r.value for r in AdviceReason} <= reasons
+    # The v1 inputs carry no later or predicted greens (glosa_advice's later_greens,
+    # predicted_greens): those two reasons have no vector case yet (tests/test_glosa.py).
+    no_v1_input = {AdviceReason.BAND_FOR_LATER_GREEN, AdviceReason.BAND_FOR_PREDICTED_GREEN}
+    assert {r.value for r in AdviceReason if r not in no_v1_input} <= reasons
     assert {int(s) for s in ApproachState} <= states
 
 

@@ -41,6 +41,7 @@ from glosa_core.errors import InvalidInputError
 from glosa_core.frame import MATCH_RANGE_M
 from glosa_core.geometry import CompiledIntersection, LaneFilter, compile_intersection
 from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice, _advice
+from glosa_core.greens import NO_CYCLE, CycleMemory, _advice_greens, _learn_cycle
 from glosa_core.lanematch import (
     DEFAULT_AMBIGUITY_MARGIN_M,
     DEFAULT_HEADING_TOLERANCE_DEG,
@@ -373,7 +374,7 @@ class AppState:
     the last trusted timing of the held movement (for the monotonic checks), the time
     until which the movement is untrusted after a contradiction (``docs/application.md``,
     "Trust across phases"), the newest SPaT message time used, the learned yellow
-    duration and the last advised band.
+    duration, the learned cycle (:mod:`glosa_core.greens`) and the last advised band.
     """
 
     intersection: tuple[int | None, int] | None = None
@@ -391,6 +392,7 @@ class AppState:
     last_fix_unix_s: float | None = None
     band: tuple[float, float] | None = None
     band_cause: tuple[object, ...] | None = None
+    cycle: CycleMemory = NO_CYCLE
 
 
 @final
@@ -424,6 +426,7 @@ class Evaluation:
     advice: SpeedAdvice | None = None
     spat_age_s: float | None = None
     map_age_s: float | None = None
+    advised_speed_mps: float | None = None
 
 
 # ---------------------------------------------------------------------------------------
@@ -440,6 +443,7 @@ class _Work:
         "band_cause",
         "candidate_count",
         "candidate_lane",
+        "cycle",
         "intersection",
         "lane_id",
         "last_fix_unix_s",
@@ -469,6 +473,7 @@ class _Work:
         self.band = s.band
         self.band_cause = s.band_cause
         self.last_fix_unix_s = s.last_fix_unix_s
+        self.cycle = s.cycle
 
     def reset_approach(
         self,
@@ -492,6 +497,7 @@ class _Work:
         self.yellow_seen_state = False
         self.band = None
         self.band_cause = None
+        self.cycle = NO_CYCLE
 
     def freeze(self, now: float) -> AppState:
         return AppState(
@@ -510,6 +516,7 @@ class _Work:
             last_fix_unix_s=now,
             band=self.band,
             band_cause=self.band_cause,
+            cycle=self.cycle,
         )
 
 
@@ -804,6 +811,19 @@ def _approach(
     band: tuple[float, float] | None = None
     if timing is not None and reason is Reason.OK:
         _learn_yellow(w, timing, config)
+        w.cycle = _learn_cycle(w.cycle, timing.color, timing.at_unix_s)
+        later, predicted = _advice_greens(
+            ist,
+            timing.signal_group,
+            timing.color,
+            timing.at_unix_s,
+            timing.message_unix_s,
+            timing.min_end_unix_s,
+            timing.next_green_start_unix_s,
+            w.cycle,
+            config.edition,
+            float(config.past_tolerance_s),
+        )
         distance = 0.0 if match.distance_to_stop_m is None else match.distance_to_stop_m
         yellow = config.yellow_s if config.yellow_s is not None else (w.yellow_s or 0.0)
         confidence = _confidence(timing)
@@ -826,6 +846,8 @@ def _approach(
             None,
             _next_green_duration(timing),
             config.glosa,
+            later=later,
+            predicted=predicted,
         )
         warning = advice.rlvw_warning
         band = _smooth_band(advice, timing, w, fix, config)
@@ -854,6 +876,7 @@ def _approach(
         advice=advice,
         spat_age_s=spat_age,
         map_age_s=map_age,
+        advised_speed_mps=None if band is None else band[1],
     )
 
 

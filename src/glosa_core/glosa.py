@@ -34,13 +34,20 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Final, final
 
 import numpy as np
 import numpy.typing as npt
 
-from glosa_core._check import check_finite, check_nonnegative, check_positive, check_range
+from glosa_core._check import (
+    check_finite,
+    check_int,
+    check_nonnegative,
+    check_positive,
+    check_range,
+)
 from glosa_core._kinematics import (
     arrival_time_s,
     check_array,
@@ -58,7 +65,11 @@ __all__ = [
     "DEFAULT_DECEL_MPS2",
     "DEFAULT_MIN_ADVISORY_SPEED_MPS",
     "DEFAULT_NEAR_LINE_M",
+    "DEFAULT_SATURATION_HEADWAY_S",
     "DEFAULT_STANDSTILL_SPEED_MPS",
+    "DEFAULT_STARTUP_LOST_TIME_S",
+    "ROAD_ARRIVAL_MARGIN_END_S",
+    "ROAD_ARRIVAL_MARGIN_START_S",
     "AdviceReason",
     "ApproachState",
     "GlosaOptions",
@@ -80,6 +91,12 @@ DEFAULT_DECEL_MPS2: Final = 1.5  # comfortable deceleration
 DEFAULT_MIN_ADVISORY_SPEED_MPS: Final = 5.0  # 18 km/h: slower advice would obstruct traffic
 DEFAULT_STANDSTILL_SPEED_MPS: Final = 0.5  # 1.8 km/h: GNSS speed noise of a vehicle at rest
 DEFAULT_NEAR_LINE_M: Final = 30.0  # "close to the intersection": about four queued cars
+# HCM queue discharge: start-up lost time and saturation headway (1,800 veh/h/lane).
+DEFAULT_STARTUP_LOST_TIME_S: Final = 2.0
+DEFAULT_SATURATION_HEADWAY_S: Final = 2.0
+# GlosaOptions.road(): arrival margins chosen from the SUMO loop (docs/sumo.md).
+ROAD_ARRIVAL_MARGIN_START_S: Final = 1.0
+ROAD_ARRIVAL_MARGIN_END_S: Final = 2.0
 
 
 @enum.unique
@@ -121,6 +138,13 @@ class AdviceReason(enum.Enum):
     BAND_FOR_FOLLOWING_GREEN = "band-for-following-green"
     """On green, no band reaches the line in this green: the band for the following green
     (``next_green_s``, with ``green_s``), its start taken as exact."""
+    BAND_FOR_LATER_GREEN = "band-for-later-green"
+    """No band for the next green (on green: this one and the following one): the band for
+    a later green the SPaT announces (``later_greens``, from later MovementEvents), the
+    first one the vehicle can make, its start taken as exact."""
+    BAND_FOR_PREDICTED_GREEN = "band-for-predicted-green"
+    """No band for any announced green: the band for a green predicted from the observed
+    cycle (``predicted_greens``). A prediction, never certain: a display must say so."""
 
 
 @enum.unique
@@ -154,6 +178,15 @@ class GlosaOptions:
         stationary rows, m/s, finite ``>= 0``.
     near_line_m : float
         "Close to the intersection" for those rows, m, finite ``>= 0``.
+    arrival_margin_start_s, arrival_margin_end_s : float
+        Arrive at least this long after a green window starts and before it ends, s,
+        finite ``>= 0`` (row G16). 0 in the default and the paper's options (the band for
+        the exact window); :meth:`road` sets the values chosen from the SUMO loop.
+    startup_lost_time_s, saturation_headway_s : float
+        Queue discharge (row G17, used only where the queue length is known): the queue of
+        ``n`` vehicles ahead has cleared ``startup_lost_time_s + n *
+        saturation_headway_s`` after its green starts, s, finite ``>= 0``. Defaults are the
+        HCM's: 2.0 s start-up lost time, 2.0 s saturation headway (1,800 veh/h/lane).
 
     Examples
     --------
@@ -168,6 +201,10 @@ class GlosaOptions:
     min_advisory_speed_mps: float = DEFAULT_MIN_ADVISORY_SPEED_MPS
     standstill_speed_mps: float = DEFAULT_STANDSTILL_SPEED_MPS
     near_line_m: float = DEFAULT_NEAR_LINE_M
+    arrival_margin_start_s: float = 0.0
+    arrival_margin_end_s: float = 0.0
+    startup_lost_time_s: float = DEFAULT_STARTUP_LOST_TIME_S
+    saturation_headway_s: float = DEFAULT_SATURATION_HEADWAY_S
 
     def __post_init__(self) -> None:
         if not isinstance(self.timing, TimingPolicy):
@@ -179,11 +216,29 @@ class GlosaOptions:
         check_positive("min_advisory_speed_mps", self.min_advisory_speed_mps)
         check_nonnegative("standstill_speed_mps", self.standstill_speed_mps)
         check_nonnegative("near_line_m", self.near_line_m)
+        check_nonnegative("arrival_margin_start_s", self.arrival_margin_start_s)
+        check_nonnegative("arrival_margin_end_s", self.arrival_margin_end_s)
+        check_nonnegative("startup_lost_time_s", self.startup_lost_time_s)
+        check_nonnegative("saturation_headway_s", self.saturation_headway_s)
 
     @classmethod
     def paper(cls) -> GlosaOptions:
         """The paper's behaviour: minEndTime as exact, constant-speed band."""
         return cls(timing=TimingPolicy.MIN_END_TIME, use_acceleration=False)
+
+    @classmethod
+    def road(cls) -> GlosaOptions:
+        """Robust timing with the arrival margins chosen from the SUMO loop
+        (``docs/sumo.md``): arrive :data:`ROAD_ARRIVAL_MARGIN_START_S` after green starts
+        and :data:`ROAD_ARRIVAL_MARGIN_END_S` before it ends.
+
+        >>> GlosaOptions.road().arrival_margin_end_s > 0.0
+        True
+        """
+        return cls(
+            arrival_margin_start_s=ROAD_ARRIVAL_MARGIN_START_S,
+            arrival_margin_end_s=ROAD_ARRIVAL_MARGIN_END_S,
+        )
 
 
 _DEFAULT_OPTIONS: Final = GlosaOptions()
@@ -233,6 +288,9 @@ class SpeedAdvice:
     rlvw_warning : bool
         The paper's warning (:func:`~glosa_core.rlvw.rlvw_warning`) at the current
         speed, whatever the colour; only on red does it make the state RLVW.
+    advised_speed_mps : float or None
+        The one speed to follow (row G18): the band's fastest speed, the earliest arrival
+        after the window start plus the margin and the queue; ``None`` without a band.
     """
 
     state: ApproachState
@@ -244,6 +302,7 @@ class SpeedAdvice:
     window_end_s: float | None = None
     likely_confidence: float | None = None
     rlvw_warning: bool = False
+    advised_speed_mps: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.state, ApproachState):
@@ -265,6 +324,14 @@ class SpeedAdvice:
             and not (self.min_speed_mps <= self.max_speed_mps)
         ):
             raise InvalidInputError("min_speed_mps", "<= max_speed_mps", self.min_speed_mps)
+        if self.advised_speed_mps is not None and not (
+            self.min_speed_mps is not None
+            and self.max_speed_mps is not None
+            and self.min_speed_mps <= self.advised_speed_mps <= self.max_speed_mps
+        ):
+            raise InvalidInputError(
+                "advised_speed_mps", "inside [min_speed_mps, max_speed_mps]", self.advised_speed_mps
+            )
         if (self.state is ApproachState.SPEED_ADVISORY) != has_band and (
             self.state is not ApproachState.RLVW
         ):
@@ -274,6 +341,12 @@ class SpeedAdvice:
     def has_band(self) -> bool:
         """True when a band is advised."""
         return self.min_speed_mps is not None
+
+    @property
+    def is_prediction(self) -> bool:
+        """True when the band targets a green predicted from the observed cycle, not one
+        the SPaT announces (:attr:`AdviceReason.BAND_FOR_PREDICTED_GREEN`)."""
+        return self.reason is AdviceReason.BAND_FOR_PREDICTED_GREEN
 
 
 # ---------------------------------------------------------------------------------------
@@ -519,6 +592,9 @@ def glosa_advice(
     yellow_s: float | None = None,
     red_s: float | None = None,
     green_s: float | None = None,
+    later_greens: Sequence[tuple[float, float]] = (),
+    predicted_greens: Sequence[tuple[float, float]] = (),
+    queue_vehicles: int | None = None,
     options: GlosaOptions = _DEFAULT_OPTIONS,
 ) -> SpeedAdvice:
     """The approach state and advised speed band for one vehicle and one signal.
@@ -555,6 +631,19 @@ def glosa_advice(
         start be derived on yellow.
     green_s : float or None, optional
         Duration of the next green, s, ``> 0``; ``None`` leaves the window open-ended.
+    later_greens : sequence of (float, float), optional
+        Greens after the one the window table targets (on green: after the following
+        green), as ``(start, end)`` seconds from now, from later MovementEvents: ``0 <=
+        start <= end`` (``end`` may be ``math.inf``), starts non-decreasing. Tried in order
+        where the table's windows give no band (row G15b, ``BAND_FOR_LATER_GREEN``).
+    predicted_greens : sequence of (float, float), optional
+        Greens predicted from the observed cycle
+        (:func:`~glosa_core.timing.predict_green_windows`), in the same form; tried after
+        every announced green (row G15c, ``BAND_FOR_PREDICTED_GREEN``).
+    queue_vehicles : int or None, optional
+        Vehicles queued ahead on the lane (J2735 ``ConnectionManeuverAssist.queueLength``),
+        ``0..10000``; ``None`` unknown (no queue model). The arrival window of a green
+        starts after the queue has discharged (row G17).
     options : GlosaOptions, optional
         Timing policy, acceleration model and thresholds.
 
@@ -571,8 +660,12 @@ def glosa_advice(
         * G5 red, at rest near the line: WAITING_FOR_GREEN;
         * G6 green, at rest near the line: NO_RECOMMENDATION;
         * G7, G8 timing unknown or stale: NO_RECOMMENDATION;
-        * G9..G13 a band from the first window that has one: SPEED_ADVISORY;
+        * G9..G13, G15..G15c a band from the first window that has one (the table's,
+          then the following, later and predicted greens): SPEED_ADVISORY;
         * G14 otherwise NO_RECOMMENDATION, NO_FEASIBLE_BAND.
+
+        Every band is for the arrival window (G16, G17) and carries the speed to follow,
+        ``advised_speed_mps`` (G18).
 
     Raises
     ------
@@ -605,6 +698,11 @@ def glosa_advice(
     t_y = None if yellow_s is None else check_nonnegative("yellow_s", yellow_s)
     t_red = None if red_s is None else check_nonnegative("red_s", red_s)
     t_green = check_optional_positive("green_s", green_s)
+    later = _check_greens("later_greens", later_greens)
+    predicted = _check_greens("predicted_greens", predicted_greens)
+    queue = (
+        None if queue_vehicles is None else check_int("queue_vehicles", queue_vehicles, 0, 10000)
+    )
     opt = _check_options(options)
     if t_min is not None and t_max is not None and t_max < t_min:
         raise InvalidInputError("max_end_s", f">= min_end_s ({t_min!r})", t_max)
@@ -612,7 +710,69 @@ def glosa_advice(
         raise InvalidInputError("likely_end_s", f">= min_end_s ({t_min!r})", t_likely)
     if t_max is not None and t_likely is not None and t_likely > t_max:
         raise InvalidInputError("likely_end_s", f"<= max_end_s ({t_max!r})", t_likely)
-    return _advice(c, d, v, v_limit, t_min, t_max, t_likely, t_next, conf, t_y, t_red, t_green, opt)
+    return _advice(
+        c,
+        d,
+        v,
+        v_limit,
+        t_min,
+        t_max,
+        t_likely,
+        t_next,
+        conf,
+        t_y,
+        t_red,
+        t_green,
+        opt,
+        later=later,
+        predicted=predicted,
+        queue=queue,
+    )
+
+
+def _check_greens(name: str, greens: object) -> tuple[tuple[float, float], ...]:
+    if not isinstance(greens, (tuple, list)):
+        raise InvalidInputError(name, "a sequence of (start, end) pairs", greens)
+    out: list[tuple[float, float]] = []
+    previous = 0.0
+    for i, pair in enumerate(greens):
+        where = f"{name}[{i}]"
+        if not isinstance(pair, (tuple, list)) or len(pair) != 2:
+            raise InvalidInputError(where, "a (start, end) pair", pair)
+        start = check_range(where + ".start", pair[0], previous, math.inf)
+        end = (
+            pair[1]
+            if pair[1] == math.inf
+            else check_range(where + ".end", pair[1], start, math.inf)
+        )
+        out.append((start, float(end)))
+        previous = start
+    return tuple(out)
+
+
+_NOT_THIS_GREEN: Final = frozenset(
+    {
+        AdviceReason.BAND_FOR_FOLLOWING_GREEN,
+        AdviceReason.BAND_FOR_LATER_GREEN,
+        AdviceReason.BAND_FOR_PREDICTED_GREEN,
+    }
+)
+
+
+def _arrival_window(
+    w: _Window, current_green: bool, queue: int | None, opt: GlosaOptions
+) -> tuple[float, float]:
+    # Rows G16, G17: the part of green window w in which the vehicle is to arrive. A
+    # green that is already showing needs no start margin, and its queue
+    # is already discharging (no start-up lost time).
+    start = w.start_s
+    if not current_green:
+        start += opt.arrival_margin_start_s
+    if queue is not None and queue > 0:
+        lost = 0.0 if current_green else opt.startup_lost_time_s
+        start = w.start_s + max(start - w.start_s, lost + queue * opt.saturation_headway_s)
+    end = w.end_s - opt.arrival_margin_end_s
+    return start, end
 
 
 def _advice(
@@ -629,6 +789,10 @@ def _advice(
     t_red: float | None,
     t_green: float | None,
     opt: GlosaOptions,
+    *,
+    later: tuple[tuple[float, float], ...] = (),
+    predicted: tuple[tuple[float, float], ...] = (),
+    queue: int | None = None,
 ) -> SpeedAdvice:
     # The decision table of glosa_advice on arguments already checked as it checks them
     # (floats, not ints; the end times in order). Private: the application layer calls it
@@ -657,24 +821,29 @@ def _advice(
         return _no_band(nr, problem, earliest, warning)
     assert t_min is not None  # problem is None
     windows = _candidate_windows(c, t_min, t_max, t_likely, t_next, t_red, t_green, opt.timing)
+    windows.extend(
+        _Window(start_s=a, end_s=b, reason=AdviceReason.BAND_FOR_LATER_GREEN) for a, b in later
+    )
+    windows.extend(
+        _Window(start_s=a, end_s=b, reason=AdviceReason.BAND_FOR_PREDICTED_GREEN)
+        for a, b in predicted
+    )
     for w in windows:
-        band = _band(d, v, w.start_s, w.end_s, v_limit, opt)
+        current = c is SignalColor.GREEN and w.reason not in _NOT_THIS_GREEN
+        t_a, t_b = _arrival_window(w, current, queue, opt)
+        band = None if t_b < t_a or t_b <= 0.0 else _band(d, v, t_a, t_b, v_limit, opt)
         if band is not None:
             return SpeedAdvice(
                 state=state,
                 reason=w.reason,
                 min_speed_mps=band.min_speed_mps,
                 max_speed_mps=band.max_speed_mps,
-                time_to_green_s=(
-                    None
-                    if c is SignalColor.GREEN
-                    and w.reason is not AdviceReason.BAND_FOR_FOLLOWING_GREEN
-                    else w.start_s
-                ),
+                time_to_green_s=None if current else w.start_s,
                 window_start_s=w.start_s,
                 window_end_s=w.end_s,
                 likely_confidence=conf if w.reason is AdviceReason.BAND_FOR_LIKELY_TIME else None,
                 rlvw_warning=warning,
+                advised_speed_mps=band.max_speed_mps,
             )
     if state is ApproachState.SPEED_ADVISORY:
         state = nr
