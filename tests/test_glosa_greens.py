@@ -154,25 +154,25 @@ def test_road_options_have_margins_and_default_options_keep_the_exact_window() -
 
 
 def test_row_g17_arrival_starts_after_the_queue_has_discharged() -> None:
-    # red ends at 10 s; 5 queued: 2 s lost + 5 x 2 s headway -> arrive from 22 s
-    a = _advice(R, 200.0, 10.0, min_end_s=10.0, green_s=30.0, queue_vehicles=5)
+    # red ends at 10 s; 37 m of queue = 5 cars of 7.5 m: 2 s lost + 5 x 2 s -> from 22 s
+    a = _advice(R, 200.0, 10.0, min_end_s=10.0, green_s=30.0, queue_length_m=37.0)
     assert a.max_speed_mps == pytest.approx(200.0 / 22.0)
     assert a.window_start_s == 10.0
     # a showing green: the queue is already moving, no lost time: 3 x 2 = 6 s
-    b = _advice(G, 50.0, 10.0, min_end_s=20.0, queue_vehicles=3)
+    b = _advice(G, 50.0, 10.0, min_end_s=20.0, queue_length_m=22.5)
     assert b.max_speed_mps == pytest.approx(50.0 / 6.0)
 
 
-@pytest.mark.parametrize("queue", [None, 0])
-def test_row_g17_without_a_queue_the_band_is_unchanged(queue: int | None) -> None:
+@pytest.mark.parametrize("queue", [None, 0.0])
+def test_row_g17_without_a_queue_the_band_is_unchanged(queue: float | None) -> None:
     base = _advice(R, 100.0, 10.0, min_end_s=10.0, green_s=30.0)
-    a = _advice(R, 100.0, 10.0, min_end_s=10.0, green_s=30.0, queue_vehicles=queue)
+    a = _advice(R, 100.0, 10.0, min_end_s=10.0, green_s=30.0, queue_length_m=queue)
     assert a == base
 
 
 def test_row_g17_queue_length_is_checked() -> None:
-    with pytest.raises(InvalidInputError, match="queue_vehicles"):
-        _advice(R, 100.0, 10.0, min_end_s=10.0, queue_vehicles=-1)
+    with pytest.raises(InvalidInputError, match="queue_length_m"):
+        _advice(R, 100.0, 10.0, min_end_s=10.0, queue_length_m=-1.0)
 
 
 # --- G18: the speed to follow ---------------------------------------------------------------

@@ -43,7 +43,6 @@ import numpy.typing as npt
 
 from glosa_core._check import (
     check_finite,
-    check_int,
     check_nonnegative,
     check_positive,
     check_range,
@@ -65,6 +64,7 @@ __all__ = [
     "DEFAULT_DECEL_MPS2",
     "DEFAULT_MIN_ADVISORY_SPEED_MPS",
     "DEFAULT_NEAR_LINE_M",
+    "DEFAULT_QUEUED_VEHICLE_SPACING_M",
     "DEFAULT_SATURATION_HEADWAY_S",
     "DEFAULT_STANDSTILL_SPEED_MPS",
     "DEFAULT_STARTUP_LOST_TIME_S",
@@ -94,6 +94,7 @@ DEFAULT_NEAR_LINE_M: Final = 30.0  # "close to the intersection": about four que
 # HCM queue discharge: start-up lost time and saturation headway (1,800 veh/h/lane).
 DEFAULT_STARTUP_LOST_TIME_S: Final = 2.0
 DEFAULT_SATURATION_HEADWAY_S: Final = 2.0
+DEFAULT_QUEUED_VEHICLE_SPACING_M: Final = 7.5  # metres of queue per vehicle at rest
 # GlosaOptions.road(): arrival margins chosen from the SUMO loop (docs/sumo.md).
 ROAD_ARRIVAL_MARGIN_START_S: Final = 1.0
 ROAD_ARRIVAL_MARGIN_END_S: Final = 2.0
@@ -187,6 +188,9 @@ class GlosaOptions:
         ``n`` vehicles ahead has cleared ``startup_lost_time_s + n *
         saturation_headway_s`` after its green starts, s, finite ``>= 0``. Defaults are the
         HCM's: 2.0 s start-up lost time, 2.0 s saturation headway (1,800 veh/h/lane).
+    queued_vehicle_spacing_m : float
+        Length of queue per vehicle (J2735 sends the queue in metres), m, finite ``> 0``;
+        default 7.5 m (a 5 m car and a 2.5 m gap, SUMO's passenger car at rest).
 
     Examples
     --------
@@ -205,6 +209,7 @@ class GlosaOptions:
     arrival_margin_end_s: float = 0.0
     startup_lost_time_s: float = DEFAULT_STARTUP_LOST_TIME_S
     saturation_headway_s: float = DEFAULT_SATURATION_HEADWAY_S
+    queued_vehicle_spacing_m: float = DEFAULT_QUEUED_VEHICLE_SPACING_M
 
     def __post_init__(self) -> None:
         if not isinstance(self.timing, TimingPolicy):
@@ -220,6 +225,7 @@ class GlosaOptions:
         check_nonnegative("arrival_margin_end_s", self.arrival_margin_end_s)
         check_nonnegative("startup_lost_time_s", self.startup_lost_time_s)
         check_nonnegative("saturation_headway_s", self.saturation_headway_s)
+        check_positive("queued_vehicle_spacing_m", self.queued_vehicle_spacing_m)
 
     @classmethod
     def paper(cls) -> GlosaOptions:
@@ -594,7 +600,7 @@ def glosa_advice(
     green_s: float | None = None,
     later_greens: Sequence[tuple[float, float]] = (),
     predicted_greens: Sequence[tuple[float, float]] = (),
-    queue_vehicles: int | None = None,
+    queue_length_m: float | None = None,
     options: GlosaOptions = _DEFAULT_OPTIONS,
 ) -> SpeedAdvice:
     """The approach state and advised speed band for one vehicle and one signal.
@@ -640,10 +646,12 @@ def glosa_advice(
         Greens predicted from the observed cycle
         (:func:`~glosa_core.timing.predict_green_windows`), in the same form; tried after
         every announced green (row G15c, ``BAND_FOR_PREDICTED_GREEN``).
-    queue_vehicles : int or None, optional
-        Vehicles queued ahead on the lane (J2735 ``ConnectionManeuverAssist.queueLength``),
-        ``0..10000``; ``None`` unknown (no queue model). The arrival window of a green
-        starts after the queue has discharged (row G17).
+    queue_length_m : float or None, optional
+        Length of the queue ahead on the lane, m, finite ``0..10000``
+        (:attr:`~glosa_core.spat.ConnectionManeuverAssist.queue_length_m`); ``None``
+        unknown (no queue model). The arrival window of a green starts after the queue,
+        ``ceil(queue_length_m / queued_vehicle_spacing_m)`` vehicles, has discharged
+        (row G17).
     options : GlosaOptions, optional
         Timing policy, acceleration model and thresholds.
 
@@ -698,12 +706,14 @@ def glosa_advice(
     t_y = None if yellow_s is None else check_nonnegative("yellow_s", yellow_s)
     t_red = None if red_s is None else check_nonnegative("red_s", red_s)
     t_green = check_optional_positive("green_s", green_s)
+    opt = _check_options(options)
     later = _check_greens("later_greens", later_greens)
     predicted = _check_greens("predicted_greens", predicted_greens)
     queue = (
-        None if queue_vehicles is None else check_int("queue_vehicles", queue_vehicles, 0, 10000)
+        None
+        if queue_length_m is None
+        else _queued_vehicles(check_range("queue_length_m", queue_length_m, 0.0, 10000.0), opt)
     )
-    opt = _check_options(options)
     if t_min is not None and t_max is not None and t_max < t_min:
         raise InvalidInputError("max_end_s", f">= min_end_s ({t_min!r})", t_max)
     if t_min is not None and t_likely is not None and t_likely < t_min:
@@ -728,6 +738,12 @@ def glosa_advice(
         predicted=predicted,
         queue=queue,
     )
+
+
+def _queued_vehicles(length_m: float, opt: GlosaOptions) -> int:
+    """Vehicles in a queue of ``length_m`` (row G17): each takes
+    ``queued_vehicle_spacing_m``; a part of one counts as one."""
+    return math.ceil(length_m / opt.queued_vehicle_spacing_m - 1e-9)
 
 
 def _check_greens(name: str, greens: object) -> tuple[tuple[float, float], ...]:

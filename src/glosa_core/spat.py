@@ -21,6 +21,7 @@ from glosa_core.signal import MovementPhaseState
 __all__ = [
     "AdvisorySpeed",
     "AdvisorySpeedType",
+    "ConnectionManeuverAssist",
     "IntersectionState",
     "IntersectionStatus",
     "MovementEvent",
@@ -118,18 +119,56 @@ class MovementEvent:
 
 @final
 @dataclass(frozen=True, slots=True, kw_only=True)
+class ConnectionManeuverAssist:
+    """DF_ConnectionManeuverAssist: what the roadside detects on one connection.
+    ``connection_id`` is DE_LaneConnectionID (0..255, the MAP connection's
+    ``connectionID``); ``queue_length_m`` and ``available_storage_m`` are DE_ZoneLength
+    (1..10000 m; the wire's 0 "unknown" is ``None``); ``wait_on_stop`` is DE_WaitOnStopline
+    and ``ped_bicycle_detect`` DE_PedestrianBicycleDetect."""
+
+    connection_id: int
+    queue_length_m: int | None = None
+    available_storage_m: int | None = None
+    wait_on_stop: bool | None = None
+    ped_bicycle_detect: bool | None = None
+
+    def __post_init__(self) -> None:
+        check_int("connection_id", self.connection_id, 0, 255)
+        check_optional_int("queue_length_m", self.queue_length_m, 1, 10000)
+        check_optional_int("available_storage_m", self.available_storage_m, 1, 10000)
+        for name in ("wait_on_stop", "ped_bicycle_detect"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, bool):
+                raise InvalidInputError(name, "a bool or None", value)
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
 class MovementState:
     """DF_MovementState: one signal group (DE_SignalGroupID 1..255; the wire's 0 "unknown"
-    is refused since it cannot be linked to a lane) and its events (1..16)."""
+    is refused since it cannot be linked to a lane) and its events (1..16);
+    ``maneuver_assist`` is its maneuverAssistList (0..16 entries, one per connection)."""
 
     signal_group: int
     events: tuple[MovementEvent, ...]
     name: str | None = None
+    maneuver_assist: tuple[ConnectionManeuverAssist, ...] = ()
 
     def __post_init__(self) -> None:
         check_int("signal_group", self.signal_group, 1, 255)
         if not 1 <= len(self.events) <= 16:
             raise InvalidInputError("events", "1..16 MovementEvents", len(self.events))
+        if len(self.maneuver_assist) > 16:
+            raise InvalidInputError(
+                "maneuver_assist", "0..16 ConnectionManeuverAssist", len(self.maneuver_assist)
+            )
+
+    def assist_for(self, connection_id: int) -> ConnectionManeuverAssist | None:
+        """The maneuver assist of one connection, or ``None`` if not sent."""
+        for a in self.maneuver_assist:
+            if a.connection_id == connection_id:
+                return a
+        return None
 
     @property
     def current(self) -> MovementEvent:

@@ -56,6 +56,7 @@ from glosa_core.signal import MovementPhaseState
 from glosa_core.spat import (
     AdvisorySpeed,
     AdvisorySpeedType,
+    ConnectionManeuverAssist,
     IntersectionState,
     IntersectionStatus,
     MovementEvent,
@@ -498,6 +499,7 @@ _SEQ_SIZES: Final[dict[str, tuple[int, int]]] = {
     "MovementState": (1, 255),
     "MovementEvent": (1, 16),
     "AdvisorySpeed": (1, 16),
+    "ConnectionManeuverAssist": (1, 16),
     "LaneID": (1, 16),
 }
 
@@ -989,6 +991,45 @@ def _event(value: object, path: str, d: Dialect) -> MovementEvent:
     return _make(path, lambda: MovementEvent(state=state, timing=timing, speeds=speeds))
 
 
+def _opt_bool(node: Mapping[str, object], name: str, path: str, d: Dialect) -> bool | None:
+    # BOOLEAN: a JSON/asn1tools bool, or XER's empty element <true/> / <false/>.
+    value = _get(node, name, d)
+    if value is None:
+        return None
+    if isinstance(value, bool):
+        return value
+    if d.xer and isinstance(value, Mapping) and len(value) == 1:
+        ((key, empty),) = value.items()
+        if key in ("true", "false") and empty in ("", None):
+            return bool(key == "true")
+    raise DecodeError(_join(path, name), "a BOOLEAN", value)
+
+
+def _zone_length(node: Mapping[str, object], name: str, path: str, d: Dialect) -> int | None:
+    # DE_ZoneLength 0..10000 m, 0 "unknown".
+    value = _opt_int(node, name, path, 0, 10000, d)
+    return None if value == 0 else value
+
+
+def _maneuver_assist(value: object, path: str, d: Dialect) -> ConnectionManeuverAssist:
+    node = _mapping(value, path)
+    connection = _req_int(node, "connectionID", path, 0, 255, d)
+    queue = _zone_length(node, "queueLength", path, d)
+    storage = _zone_length(node, "availableStorageLength", path, d)
+    wait = _opt_bool(node, "waitOnStop", path, d)
+    ped = _opt_bool(node, "pedBicycleDetect", path, d)
+    return _make(
+        path,
+        lambda: ConnectionManeuverAssist(
+            connection_id=connection,
+            queue_length_m=queue,
+            available_storage_m=storage,
+            wait_on_stop=wait,
+            ped_bicycle_detect=ped,
+        ),
+    )
+
+
 def _movement(value: object, path: str, d: Dialect) -> MovementState:
     node = _mapping(value, path)
     name = _opt_name(node, "movementName", path, d)
@@ -997,7 +1038,16 @@ def _movement(value: object, path: str, d: Dialect) -> MovementState:
     raw_events = _required(node, "state-time-speed", path, d, "state_time_speed")
     items = _seq_of(raw_events, e_path, "MovementEvent", d)
     events = tuple(_event(x, f"{e_path}[{i}]", d) for i, x in enumerate(items))
-    return _make(path, lambda: MovementState(signal_group=group, events=events, name=name))
+    assist: tuple[ConnectionManeuverAssist, ...] = ()
+    raw_assist = _get(node, "maneuverAssistList", d)
+    if raw_assist is not None:
+        a_path = _join(path, "maneuverAssistList")
+        a_items = _seq_of(raw_assist, a_path, "ConnectionManeuverAssist", d)
+        assist = tuple(_maneuver_assist(x, f"{a_path}[{i}]", d) for i, x in enumerate(a_items))
+    return _make(
+        path,
+        lambda: MovementState(signal_group=group, events=events, name=name, maneuver_assist=assist),
+    )
 
 
 def _intersection_state(value: object, path: str, d: Dialect) -> IntersectionState:
