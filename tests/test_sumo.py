@@ -401,7 +401,9 @@ def test_glosa_core_slows_for_the_next_green_when_this_one_cannot_be_made() -> N
         signal_group=1,
         events=(_event(G, 10.0), _event(Y, 14.0), _event(R, 50.0), _event(G, 80.0)),
     )
-    target = GlosaCoreAdvisor(options=GlosaOptions.paper()).advise(_obs(400.0, LIMIT_MPS, timing))
+    target = GlosaCoreAdvisor(options=GlosaOptions.paper(), margin_s=1.0).advise(
+        _obs(400.0, LIMIT_MPS, timing)
+    )
     assert target is not None
     assert 51.0 <= 400.0 / target <= 79.0
 
@@ -456,7 +458,14 @@ def _trips(path: Path) -> dict[str, ET.Element]:
 def test_all_modes_run_and_metrics_come_from_tripinfo(short_runs: dict[str, object]) -> None:
     from glosa_core.sumo.run import RunResult
 
-    assert set(short_runs) == {"none", "sumo-glosa", "glosa_core", "speed-limit", "glosa_core-app"}
+    assert set(short_runs) == {
+        "none",
+        "sumo-glosa",
+        "sumo-glosa-limit",
+        "glosa_core",
+        "speed-limit",
+        "glosa_core-app",
+    }
     for result in short_runs.values():
         assert isinstance(result, RunResult)
         trips = _trips(result.tripinfo_file)
@@ -494,6 +503,8 @@ def test_glosa_core_targets_in_the_short_run(short_runs: dict[str, object]) -> N
     assert isinstance(bad, RunResult)
     assert gc.metrics.red_light_violations == 0
     assert gc.metrics.cars_above_limit == 0
+    assert gc.metrics.advised_yellow_crossings == 0
+    assert gc.metrics.cars_advised_above_limit == 0
     assert gc.metrics.max_speed_mps <= gc.metrics.speed_limit_mps + 0.01
     assert none.metrics.stops_total > 0  # the run is long enough to meet a red
     assert gc.metrics.stops_total < none.metrics.stops_total
@@ -511,6 +522,32 @@ def test_violation_count_counts_a_vehicle_that_runs_the_red(short_files: Scenari
     result = run_mode(short_files, Mode.SPEED_LIMIT, RunConfig(ignore_red_light=True))
     assert result.metrics.red_light_violations > 0
     assert result.metrics.stops_total == 0
+
+
+@needs_sumo
+def test_yellow_crossing_count_counts_a_car_driven_through_at_the_limit(tmp_path: Path) -> None:
+    # Seed 1, 12 cars told the limit whatever the signal shows: one meets the yellow too
+    # close to stop (SUMO's own driver then goes on) and crosses on it.
+    from glosa_core.sumo.run import Mode, run_mode
+
+    files = write_scenario(fixed_time_scenario(main_vehicles=12, cross_vehicles=4), 1, tmp_path)
+    result = run_mode(files, Mode.SPEED_LIMIT)
+    assert result.metrics.yellow_crossings > 0
+    assert result.metrics.advised_yellow_crossings == result.metrics.yellow_crossings
+    assert result.metrics.red_light_violations == 0
+
+
+@needs_sumo
+def test_sumo_device_held_to_the_limit_keeps_every_car_at_or_below_it(
+    short_runs: dict[str, object],
+) -> None:
+    from glosa_core.sumo.run import RunResult
+
+    shipped, held = short_runs["sumo-glosa"], short_runs["sumo-glosa-limit"]
+    assert isinstance(shipped, RunResult)
+    assert isinstance(held, RunResult)
+    assert shipped.metrics.cars_above_limit > 0  # max-speedfactor 1.1 as shipped
+    assert held.metrics.cars_above_limit == 0
 
 
 @needs_sumo

@@ -845,8 +845,10 @@ def _advice(
         for a, b in predicted
     )
     for w in windows:
-        current = c is SignalColor.GREEN and w.reason not in _NOT_THIS_GREEN
-        t_a, t_b = _arrival_window(w, current, queue, opt)
+        next_one = w.reason not in _NOT_THIS_GREEN  # the green showing or the next one
+        current = c is SignalColor.GREEN and next_one
+        # The queue there now has discharged before any green after the next one.
+        t_a, t_b = _arrival_window(w, current, queue if next_one else None, opt)
         band = None if t_b < t_a or t_b <= 0.0 else _band(d, v, t_a, t_b, v_limit, opt)
         if band is not None:
             return SpeedAdvice(

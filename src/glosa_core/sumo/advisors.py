@@ -36,6 +36,7 @@ from typing import Final, Protocol, final
 from glosa_core._check import check_finite, check_nonnegative, check_positive
 from glosa_core.app import AppConfig, AppState, Fix, PreparedMap, ReceivedSpat, evaluate
 from glosa_core.errors import InvalidInputError
+from glosa_core.follow import NOT_OBSERVED, FollowMemory, follow_update, planning_limit_mps
 from glosa_core.glosa import GlosaOptions, SpeedAdvice, glosa_advice
 from glosa_core.signal import SignalColor
 from glosa_core.sumo.spat_adapter import DecodedEvent, SignalTiming
@@ -55,9 +56,9 @@ __all__ = [
 ]
 
 DEFAULT_RANGE_M: Final = 500.0  # advice from 500 m before the stop line (a DSRC/C-V2X range)
-# Arrive at least this long after green starts and before it ends: the advice is followed
-# by a driver model with reaction and rounding, not by an exact controller.
-DEFAULT_ARRIVAL_MARGIN_S: Final = 1.0
+# An extra arrival margin on top of the options' (GlosaOptions.road() carries the margins
+# chosen from the loop: docs/sumo.md); kept for experiments.
+DEFAULT_ARRIVAL_MARGIN_S: Final = 0.0
 
 
 @enum.unique
@@ -97,6 +98,8 @@ class VehicleObservation:
     speed_limit_mps: float
     timing: SignalTiming | None
     obu: ObuInputs | None = None
+    time_s: float | None = None
+    """Simulation time of the step, s (for the follow check; ``None`` skips it)."""
 
     def __post_init__(self) -> None:
         check_finite("distance_m", self.distance_m)
@@ -166,6 +169,8 @@ def _waiting_advice(
     obs: VehicleObservation,
     margin_s: float,
     options: GlosaOptions,
+    limit_mps: float,
+    queue_m: float | None,
 ) -> SpeedAdvice | None:
     # glosa_advice for "wait out ``red``, arrive in ``green``" (current red, or the red that
     # follows the current green in the fallback). Window start shifted later and end
@@ -182,12 +187,13 @@ def _waiting_advice(
         SignalColor.RED,
         obs.distance_m,
         obs.speed_mps,
-        speed_limit_mps=obs.speed_limit_mps,
+        speed_limit_mps=limit_mps,
         min_end_s=lo,
         max_end_s=hi,
         likely_end_s=likely,
         likely_confidence=red.likely_confidence,
         green_s=green_s,
+        queue_length_m=queue_m,
         options=options,
     )
 
@@ -205,8 +211,13 @@ def glosa_core_advice(
     *,
     margin_s: float = DEFAULT_ARRIVAL_MARGIN_S,
     options: GlosaOptions | None = None,
+    limit_mps: float | None = None,
 ) -> SpeedAdvice | None:
     """The :func:`~glosa_core.glosa.glosa_advice` result for one observation.
+
+    ``limit_mps`` replaces the speed limit for planning (a driver who does not follow,
+    :func:`~glosa_core.follow.planning_limit_mps`). The queue the roadside reports
+    (:attr:`SignalTiming.queue_length_m`) delays the arrival at the first green tried.
 
     The greens announced in the timing are tried in order, each with the arrival margin
     (window start ``margin_s`` later, end ``margin_s`` earlier):
@@ -231,21 +242,24 @@ def glosa_core_advice(
     >>> a.window_start_s, a.max_speed_mps < 210.0 / 21.0  # slows to arrive after 21 s
     (21.0, True)
     """
-    opt = GlosaOptions() if options is None else options
+    opt = GlosaOptions.road() if options is None else options
     timing = obs.timing
     if timing is None or obs.distance_m <= 0.0:
         return None
+    limit = obs.speed_limit_mps if limit_mps is None else min(limit_mps, obs.speed_limit_mps)
     events = timing.events
     last: SpeedAdvice | None = None
+    queue = timing.queue_length_m  # only for the first green: gone before the next
     for i, event in enumerate(events):
         if event.color is not SignalColor.GREEN:
             continue
         if i == 0:
-            advice = _green_advice(events, obs, margin_s, opt)
+            advice = _green_advice(events, obs, margin_s, opt, limit, queue)
         elif events[i - 1].color is SignalColor.RED:
-            advice = _waiting_advice(events[i - 1], event, obs, margin_s, opt)
+            advice = _waiting_advice(events[i - 1], event, obs, margin_s, opt, limit, queue)
         else:
             return last
+        queue = None
         if advice is None:
             return last
         if advice.has_band:
@@ -259,6 +273,8 @@ def _green_advice(
     obs: VehicleObservation,
     margin_s: float,
     options: GlosaOptions,
+    limit_mps: float,
+    queue_m: float | None,
 ) -> SpeedAdvice | None:
     c = _spread(events[0])
     if c is None:
@@ -268,12 +284,13 @@ def _green_advice(
         SignalColor.GREEN,
         obs.distance_m,
         obs.speed_mps,
-        speed_limit_mps=obs.speed_limit_mps,
+        speed_limit_mps=limit_mps,
         min_end_s=lo,
         max_end_s=hi,
         likely_end_s=likely,
         likely_confidence=events[0].likely_confidence,
         yellow_s=_yellow_after(events, 0),
+        queue_length_m=queue_m,
         options=options,
     )
 
@@ -283,10 +300,13 @@ def _closest(v: float, lo: float, hi: float) -> float:
 
 
 @final
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class GlosaCoreAdvisor:
     """glosa_core's GLOSA within ``range_m`` of the stop line (:func:`glosa_core_advice`),
-    as one speed of the band.
+    as one speed of the band: :attr:`BandTarget.HIGHEST` is the advice's
+    ``advised_speed_mps``. A driver who stays below the band
+    (:func:`glosa_core.follow.follow_update`, per vehicle) is planned for the speed he
+    drives from then on (``follow_check``, default on).
 
     Parameters
     ----------
@@ -295,8 +315,11 @@ class GlosaCoreAdvisor:
     margin_s : float
         Arrival margin inside the green window, s.
     options : GlosaOptions
-        Passed to :func:`~glosa_core.glosa.glosa_advice` (default: robust timing with
-        acceleration).
+        Passed to :func:`~glosa_core.glosa.glosa_advice` (default
+        :meth:`GlosaOptions.road() <glosa_core.glosa.GlosaOptions.road>`: robust timing,
+        acceleration, the loop's arrival margins).
+    follow_check : bool
+        Watch whether each driver follows (needs the observation's ``time_s``).
     target : BandTarget
         Which speed of the band (default :attr:`BandTarget.HIGHEST`; ``docs/sumo.md``
         compares the two).
@@ -317,9 +340,12 @@ class GlosaCoreAdvisor:
 
     range_m: float = DEFAULT_RANGE_M
     margin_s: float = DEFAULT_ARRIVAL_MARGIN_S
-    options: GlosaOptions = field(default_factory=GlosaOptions)
+    options: GlosaOptions = field(default_factory=GlosaOptions.road)
     target: BandTarget = BandTarget.HIGHEST
     name: str = "glosa_core"
+    follow_check: bool = True
+    follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
+    """Per vehicle: its follow memory and the lower band edge shown at the last step."""
 
     def __post_init__(self) -> None:
         check_positive("range_m", self.range_m)
@@ -333,11 +359,26 @@ class GlosaCoreAdvisor:
         """The target speed of the band, m/s, or ``None`` without a band or out of range."""
         if observation.distance_m > self.range_m:
             return None
-        advice = glosa_core_advice(observation, margin_s=self.margin_s, options=self.options)
+        vid = observation.vehicle_id
+        limit: float | None = None
+        memory = NOT_OBSERVED
+        if self.follow_check and observation.time_s is not None:
+            memory, shown_min = self.follow.get(vid, (NOT_OBSERVED, None))
+            memory = follow_update(memory, observation.time_s, observation.speed_mps, shown_min)
+            limit = planning_limit_mps(memory, observation.speed_limit_mps)
+        advice = None
+        if limit is None or limit >= self.options.min_advisory_speed_mps:
+            advice = glosa_core_advice(
+                observation, margin_s=self.margin_s, options=self.options, limit_mps=limit
+            )
         if advice is None or advice.min_speed_mps is None or advice.max_speed_mps is None:
+            if self.follow_check and observation.time_s is not None:
+                self.follow[vid] = (memory, None)
             return None
+        if self.follow_check and observation.time_s is not None:
+            self.follow[vid] = (memory, advice.min_speed_mps)
         if self.target is BandTarget.HIGHEST:
-            return advice.max_speed_mps
+            return advice.advised_speed_mps
         return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
 
 

@@ -36,6 +36,11 @@ __all__ = ["Row", "format_table", "mean_rows", "sumo_eval_main"]
 
 _DEFAULT_MODES: Final = (Mode.NONE, Mode.SUMO_GLOSA, Mode.GLOSA_CORE)
 _EXIT_NO_SUMO: Final = 3
+_OPTIONS: Final = {
+    "road": GlosaOptions.road,
+    "default": GlosaOptions,
+    "paper": GlosaOptions.paper,
+}
 _MEAN_SEED: Final = -1  # the seed of a row that averages the seeds
 _FLAG_OF: Final = {  # the parameters of Scenario, RunConfig and demand by their flags
     "main_vehicles": "--vehicles",
@@ -171,10 +176,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--glosa-options",
-        choices=("default", "paper"),
-        default="default",
-        help="glosa_core's GlosaOptions: default (robust timing, acceleration) or "
-        "paper (GlosaOptions.paper(): minEndTime as exact, constant speed)",
+        choices=tuple(_OPTIONS),
+        default="road",
+        help="glosa_core's GlosaOptions: road (GlosaOptions.road(): robust timing, "
+        "acceleration, arrival margins; the default), default (GlosaOptions(): no margins) "
+        "or paper (GlosaOptions.paper(): minEndTime as exact, constant speed)",
     )
     p.add_argument("--json", type=Path, default=None, help="write the figures here")
     p.add_argument(
@@ -197,7 +203,7 @@ def _config(args: argparse.Namespace) -> RunConfig:
         range_m=args.range_m,
         step_length_s=args.step_length,
         band_target=BandTarget(args.band_target),
-        glosa_options=GlosaOptions.paper() if args.glosa_options == "paper" else GlosaOptions(),
+        glosa_options=_OPTIONS[args.glosa_options](),
     )
 
 

@@ -123,6 +123,7 @@ def intersection_geometry(
                     connecting_lane_id=shape.connects_to if shape.connects_to is not None else 0,
                     maneuver=AllowedManeuvers.STRAIGHT,
                     signal_group=shape.signal_group,
+                    connection_id=shape.lane_id,
                 ),
             )
             out.append(

@@ -90,6 +90,7 @@ from glosa_core.sumo.spat_adapter import (
     movement_state,
     phase_state,
     predict_runs,
+    queue_assist,
 )
 from glosa_core.timemark import seconds_of_hour
 from glosa_core.timing import (
@@ -119,6 +120,7 @@ __all__ = [
 # roll over while vehicles are being advised.
 DEFAULT_START_UNIX_S: Final = 1780300500.0
 APPROACH_SIGNAL_GROUP: Final = 1
+APPROACH_CONNECTION_ID: Final = 1  # the approach's MAP connection (its lane id)
 INTERSECTION_ID: Final = 1
 CROSS_SIGNAL_GROUP: Final = 2
 _LANE_IDS: Final = {"WC_0": 1, "CE_0": 2, "NC_0": 3, "CS_0": 4}
@@ -138,6 +140,9 @@ class Mode(enum.Enum):
 
     NONE = "none"
     SUMO_GLOSA = "sumo-glosa"
+    SUMO_GLOSA_LIMIT = "sumo-glosa-limit"
+    """SUMO's device held to the limit: ``--device.glosa.max-speedfactor 1.0`` and the
+    equipped drivers keep the limit (``setMaxSpeed``), as in the advised modes."""
     GLOSA_CORE = "glosa_core"
     SPEED_LIMIT = "speed-limit"
     GLOSA_CORE_APP = "glosa_core-app"
@@ -178,7 +183,7 @@ class RunConfig:
     edition: J2735Edition = J2735Edition.J2735_2016
     max_time_s: float = 7200.0
     margin_s: float = DEFAULT_ARRIVAL_MARGIN_S
-    glosa_options: GlosaOptions = field(default_factory=GlosaOptions)
+    glosa_options: GlosaOptions = field(default_factory=GlosaOptions.road)
     band_target: BandTarget = BandTarget.HIGHEST
     ignore_red_light: bool = False
 
@@ -211,6 +216,10 @@ class VehicleResult:
     max_speed_mps: float
     above_limit: bool
     advised_steps: int
+    yellow_crossings: int = 0
+    """Stop-line crossings during a step in which the approach shows yellow."""
+    advised_above_limit: bool = False
+    """An advisor's target above the limit, before the loop clamps it."""
     fuel_in_range_g: float = 0.0
     fuel_after_line_g: float = 0.0
     fuel_tally_g: float = 0.0
@@ -242,6 +251,10 @@ class RunMetrics:
     cars_above_limit: int
     max_speed_mps: float
     speed_limit_mps: float
+    yellow_crossings: int = 0
+    advised_yellow_crossings: int = 0
+    """Yellow crossings by cars that had been advised before crossing."""
+    cars_advised_above_limit: int = 0
     mean_green_s: float | None = None
     fuel_in_range_per_car_g: float | None = None
     fuel_after_line_per_car_g: float | None = None
@@ -344,6 +357,9 @@ def summarize(
         mean_green_s=round(statistics.fmean(green_durations_s), 3) if green_durations_s else None,
         fuel_in_range_per_car_g=round(math.fsum(v.fuel_in_range_g for v in vehicles) / n, 3),
         fuel_after_line_per_car_g=round(math.fsum(v.fuel_after_line_g for v in vehicles) / n, 3),
+        yellow_crossings=sum(v.yellow_crossings for v in vehicles),
+        advised_yellow_crossings=sum(v.yellow_crossings for v in vehicles if v.advised_steps > 0),
+        cars_advised_above_limit=sum(1 for v in vehicles if v.advised_above_limit),
     )
 
 
@@ -354,6 +370,8 @@ class _Track:
     halted: bool = False
     halts: int = 0
     violations: int = 0
+    yellow_crossings: int = 0
+    advised_above_limit: bool = False
     max_speed_mps: float = 0.0
     controlled: bool = False
     advised_steps: int = 0
@@ -468,11 +486,13 @@ def _sumo_args(files: ScenarioFiles, mode: Mode, config: RunConfig, tripinfo: Pa
         "--duration-log.disable", "true",
         "--xml-validation", "never",
     ]  # fmt: skip
-    if mode is Mode.SUMO_GLOSA:
+    if mode in (Mode.SUMO_GLOSA, Mode.SUMO_GLOSA_LIMIT):
         args += [
             "--device.glosa.probability", "1",
             "--device.glosa.range", f"{config.range_m}",
         ]  # fmt: skip
+    if mode is Mode.SUMO_GLOSA_LIMIT:
+        args += ["--device.glosa.max-speedfactor", "1.0"]
     return args
 
 
@@ -551,8 +571,14 @@ def _roadside_spat(
         count=8,
     )
     unix_s = config.start_unix_s + now_sim_s
+    # Stop-bar detection: the halting vehicles on the approach as its queueLength.
+    halting = int(sim.lane.getLastStepHaltingNumber(APPROACH_LANE))  # type: ignore[attr-defined]
     movement = movement_state(
-        runs, seconds_of_hour(unix_s), signal_group=APPROACH_SIGNAL_GROUP, edition=config.edition
+        runs,
+        seconds_of_hour(unix_s),
+        signal_group=APPROACH_SIGNAL_GROUP,
+        edition=config.edition,
+        maneuver_assist=(queue_assist(APPROACH_CONNECTION_ID, halting),),
     )
     moy, timestamp_ms = _moy_and_dsecond(unix_s)
     return IntersectionState(
@@ -604,7 +630,12 @@ def _vehicle_timing(
         return None, memory, issue
     movement = spat.movement(APPROACH_SIGNAL_GROUP)
     assert movement is not None  # movement_timing found it
-    timing = decode_timing(movement, seconds_of_hour(mt.message_unix_s), edition=config.edition)
+    timing = decode_timing(
+        movement,
+        seconds_of_hour(mt.message_unix_s),
+        edition=config.edition,
+        connection_id=APPROACH_CONNECTION_ID,
+    )
     return timing, memory, issue
 
 
@@ -670,7 +701,8 @@ def run_mode(
         limit_mps = lane_limit_mps if map_limit is None else map_limit
         phases = _program(sim, link_index)
         advised = (
-            mode in (Mode.GLOSA_CORE, Mode.SPEED_LIMIT, Mode.GLOSA_CORE_APP) or advisor is not None
+            mode in (Mode.GLOSA_CORE, Mode.SPEED_LIMIT, Mode.GLOSA_CORE_APP, Mode.SUMO_GLOSA_LIMIT)
+            or advisor is not None
         )
         obu = isinstance(adv, ApplicationLayerAdvisor)
         # The OBU's inputs, only where the application layer runs (PROJ and the MAP
@@ -745,6 +777,8 @@ def run_mode(
                 on_approach = str(sim.vehicle.getLaneID(vid)) == APPROACH_LANE
                 if track.on_approach and not on_approach and color is SignalColor.RED:
                     track.violations += 1  # crossed the stop line during this step, on red
+                if track.on_approach and not on_approach and color is SignalColor.YELLOW:
+                    track.yellow_crossings += 1
                 track.on_approach = on_approach
                 fuel_mg = float(sim.vehicle.getFuelConsumption(vid)) * dt  # mg/s x s
                 track.fuel_mg += fuel_mg
@@ -775,8 +809,11 @@ def run_mode(
                             speed_limit_mps=limit_mps,
                             timing=timing if d <= cfg.range_m else None,
                             obu=inputs,
+                            time_s=now,
                         )
                         target = adv.advise(obs)
+                if target is not None and target > limit_mps + SPEEDING_TOLERANCE_MPS:
+                    track.advised_above_limit = True
                 _apply(sim, vid, track, target, speed, limit_mps, dt)
     finally:
         sim.close()
@@ -802,6 +839,8 @@ def run_mode(
                 max_speed_mps=track.max_speed_mps,
                 above_limit=track.max_speed_mps > lane_limit_mps + SPEEDING_TOLERANCE_MPS,
                 advised_steps=track.advised_steps,
+                yellow_crossings=track.yellow_crossings,
+                advised_above_limit=track.advised_above_limit,
                 fuel_in_range_g=track.fuel_in_range_mg / _MG_PER_G,
                 fuel_after_line_g=track.fuel_after_line_mg / _MG_PER_G,
                 fuel_tally_g=track.fuel_mg / _MG_PER_G,

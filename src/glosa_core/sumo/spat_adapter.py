@@ -33,19 +33,26 @@ pre-Movement, ``s`` stop-Then-Proceed, ``o``/``O`` dark (signal off).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Final, final
 
-from glosa_core._check import check_int, check_nonnegative, check_range
+from glosa_core._check import check_int, check_nonnegative, check_positive, check_range
 from glosa_core.edition import J2735Edition
 from glosa_core.errors import InvalidInputError
+from glosa_core.glosa import DEFAULT_QUEUED_VEHICLE_SPACING_M
 from glosa_core.signal import (
     MovementPhaseState,
     SignalColor,
     signal_color,
     time_interval_confidence_probability,
 )
-from glosa_core.spat import MovementEvent, MovementState, TimeChangeDetails
+from glosa_core.spat import (
+    ConnectionManeuverAssist,
+    MovementEvent,
+    MovementState,
+    TimeChangeDetails,
+)
 from glosa_core.timemark import HOUR_S, encode_time_mark, seconds_until
 
 __all__ = [
@@ -57,6 +64,7 @@ __all__ = [
     "movement_state",
     "phase_state",
     "predict_runs",
+    "queue_assist",
 ]
 
 _SUMO_STATE: Final[dict[str, MovementPhaseState]] = {
@@ -214,6 +222,7 @@ def movement_state(
     *,
     signal_group: int,
     edition: J2735Edition,
+    maneuver_assist: tuple[ConnectionManeuverAssist, ...] = (),
 ) -> MovementState:
     """The J2735 MovementState a roadside unit would send for these runs at ``now_s``.
 
@@ -226,6 +235,8 @@ def movement_state(
     signal_group : int
         DE_SignalGroupID, 1..255.
     edition : J2735Edition
+    maneuver_assist : tuple of ConnectionManeuverAssist, optional
+        The maneuverAssistList (:func:`queue_assist`).
 
     Returns
     -------
@@ -258,7 +269,29 @@ def movement_state(
         )
         events.append(MovementEvent(state=run.state, timing=details))
         previous = run
-    return MovementState(signal_group=signal_group, events=tuple(events))
+    return MovementState(
+        signal_group=signal_group, events=tuple(events), maneuver_assist=maneuver_assist
+    )
+
+
+def queue_assist(
+    connection_id: int,
+    halting_vehicles: int,
+    *,
+    spacing_m: float = DEFAULT_QUEUED_VEHICLE_SPACING_M,
+) -> ConnectionManeuverAssist:
+    """The ConnectionManeuverAssist a roadside unit with stop-bar detection sends: the
+    halting vehicles on the lane as a queueLength of ``halting_vehicles * spacing_m``
+    metres (rounded up; none halting: queueLength omitted, J2735 has no "0 m").
+
+    >>> queue_assist(1, 3).queue_length_m, queue_assist(1, 0).queue_length_m
+    (23, None)
+    """
+    n = check_int("halting_vehicles", halting_vehicles, 0, 10000)
+    length = min(10000, math.ceil(n * check_positive("spacing_m", spacing_m)))
+    return ConnectionManeuverAssist(
+        connection_id=connection_id, queue_length_m=length if length > 0 else None
+    )
 
 
 @final
@@ -282,6 +315,8 @@ class SignalTiming:
 
     signal_group: int
     events: tuple[DecodedEvent, ...]
+    queue_length_m: float | None = None
+    """The queue on the vehicle's connection (ConnectionManeuverAssist queueLength), m."""
 
     def __post_init__(self) -> None:
         if not self.events:
@@ -293,7 +328,13 @@ class SignalTiming:
         return self.events[0]
 
 
-def decode_timing(movement: MovementState, now_s: float, *, edition: J2735Edition) -> SignalTiming:
+def decode_timing(
+    movement: MovementState,
+    now_s: float,
+    *,
+    edition: J2735Edition,
+    connection_id: int | None = None,
+) -> SignalTiming:
     """Decode a MovementState's TimeMarks against ``now_s`` (seconds of the UTC hour).
 
     Each end-type mark goes through :func:`~glosa_core.timemark.seconds_until` (the hour
@@ -335,7 +376,11 @@ def decode_timing(movement: MovementState, now_s: float, *, edition: J2735Editio
                 else time_interval_confidence_probability(timing.confidence),
             )
         )
-    return SignalTiming(signal_group=movement.signal_group, events=tuple(out))
+    assist = None if connection_id is None else movement.assist_for(connection_id)
+    queue = (
+        None if assist is None or assist.queue_length_m is None else float(assist.queue_length_m)
+    )
+    return SignalTiming(signal_group=movement.signal_group, events=tuple(out), queue_length_m=queue)
 
 
 def _until(mark_ds: int | None, now_s: float, edition: J2735Edition) -> float | None:
