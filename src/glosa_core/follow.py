@@ -5,7 +5,7 @@ below it, and stops at the red all the same. :func:`follow_update` watches the s
 against the band's lower edge: when the vehicle has stayed more than ``tolerance_mps``
 below it, without speeding up, for ``after_s`` seconds, the driver is taken not to follow,
 and from then on the advice is planned for the speed the vehicle drives (``cap_mps``:
-the highest speed seen since, plus the tolerance), so it targets a green the vehicle can
+the highest speed seen since), so it targets a green the vehicle can
 make at that speed, or gives none. Call it once per fix; start with ``FollowMemory()``
 for each approach. Pure: times are arguments.
 """
@@ -69,7 +69,7 @@ def follow_update(
     >>> for t in range(5):  # 6 m/s against a band from 10 m/s, for 4 s
     ...     m = follow_update(m, float(t), 6.0, 10.0)
     >>> m.cap_mps
-    7.0
+    6.0
     """
     if not isinstance(memory, FollowMemory):
         raise InvalidInputError("memory", "a FollowMemory", memory)
@@ -79,13 +79,13 @@ def follow_update(
     tol = check_nonnegative("tolerance_mps", tolerance_mps)
     wait = check_nonnegative("after_s", after_s)
     if memory.cap_mps is not None:
-        return FollowMemory(last_speed_mps=v, cap_mps=max(memory.cap_mps, v + tol))
+        return FollowMemory(last_speed_mps=v, cap_mps=max(memory.cap_mps, v))
     rising = memory.last_speed_mps is not None and v > memory.last_speed_mps + _RISING_MPS
     if lo is None or v >= lo - tol or rising:
         return FollowMemory(last_speed_mps=v)
     since = t if memory.below_since_unix_s is None else memory.below_since_unix_s
     if t - since >= wait:
-        return FollowMemory(last_speed_mps=v, cap_mps=v + tol)
+        return FollowMemory(last_speed_mps=v, cap_mps=v)
     return FollowMemory(below_since_unix_s=since, last_speed_mps=v)
 
 
@@ -93,8 +93,8 @@ def planning_limit_mps(memory: FollowMemory, speed_limit_mps: float) -> float:
     """The speed to plan the band for: the limit, or the driven speed once the driver is
     taken not to follow (never above the limit).
 
-    >>> planning_limit_mps(FollowMemory(cap_mps=7.0), 13.9)
-    7.0
+    >>> planning_limit_mps(FollowMemory(cap_mps=6.0), 13.9)
+    6.0
     """
     if not isinstance(memory, FollowMemory):
         raise InvalidInputError("memory", "a FollowMemory", memory)

@@ -23,18 +23,19 @@ from typing import Final
 from glosa_core._command import CliError, check_output_path, naming, reason, run_command
 from glosa_core.glosa import GlosaOptions
 from glosa_core.sumo.advisors import DEFAULT_RANGE_M, BandTarget
-from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
-from glosa_core.sumo.scenario import (
-    Scenario,
-    actuated_scenario,
-    demand,
-    fixed_time_scenario,
-    write_scenario,
+from glosa_core.sumo.report import (
+    format_intervals,
+    format_targets,
+    interval_table,
+    plot_scenarios,
+    target_rows,
 )
+from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
+from glosa_core.sumo.scenario import SCENARIOS, Scenario, demand, write_scenario
 
 __all__ = ["Row", "format_table", "mean_rows", "sumo_eval_main"]
 
-_DEFAULT_MODES: Final = (Mode.NONE, Mode.SUMO_GLOSA, Mode.GLOSA_CORE)
+_DEFAULT_MODES: Final = (Mode.NONE, Mode.SUMO_GLOSA, Mode.SUMO_GLOSA_LIMIT, Mode.GLOSA_CORE)
 _EXIT_NO_SUMO: Final = 3
 _OPTIONS: Final = {
     "road": GlosaOptions.road,
@@ -150,9 +151,15 @@ def _parser() -> argparse.ArgumentParser:
         "generated SUMO scenario and seeds; print a table and write JSON.",
     )
     p.add_argument(
-        "--scenario", choices=("fixed", "actuated", "both"), default="both", help="default both"
+        "--scenario",
+        nargs="+",
+        choices=(*SCENARIOS, "both", "all"),
+        default=["all"],
+        help="scenarios (both: fixed actuated; all, the default: " + " ".join(SCENARIOS) + ")",
     )
-    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3], help="default 1 2 3")
+    p.add_argument(
+        "--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5], help="default 1 2 3 4 5"
+    )
     p.add_argument("--vehicles", type=int, default=120, help="approach vehicles (default 120)")
     p.add_argument(
         "--range-m",
@@ -166,7 +173,7 @@ def _parser() -> argparse.ArgumentParser:
         nargs="+",
         choices=[m.value for m in Mode],
         default=[m.value for m in _DEFAULT_MODES],
-        help="default: none sumo-glosa glosa_core",
+        help="default: " + " ".join(m.value for m in _DEFAULT_MODES),
     )
     p.add_argument(
         "--band-target",
@@ -184,18 +191,27 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", type=Path, default=None, help="write the figures here")
     p.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        help="write one PNG per scenario into this directory (needs the 'plot' extra)",
+    )
+    p.add_argument(
         "--workdir", type=Path, default=None, help="keep SUMO's files here (default: a temp dir)"
     )
     return p
 
 
-def _scenarios(name: str, vehicles: int) -> list[Scenario]:
-    out = []
-    if name in ("fixed", "both"):
-        out.append(fixed_time_scenario(main_vehicles=vehicles))
-    if name in ("actuated", "both"):
-        out.append(actuated_scenario(main_vehicles=vehicles))
-    return out
+def _scenarios(names: Sequence[str], vehicles: int) -> list[Scenario]:
+    wanted: list[str] = []
+    for name in names:
+        if name == "all":
+            wanted += list(SCENARIOS)
+        elif name == "both":
+            wanted += ["fixed", "actuated"]
+        else:
+            wanted.append(name)
+    return [SCENARIOS[n](main_vehicles=vehicles) for n in dict.fromkeys(wanted)]
 
 
 def _config(args: argparse.Namespace) -> RunConfig:
@@ -207,11 +223,11 @@ def _config(args: argparse.Namespace) -> RunConfig:
     )
 
 
-def _workdir(path: Path) -> Path:
+def _workdir(path: Path, flag: str = "--workdir") -> Path:
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise CliError(f"--workdir {path}: {reason(exc)}") from None
+        raise CliError(f"{flag} {path}: {reason(exc)}") from None
     return path
 
 
@@ -225,6 +241,7 @@ def _evaluate(argv: Sequence[str]) -> int:
     if args.json is not None:
         check_output_path(args.json, "--json")
     workdir = None if args.workdir is None else _workdir(args.workdir)
+    plot_dir = None if args.plot is None else _workdir(args.plot, "--plot")
     try:
         import libsumo  # noqa: F401  (only to fail early and clearly)
     except ImportError:
@@ -239,6 +256,19 @@ def _evaluate(argv: Sequence[str]) -> int:
                 rows.extend(run_mode(files, mode, config).metrics for mode in modes)
     means = mean_rows(rows)
     print(format_table([dataclasses.asdict(m) for m in rows] + means))
+    print()
+    print(format_intervals(rows))
+    targets = target_rows(rows)
+    print()
+    print(format_targets(targets))
+    if plot_dir is not None:
+        try:
+            for path in plot_scenarios(rows, plot_dir):
+                print(f"wrote {path}")
+        except ImportError:
+            raise CliError(
+                "--plot needs the 'plot' extra: pip install 'glosa-core[plot]'"
+            ) from None
     if args.json is not None:
         doc = {
             "config": {
@@ -250,14 +280,19 @@ def _evaluate(argv: Sequence[str]) -> int:
                 "start_unix_s": config.start_unix_s,
                 "edition": config.edition.name,
                 "vehicles": args.vehicles,
+                "scenarios": [s.name for s in scenarios],
+                "modes": [m.value for m in modes],
                 "seeds": list(args.seeds),
                 "sumo_glosa_options": {
                     "device.glosa.probability": 1,
                     "device.glosa.range": config.range_m,
                 },
+                "sumo_glosa_limit_options": {"device.glosa.max-speedfactor": 1.0},
             },
             "runs": [dataclasses.asdict(m) for m in rows],
             "means": means,
+            "intervals": interval_table(rows),
+            "targets": [dataclasses.asdict(t) for t in targets],
         }
         args.json.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     return 0

@@ -739,6 +739,8 @@ def run_mode(
                     tracks[vid] = _Track(speed_factor=float(sim.vehicle.getSpeedFactor(vid)))
                     if advised:
                         sim.vehicle.setMaxSpeed(vid, limit_mps)
+                    if files.scenario.is_slow_driver(vid):  # whatever it is told
+                        sim.vehicle.setMaxSpeed(vid, files.scenario.slow_driver_max_mps)
                     if cfg.ignore_red_light:
                         sim.vehicle.setSpeedMode(vid, _SPEED_MODE_IGNORE_RED)
             timing: SignalTiming | None = None

@@ -53,6 +53,7 @@ __all__ = [
     "EMISSION_CLASS",
     "MAIN_ROUTE",
     "MIN_HEADWAY_S",
+    "SCENARIOS",
     "TLS_ID",
     "Departure",
     "PlanKind",
@@ -61,9 +62,12 @@ __all__ = [
     "SignalPlan",
     "actuated_scenario",
     "demand",
+    "fixed_40_scenario",
     "fixed_time_scenario",
     "netconvert_binary",
     "program_xml",
+    "queue_scenario",
+    "slow_driver_scenario",
     "write_scenario",
 ]
 
@@ -163,6 +167,10 @@ class Scenario:
     main_flow_vph: float = 360.0
     cross_vehicles: int = 20
     cross_flow_vph: float = 60.0
+    slow_driver_every: int = 0
+    """Every n-th approach car (ids ending ``n - 1``, ``2n - 1``, ...) cannot or will not
+    drive faster than ``slow_driver_max_mps``, advised or not; 0: none."""
+    slow_driver_max_mps: float = 8.0
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier():
@@ -177,6 +185,20 @@ class Scenario:
         check_int("cross_vehicles", self.cross_vehicles, 0, 100000)
         check_range("main_flow_vph", self.main_flow_vph, 1.0, 3600.0 / MIN_HEADWAY_S)
         check_range("cross_flow_vph", self.cross_flow_vph, 1.0, 3600.0 / MIN_HEADWAY_S)
+        check_int("slow_driver_every", self.slow_driver_every, 0, 100000)
+        check_range("slow_driver_max_mps", self.slow_driver_max_mps, 1.0, 40.0)
+
+    def is_slow_driver(self, vehicle_id: str) -> bool:
+        """True for an approach car that does not drive above ``slow_driver_max_mps``.
+
+        >>> s = Scenario(name="s", plan=SignalPlan(kind=PlanKind.FIXED), slow_driver_every=4)
+        >>> [s.is_slow_driver(f"m{i:04d}") for i in range(4)]
+        [False, False, False, True]
+        """
+        n = self.slow_driver_every
+        if n == 0 or not vehicle_id.startswith("m") or not vehicle_id[1:].isdigit():
+            return False
+        return int(vehicle_id[1:]) % n == n - 1
 
 
 def fixed_time_scenario(
@@ -212,6 +234,68 @@ def actuated_scenario(
         cross_vehicles=cross_vehicles,
         cross_flow_vph=120.0,
     )
+
+
+def fixed_40_scenario(
+    *, main_vehicles: int = 120, cross_vehicles: int = 20, name: str = "fixed40"
+) -> Scenario:
+    """The second fixed-time plan: green 40 s, yellow 3 s, red 27 s (cycle 70 s).
+
+    >>> fixed_40_scenario().plan.cross_green_s
+    22.0
+    """
+    return Scenario(
+        name=name,
+        plan=SignalPlan(kind=PlanKind.FIXED, green_s=40.0, yellow_s=3.0, red_s=27.0),
+        main_vehicles=main_vehicles,
+        cross_vehicles=cross_vehicles,
+    )
+
+
+def queue_scenario(
+    *, main_vehicles: int = 120, cross_vehicles: int = 20, name: str = "queue900"
+) -> Scenario:
+    """The fixed-time plan 30/4/36 at 900 cars per hour on the approach: above the
+    green's capacity (30/70 x 1,800 = 771 per hour), so queues form and grow.
+
+    >>> queue_scenario().main_flow_vph
+    900.0
+    """
+    return Scenario(
+        name=name,
+        plan=SignalPlan(kind=PlanKind.FIXED),
+        main_vehicles=main_vehicles,
+        cross_vehicles=cross_vehicles,
+        main_flow_vph=900.0,
+    )
+
+
+def slow_driver_scenario(
+    *, main_vehicles: int = 120, cross_vehicles: int = 20, name: str = "slow"
+) -> Scenario:
+    """The fixed-time plan 30/4/36 where every fourth approach driver does not drive
+    above 8 m/s (29 km/h), whatever the advice: the follow check's case.
+
+    >>> slow_driver_scenario().slow_driver_every
+    4
+    """
+    return Scenario(
+        name=name,
+        plan=SignalPlan(kind=PlanKind.FIXED),
+        main_vehicles=main_vehicles,
+        cross_vehicles=cross_vehicles,
+        slow_driver_every=4,
+    )
+
+
+SCENARIOS: Final = {
+    "fixed": fixed_time_scenario,
+    "fixed40": fixed_40_scenario,
+    "actuated": actuated_scenario,
+    "queue900": queue_scenario,
+    "slow": slow_driver_scenario,
+}
+"""The evaluation's scenarios by name (``docs/sumo.md``)."""
 
 
 @final
