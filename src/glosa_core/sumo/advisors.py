@@ -239,8 +239,8 @@ def glosa_core_advice(
     ...                  ev(S.PROTECTED_MOVEMENT_ALLOWED, 50.0)))
     >>> a = glosa_core_advice(VehicleObservation(vehicle_id="v", distance_m=210.0,
     ...     speed_mps=13.9, speed_limit_mps=13.9, timing=t))
-    >>> a.window_start_s, a.max_speed_mps < 210.0 / 21.0  # slows to arrive after 21 s
-    (21.0, True)
+    >>> a.window_start_s, a.max_speed_mps < 210.0 / 21.0  # green at 20 s, margin 1 s
+    (20.0, True)
     """
     opt = GlosaOptions.road() if options is None else options
     timing = obs.timing
