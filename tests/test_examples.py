@@ -139,7 +139,7 @@ def test_the_field_name_table_names_every_field_of_the_model() -> None:
     of the dataclass (none missing, none invented); the names integrators guessed wrong
     are not among them."""
     sections = _table_sections()
-    assert len(sections) == 15
+    assert len(sections) == 16
     for name, rows in sections.items():
         cls = next(getattr(m, name) for m in _MODEL_MODULES if hasattr(m, name))
         fields = {f.name for f in dataclasses.fields(cls)}
