@@ -51,6 +51,7 @@ _METRICS: Final = (
     ("red viol.", "red_light_violations"),
     ("yellow cross.", "yellow_crossings"),
     ("advised yellow", "advised_yellow_crossings"),
+    ("yellow under advice", "yellow_crossings_under_advice"),
     ("cars > limit", "cars_above_limit"),
     ("advised > limit", "cars_advised_above_limit"),
 )

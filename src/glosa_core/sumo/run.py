@@ -131,6 +131,7 @@ APPLY_DECEL_MPS2: Final = 1.5  # = glosa_core.glosa.DEFAULT_DECEL_MPS2
 HALT_SPEED_MPS: Final = 0.1  # SUMO's halting threshold (waitingCount, jam detectors)
 SPEEDING_TOLERANCE_MPS: Final = 0.01  # numerical slack only: 0.036 km/h
 _MG_PER_G: Final = 1000.0
+_UNDER_ADVICE_S: Final = 2.0  # a crossing this soon after an advised target is the advice's
 _SPEED_MODE_IGNORE_RED: Final = 7  # safe speed, max accel and decel; no junction checks
 
 
@@ -218,6 +219,8 @@ class VehicleResult:
     advised_steps: int
     yellow_crossings: int = 0
     """Stop-line crossings during a step in which the approach shows yellow."""
+    yellow_crossings_under_advice: int = 0
+    """Of them, those with a target speed from the advisor within the last 2 s."""
     advised_above_limit: bool = False
     """An advisor's target above the limit, before the loop clamps it."""
     fuel_in_range_g: float = 0.0
@@ -254,6 +257,8 @@ class RunMetrics:
     yellow_crossings: int = 0
     advised_yellow_crossings: int = 0
     """Yellow crossings by cars that had been advised before crossing."""
+    yellow_crossings_under_advice: int = 0
+    """Yellow crossings with an advised target within the last 2 s before the line."""
     cars_advised_above_limit: int = 0
     mean_green_s: float | None = None
     fuel_in_range_per_car_g: float | None = None
@@ -359,6 +364,7 @@ def summarize(
         fuel_after_line_per_car_g=round(math.fsum(v.fuel_after_line_g for v in vehicles) / n, 3),
         yellow_crossings=sum(v.yellow_crossings for v in vehicles),
         advised_yellow_crossings=sum(v.yellow_crossings for v in vehicles if v.advised_steps > 0),
+        yellow_crossings_under_advice=sum(v.yellow_crossings_under_advice for v in vehicles),
         cars_advised_above_limit=sum(1 for v in vehicles if v.advised_above_limit),
     )
 
@@ -371,6 +377,8 @@ class _Track:
     halts: int = 0
     violations: int = 0
     yellow_crossings: int = 0
+    yellow_under_advice: int = 0
+    last_advised_s: float | None = None
     advised_above_limit: bool = False
     max_speed_mps: float = 0.0
     controlled: bool = False
@@ -781,6 +789,9 @@ def run_mode(
                     track.violations += 1  # crossed the stop line during this step, on red
                 if track.on_approach and not on_approach and color is SignalColor.YELLOW:
                     track.yellow_crossings += 1
+                    last = track.last_advised_s
+                    if last is not None and now - last <= _UNDER_ADVICE_S:
+                        track.yellow_under_advice += 1
                 track.on_approach = on_approach
                 fuel_mg = float(sim.vehicle.getFuelConsumption(vid)) * dt  # mg/s x s
                 track.fuel_mg += fuel_mg
@@ -816,6 +827,8 @@ def run_mode(
                         target = adv.advise(obs)
                 if target is not None and target > limit_mps + SPEEDING_TOLERANCE_MPS:
                     track.advised_above_limit = True
+                if target is not None:
+                    track.last_advised_s = now
                 _apply(sim, vid, track, target, speed, limit_mps, dt)
     finally:
         sim.close()
@@ -842,6 +855,7 @@ def run_mode(
                 above_limit=track.max_speed_mps > lane_limit_mps + SPEEDING_TOLERANCE_MPS,
                 advised_steps=track.advised_steps,
                 yellow_crossings=track.yellow_crossings,
+                yellow_crossings_under_advice=track.yellow_under_advice,
                 advised_above_limit=track.advised_above_limit,
                 fuel_in_range_g=track.fuel_in_range_mg / _MG_PER_G,
                 fuel_after_line_g=track.fuel_after_line_mg / _MG_PER_G,
