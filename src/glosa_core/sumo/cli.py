@@ -48,6 +48,8 @@ _FLAG_OF: Final = {  # the parameters of Scenario, RunConfig and demand by their
     "range_m": "--range-m",
     "step_length_s": "--step-length",
     "seed": "--seeds",
+    "arrival_margin_start_s": "--margin-start",
+    "arrival_margin_end_s": "--margin-end",
 }
 _COLUMNS: Final = (
     ("scenario", "scenario", "{}"),
@@ -189,6 +191,18 @@ def _parser() -> argparse.ArgumentParser:
         "acceleration, arrival margins; the default), default (GlosaOptions(): no margins) "
         "or paper (GlosaOptions.paper(): minEndTime as exact, constant speed)",
     )
+    p.add_argument(
+        "--margin-start",
+        type=float,
+        default=None,
+        help="override GlosaOptions.arrival_margin_start_s (s after green starts)",
+    )
+    p.add_argument(
+        "--margin-end",
+        type=float,
+        default=None,
+        help="override GlosaOptions.arrival_margin_end_s (s before green ends)",
+    )
     p.add_argument("--json", type=Path, default=None, help="write the figures here")
     p.add_argument(
         "--plot",
@@ -215,11 +229,16 @@ def _scenarios(names: Sequence[str], vehicles: int) -> list[Scenario]:
 
 
 def _config(args: argparse.Namespace) -> RunConfig:
+    options = _OPTIONS[args.glosa_options]()
+    if args.margin_start is not None:
+        options = dataclasses.replace(options, arrival_margin_start_s=args.margin_start)
+    if args.margin_end is not None:
+        options = dataclasses.replace(options, arrival_margin_end_s=args.margin_end)
     return RunConfig(
         range_m=args.range_m,
         step_length_s=args.step_length,
         band_target=BandTarget(args.band_target),
-        glosa_options=_OPTIONS[args.glosa_options](),
+        glosa_options=options,
     )
 
 
@@ -277,6 +296,10 @@ def _evaluate(argv: Sequence[str]) -> int:
                 "margin_s": config.margin_s,
                 "band_target": config.band_target.value,
                 "glosa_options": args.glosa_options,
+                "arrival_margins_s": [
+                    config.glosa_options.arrival_margin_start_s,
+                    config.glosa_options.arrival_margin_end_s,
+                ],
                 "start_unix_s": config.start_unix_s,
                 "edition": config.edition.name,
                 "vehicles": args.vehicles,
