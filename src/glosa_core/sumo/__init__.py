@@ -13,6 +13,7 @@ only when a simulation is built or run, so importing it needs neither.
 * :mod:`glosa_core.sumo.advisors`: the advisor protocol and its implementations (no
   advice, the speed limit, glosa_core's GLOSA, the whole application layer).
 * :mod:`glosa_core.sumo.run`: the loop and the metrics from SUMO's outputs.
+* :mod:`glosa_core.sumo.report`: mean and 95 % interval over seeds, the targets, plots.
 * :mod:`glosa_core.sumo.cli`: ``sumo_eval_main``, the ``glosa-core sumo-eval`` command.
 
 See ``docs/sumo.md`` for the scenario, the modes, the metric definitions and results.

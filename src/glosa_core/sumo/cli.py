@@ -1,5 +1,5 @@
-"""``glosa-core sumo-eval``: the three modes on the same scenario and seeds, as a table
-and as JSON.
+"""``glosa-core sumo-eval``: the modes on the same scenarios and seeds, as tables (runs,
+means with 95 % intervals, the issue-16 targets as ratios), as JSON and as plots.
 
 :func:`sumo_eval_main` is the command's body; the package's ``glosa-core`` entry point
 hooks it in as the ``sumo-eval`` sub-command. Exit status 0 on success; 2 on bad arguments
