@@ -36,6 +36,7 @@ COMPILED_MODULES = (
     "frame",
     "geometry",
     "glosa",
+    "greens",
     "lanematch",
     "mapdata",
     "rlvw",

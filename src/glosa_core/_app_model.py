@@ -21,6 +21,7 @@ from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import InvalidInputError
 from glosa_core.geometry import CompiledIntersection
 from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice
+from glosa_core.greens import NO_CYCLE, CycleMemory
 from glosa_core.lanematch import (
     DEFAULT_HEADING_TOLERANCE_DEG,
     DEFAULT_WIDTH_FACTOR,
@@ -315,8 +316,9 @@ class AppState:
     the last trusted timing of the held movement (for the monotonic checks), the time
     until which the movement is untrusted after a contradiction (``docs/application.md``,
     "Trust across phases"), the newest SPaT message time used, the learned yellow
-    duration, the last advised band, the last along-path distance on the held lane (for
-    coasting) and the shown warning's episode (for its hold).
+    duration, the learned cycle (:mod:`glosa_core.greens`), the last advised band, the last
+    along-path distance on the held lane (for coasting) and the shown warning's episode
+    (for its hold).
     """
 
     intersection: tuple[int | None, int] | None = None
@@ -345,6 +347,8 @@ class AppState:
     warning_on_unix_s: float | None = None
     warning_shown_unix_s: float | None = None
     warning_cause: tuple[object, ...] | None = None
+    # The movement's learned cycle (glosa_core.greens), for predicted greens.
+    cycle: CycleMemory = NO_CYCLE
 
 
 @final
@@ -385,6 +389,7 @@ class Evaluation:
     spat_age_s: float | None = None
     map_age_s: float | None = None
     coasting: bool = False
+    advised_speed_mps: float | None = None
 
 
 class _Work:
@@ -397,6 +402,7 @@ class _Work:
         "candidate_count",
         "candidate_lane",
         "coasting",
+        "cycle",
         "intersection",
         "lane_id",
         "last_distance_m",
@@ -432,6 +438,7 @@ class _Work:
         self.yellow_seen_state = s.yellow_seen_state
         self.band = s.band
         self.band_cause = s.band_cause
+        self.cycle = s.cycle
         self.last_fix_unix_s = s.last_fix_unix_s
         self.last_distance_m = s.last_distance_m
         self.last_distance_speed_mps = s.last_distance_speed_mps
@@ -464,6 +471,7 @@ class _Work:
         self.yellow_seen_state = False
         self.band = None
         self.band_cause = None
+        self.cycle = NO_CYCLE
         self.last_distance_m = None
         self.last_distance_speed_mps = None
         self.last_distance_unix_s = None
@@ -489,6 +497,7 @@ class _Work:
             last_fix_unix_s=now,
             band=self.band,
             band_cause=self.band_cause,
+            cycle=self.cycle,
             last_distance_m=self.last_distance_m,
             last_distance_speed_mps=self.last_distance_speed_mps,
             last_distance_unix_s=self.last_distance_unix_s,

@@ -83,6 +83,7 @@ from glosa_core._check import check_unix_time
 from glosa_core.errors import InvalidInputError
 from glosa_core.geometry import compile_intersection
 from glosa_core.glosa import SpeedAdvice, _advice
+from glosa_core.greens import _advice_greens, _learn_cycle
 from glosa_core.lanematch import _FixMatch
 from glosa_core.mapdata import IntersectionGeometry, Lane, MapData
 from glosa_core.signal import SignalColor, time_interval_confidence_probability
@@ -265,6 +266,19 @@ def _approach(
     band: tuple[float, float] | None = None
     if timing is not None and reason is Reason.OK:
         _learn_yellow(w, timing, config)
+        w.cycle = _learn_cycle(w.cycle, timing.color, timing.at_unix_s)
+        later, predicted = _advice_greens(
+            ist,
+            timing.signal_group,
+            timing.color,
+            timing.at_unix_s,
+            timing.message_unix_s,
+            timing.min_end_unix_s,
+            timing.next_green_start_unix_s,
+            w.cycle,
+            config.edition,
+            float(config.past_tolerance_s),
+        )
         distance = 0.0 if match.distance_to_stop_m is None else match.distance_to_stop_m
         yellow = config.yellow_s if config.yellow_s is not None else (w.yellow_s or 0.0)
         confidence = _confidence(timing)
@@ -287,6 +301,8 @@ def _approach(
             None,
             _next_green_duration(timing),
             config.glosa,
+            later=later,
+            predicted=predicted,
         )
         cause = (w.intersection, w.lane_id, group, timing.color)
         warning = _shown_warning(
@@ -334,6 +350,7 @@ def _approach(
         spat_age_s=spat_age,
         map_age_s=map_age,
         coasting=coasting,
+        advised_speed_mps=None if band is None else band[1],
     )
 
 

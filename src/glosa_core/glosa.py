@@ -34,16 +34,18 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Final, final
 
-import numpy as np
-import numpy.typing as npt
-
-from glosa_core._check import check_finite, check_nonnegative, check_positive, check_range
+from glosa_core._check import (
+    check_finite,
+    check_nonnegative,
+    check_positive,
+    check_range,
+)
 from glosa_core._kinematics import (
     arrival_time_s,
-    check_array,
     check_color,
     check_optional_positive,
     check_time_or_none,
@@ -58,9 +60,14 @@ __all__ = [
     "DEFAULT_DECEL_MPS2",
     "DEFAULT_MIN_ADVISORY_SPEED_MPS",
     "DEFAULT_NEAR_LINE_M",
+    "DEFAULT_QUEUED_VEHICLE_SPACING_M",
+    "DEFAULT_SATURATION_HEADWAY_S",
     "DEFAULT_STANDSTILL_SPEED_MPS",
+    "DEFAULT_STARTUP_LOST_TIME_S",
     "DEFAULT_WARNING_MIN_ON_S",
     "DEFAULT_WARNING_RELEASE_MARGIN_M",
+    "ROAD_ARRIVAL_MARGIN_END_S",
+    "ROAD_ARRIVAL_MARGIN_START_S",
     "AdviceReason",
     "ApproachState",
     "GlosaOptions",
@@ -73,8 +80,6 @@ __all__ = [
     "glosa_band_array",
 ]
 
-_FloatArray = npt.NDArray[np.float64]
-
 # glosa_core's choices; the paper gives no values. Gentle rates suit an advisory a driver
 # follows for comfort and fuel, not an emergency manoeuvre.
 DEFAULT_ACCEL_MPS2: Final = 1.0  # comfortable acceleration
@@ -86,6 +91,13 @@ DEFAULT_NEAR_LINE_M: Final = 30.0  # "close to the intersection": about four que
 # docs/application.md, "Hysteresis"). It only ever holds a warning on, never off.
 DEFAULT_WARNING_MIN_ON_S: Final = 1.0  # a warning shown stays at least this long
 DEFAULT_WARNING_RELEASE_MARGIN_M: Final = 1.0  # about the along-path GNSS error at 1 sigma
+# HCM queue discharge: start-up lost time and saturation headway (1,800 veh/h/lane).
+DEFAULT_STARTUP_LOST_TIME_S: Final = 2.0
+DEFAULT_SATURATION_HEADWAY_S: Final = 2.0
+DEFAULT_QUEUED_VEHICLE_SPACING_M: Final = 7.5  # metres of queue per vehicle at rest
+# GlosaOptions.road(): arrival margins chosen from the SUMO loop (docs/sumo.md).
+ROAD_ARRIVAL_MARGIN_START_S: Final = 1.0
+ROAD_ARRIVAL_MARGIN_END_S: Final = 2.0
 
 
 @enum.unique
@@ -127,6 +139,13 @@ class AdviceReason(enum.Enum):
     BAND_FOR_FOLLOWING_GREEN = "band-for-following-green"
     """On green, no band reaches the line in this green: the band for the following green
     (``next_green_s``, with ``green_s``), its start taken as exact."""
+    BAND_FOR_LATER_GREEN = "band-for-later-green"
+    """No band for the next green (on green: this one and the following one): the band for
+    a later green the SPaT announces (``later_greens``, from later MovementEvents), the
+    first one the vehicle can make, its start taken as exact."""
+    BAND_FOR_PREDICTED_GREEN = "band-for-predicted-green"
+    """No band for any announced green: the band for a green predicted from the observed
+    cycle (``predicted_greens``). A prediction, never certain: a display must say so."""
 
 
 @enum.unique
@@ -171,6 +190,18 @@ class GlosaOptions:
         warn at a distance up to this much nearer (red) or farther (green, yellow) than the
         measured one, m, in ``[0, 50]``. 0 with :meth:`paper`. Neither ever turns a
         warning off that the equations give.
+    arrival_margin_start_s, arrival_margin_end_s : float
+        Arrive at least this long after a green window starts and before it ends, s,
+        finite ``>= 0`` (row G16). 0 in the default and the paper's options (the band for
+        the exact window); :meth:`road` sets the values chosen from the SUMO loop.
+    startup_lost_time_s, saturation_headway_s : float
+        Queue discharge (row G17, used only where the queue length is known): the queue of
+        ``n`` vehicles ahead has cleared ``startup_lost_time_s + n *
+        saturation_headway_s`` after its green starts, s, finite ``>= 0``. Defaults are the
+        HCM's: 2.0 s start-up lost time, 2.0 s saturation headway (1,800 veh/h/lane).
+    queued_vehicle_spacing_m : float
+        Length of queue per vehicle (J2735 sends the queue in metres), m, finite ``> 0``;
+        default 7.5 m (a 5 m car and a 2.5 m gap, SUMO's passenger car at rest).
 
     Examples
     --------
@@ -187,6 +218,11 @@ class GlosaOptions:
     near_line_m: float = DEFAULT_NEAR_LINE_M
     warning_min_on_s: float = DEFAULT_WARNING_MIN_ON_S
     warning_release_margin_m: float = DEFAULT_WARNING_RELEASE_MARGIN_M
+    arrival_margin_start_s: float = 0.0
+    arrival_margin_end_s: float = 0.0
+    startup_lost_time_s: float = DEFAULT_STARTUP_LOST_TIME_S
+    saturation_headway_s: float = DEFAULT_SATURATION_HEADWAY_S
+    queued_vehicle_spacing_m: float = DEFAULT_QUEUED_VEHICLE_SPACING_M
 
     def __post_init__(self) -> None:
         if not isinstance(self.timing, TimingPolicy):
@@ -200,6 +236,11 @@ class GlosaOptions:
         check_nonnegative("near_line_m", self.near_line_m)
         check_range("warning_min_on_s", self.warning_min_on_s, 0.0, 10.0)
         check_range("warning_release_margin_m", self.warning_release_margin_m, 0.0, 50.0)
+        check_nonnegative("arrival_margin_start_s", self.arrival_margin_start_s)
+        check_nonnegative("arrival_margin_end_s", self.arrival_margin_end_s)
+        check_nonnegative("startup_lost_time_s", self.startup_lost_time_s)
+        check_nonnegative("saturation_headway_s", self.saturation_headway_s)
+        check_positive("queued_vehicle_spacing_m", self.queued_vehicle_spacing_m)
 
     @classmethod
     def paper(cls) -> GlosaOptions:
@@ -217,8 +258,22 @@ class GlosaOptions:
             warning_release_margin_m=0.0,
         )
 
+    @classmethod
+    def road(cls) -> GlosaOptions:
+        """Robust timing with the arrival margins chosen from the SUMO loop
+        (``docs/sumo.md``): arrive :data:`ROAD_ARRIVAL_MARGIN_START_S` after green starts
+        and :data:`ROAD_ARRIVAL_MARGIN_END_S` before it ends.
 
-_DEFAULT_OPTIONS: Final = GlosaOptions()
+        >>> GlosaOptions.road().arrival_margin_end_s > 0.0
+        True
+        """
+        return cls(
+            arrival_margin_start_s=ROAD_ARRIVAL_MARGIN_START_S,
+            arrival_margin_end_s=ROAD_ARRIVAL_MARGIN_END_S,
+        )
+
+
+_DEFAULT_OPTIONS: Final[GlosaOptions] = GlosaOptions()
 
 
 @final
@@ -265,6 +320,9 @@ class SpeedAdvice:
     rlvw_warning : bool
         The paper's warning (:func:`~glosa_core.rlvw.rlvw_warning`) at the current
         speed, whatever the colour; only on red does it make the state RLVW.
+    advised_speed_mps : float or None
+        The one speed to follow (row G18): the band's fastest speed, the earliest arrival
+        after the window start plus the margin and the queue; ``None`` without a band.
     """
 
     state: ApproachState
@@ -276,6 +334,7 @@ class SpeedAdvice:
     window_end_s: float | None = None
     likely_confidence: float | None = None
     rlvw_warning: bool = False
+    advised_speed_mps: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.state, ApproachState):
@@ -297,6 +356,14 @@ class SpeedAdvice:
             and not (self.min_speed_mps <= self.max_speed_mps)
         ):
             raise InvalidInputError("min_speed_mps", "<= max_speed_mps", self.min_speed_mps)
+        if self.advised_speed_mps is not None and not (
+            self.min_speed_mps is not None
+            and self.max_speed_mps is not None
+            and self.min_speed_mps <= self.advised_speed_mps <= self.max_speed_mps
+        ):
+            raise InvalidInputError(
+                "advised_speed_mps", "inside [min_speed_mps, max_speed_mps]", self.advised_speed_mps
+            )
         if (self.state is ApproachState.SPEED_ADVISORY) != has_band and (
             self.state is not ApproachState.RLVW
         ):
@@ -306,6 +373,12 @@ class SpeedAdvice:
     def has_band(self) -> bool:
         """True when a band is advised."""
         return self.min_speed_mps is not None
+
+    @property
+    def is_prediction(self) -> bool:
+        """True when the band targets a green predicted from the observed cycle, not one
+        the SPaT announces (:attr:`AdviceReason.BAND_FOR_PREDICTED_GREEN`)."""
+        return self.reason is AdviceReason.BAND_FOR_PREDICTED_GREEN
 
 
 # ---------------------------------------------------------------------------------------
@@ -551,6 +624,9 @@ def glosa_advice(
     yellow_s: float | None = None,
     red_s: float | None = None,
     green_s: float | None = None,
+    later_greens: Sequence[tuple[float, float]] = (),
+    predicted_greens: Sequence[tuple[float, float]] = (),
+    queue_length_m: float | None = None,
     options: GlosaOptions = _DEFAULT_OPTIONS,
 ) -> SpeedAdvice:
     """The approach state and advised speed band for one vehicle and one signal.
@@ -587,6 +663,21 @@ def glosa_advice(
         start be derived on yellow.
     green_s : float or None, optional
         Duration of the next green, s, ``> 0``; ``None`` leaves the window open-ended.
+    later_greens : sequence of (float, float), optional
+        Greens after the one the window table targets (on green: after the following
+        green), as ``(start, end)`` seconds from now, from later MovementEvents: ``0 <=
+        start <= end`` (``end`` may be ``math.inf``), starts non-decreasing. Tried in order
+        where the table's windows give no band (row G15b, ``BAND_FOR_LATER_GREEN``).
+    predicted_greens : sequence of (float, float), optional
+        Greens predicted from the observed cycle
+        (:func:`~glosa_core.timing.predict_green_windows`), in the same form; tried after
+        every announced green (row G15c, ``BAND_FOR_PREDICTED_GREEN``).
+    queue_length_m : float or None, optional
+        Length of the queue ahead on the lane, m, finite ``0..10000``
+        (:attr:`~glosa_core.spat.ConnectionManeuverAssist.queue_length_m`); ``None``
+        unknown (no queue model). The arrival window of a green starts after the queue,
+        ``ceil(queue_length_m / queued_vehicle_spacing_m)`` vehicles, has discharged
+        (row G17).
     options : GlosaOptions, optional
         Timing policy, acceleration model and thresholds.
 
@@ -603,8 +694,12 @@ def glosa_advice(
         * G5 red, at rest near the line: WAITING_FOR_GREEN;
         * G6 green, at rest near the line: NO_RECOMMENDATION;
         * G7, G8 timing unknown or stale: NO_RECOMMENDATION;
-        * G9..G13 a band from the first window that has one: SPEED_ADVISORY;
+        * G9..G13, G15..G15c a band from the first window that has one (the table's,
+          then the following, later and predicted greens): SPEED_ADVISORY;
         * G14 otherwise NO_RECOMMENDATION, NO_FEASIBLE_BAND.
+
+        Every band is for the arrival window (G16, G17) and carries the speed to follow,
+        ``advised_speed_mps`` (G18).
 
     Raises
     ------
@@ -638,13 +733,88 @@ def glosa_advice(
     t_red = None if red_s is None else check_nonnegative("red_s", red_s)
     t_green = check_optional_positive("green_s", green_s)
     opt = _check_options(options)
+    later = _check_greens("later_greens", later_greens)
+    predicted = _check_greens("predicted_greens", predicted_greens)
+    queue = (
+        None
+        if queue_length_m is None
+        else _queued_vehicles(check_range("queue_length_m", queue_length_m, 0.0, 10000.0), opt)
+    )
     if t_min is not None and t_max is not None and t_max < t_min:
         raise InvalidInputError("max_end_s", f">= min_end_s ({t_min!r})", t_max)
     if t_min is not None and t_likely is not None and t_likely < t_min:
         raise InvalidInputError("likely_end_s", f">= min_end_s ({t_min!r})", t_likely)
     if t_max is not None and t_likely is not None and t_likely > t_max:
         raise InvalidInputError("likely_end_s", f"<= max_end_s ({t_max!r})", t_likely)
-    return _advice(c, d, v, v_limit, t_min, t_max, t_likely, t_next, conf, t_y, t_red, t_green, opt)
+    return _advice(
+        c,
+        d,
+        v,
+        v_limit,
+        t_min,
+        t_max,
+        t_likely,
+        t_next,
+        conf,
+        t_y,
+        t_red,
+        t_green,
+        opt,
+        later=later,
+        predicted=predicted,
+        queue=queue,
+    )
+
+
+def _queued_vehicles(length_m: float, opt: GlosaOptions) -> int:
+    """Vehicles in a queue of ``length_m`` (row G17): each takes
+    ``queued_vehicle_spacing_m``; a part of one counts as one."""
+    return math.ceil(length_m / opt.queued_vehicle_spacing_m - 1e-9)
+
+
+def _check_greens(name: str, greens: object) -> tuple[tuple[float, float], ...]:
+    if not isinstance(greens, (tuple, list)):
+        raise InvalidInputError(name, "a sequence of (start, end) pairs", greens)
+    out: list[tuple[float, float]] = []
+    previous = 0.0
+    for i, pair in enumerate(greens):
+        where = f"{name}[{i}]"
+        if not isinstance(pair, (tuple, list)) or len(pair) != 2:
+            raise InvalidInputError(where, "a (start, end) pair", pair)
+        start = check_range(where + ".start", pair[0], previous, math.inf)
+        end = (
+            pair[1]
+            if pair[1] == math.inf
+            else check_range(where + ".end", pair[1], start, math.inf)
+        )
+        out.append((start, float(end)))
+        previous = start
+    return tuple(out)
+
+
+_NOT_THIS_GREEN: Final = frozenset(
+    {
+        AdviceReason.BAND_FOR_FOLLOWING_GREEN,
+        AdviceReason.BAND_FOR_LATER_GREEN,
+        AdviceReason.BAND_FOR_PREDICTED_GREEN,
+    }
+)
+
+
+def _arrival_window(
+    w: _Window, current_green: bool, queue: int | None, opt: GlosaOptions
+) -> tuple[float, float]:
+    # Rows G16, G17: the part of green window w in which the vehicle is to arrive. A
+    # green that is already showing needs no start margin, and its queue
+    # is already discharging (no start-up lost time).
+    start = w.start_s
+    if not current_green:
+        start += opt.arrival_margin_start_s
+    if queue is not None and queue > 0:
+        lost = 0.0 if current_green else opt.startup_lost_time_s
+        start = w.start_s + max(start - w.start_s, lost + queue * opt.saturation_headway_s)
+    end = w.end_s - opt.arrival_margin_end_s
+    return start, end
 
 
 def _advice(
@@ -661,6 +831,10 @@ def _advice(
     t_red: float | None,
     t_green: float | None,
     opt: GlosaOptions,
+    *,
+    later: tuple[tuple[float, float], ...] = (),
+    predicted: tuple[tuple[float, float], ...] = (),
+    queue: int | None = None,
 ) -> SpeedAdvice:
     # The decision table of glosa_advice on arguments already checked as it checks them
     # (floats, not ints; the end times in order). Private: the application layer calls it
@@ -689,144 +863,37 @@ def _advice(
         return _no_band(nr, problem, earliest, warning)
     assert t_min is not None  # problem is None
     windows = _candidate_windows(c, t_min, t_max, t_likely, t_next, t_red, t_green, opt.timing)
+    windows.extend(
+        _Window(start_s=a, end_s=b, reason=AdviceReason.BAND_FOR_LATER_GREEN) for a, b in later
+    )
+    windows.extend(
+        _Window(start_s=a, end_s=b, reason=AdviceReason.BAND_FOR_PREDICTED_GREEN)
+        for a, b in predicted
+    )
     for w in windows:
-        band = _band(d, v, w.start_s, w.end_s, v_limit, opt)
+        next_one = w.reason not in _NOT_THIS_GREEN  # the green showing or the next one
+        current = c is SignalColor.GREEN and next_one
+        # The queue there now has discharged before any green after the next one.
+        t_a, t_b = _arrival_window(w, current, queue if next_one else None, opt)
+        band = None if t_b < t_a or t_b <= 0.0 else _band(d, v, t_a, t_b, v_limit, opt)
         if band is not None:
             return SpeedAdvice(
                 state=state,
                 reason=w.reason,
                 min_speed_mps=band.min_speed_mps,
                 max_speed_mps=band.max_speed_mps,
-                time_to_green_s=(
-                    None
-                    if c is SignalColor.GREEN
-                    and w.reason is not AdviceReason.BAND_FOR_FOLLOWING_GREEN
-                    else w.start_s
-                ),
+                time_to_green_s=None if current else w.start_s,
                 window_start_s=w.start_s,
                 window_end_s=w.end_s,
                 likely_confidence=conf if w.reason is AdviceReason.BAND_FOR_LIKELY_TIME else None,
                 rlvw_warning=warning,
+                advised_speed_mps=band.max_speed_mps,
             )
     if state is ApproachState.SPEED_ADVISORY:
         state = nr
     return _no_band(state, AdviceReason.NO_FEASIBLE_BAND, earliest, warning)
 
 
-# ---------------------------------------------------------------------------------------
-# numpy twin of the band
-# ---------------------------------------------------------------------------------------
-
-
-@final
-@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
-class SpeedBandArrays:
-    """Result of :func:`glosa_band_array`: NaN in both arrays where there is no band."""
-
-    min_speed_mps: _FloatArray
-    max_speed_mps: _FloatArray
-
-    def __post_init__(self) -> None:
-        if self.min_speed_mps.shape != self.max_speed_mps.shape:
-            raise InvalidInputError(
-                "max_speed_mps", "the shape of min_speed_mps", self.max_speed_mps.shape
-            )
-
-
-def _arrival_time_array(
-    d: _FloatArray, v0: _FloatArray, u: _FloatArray, a: float, b: float
-) -> _FloatArray:
-    # Twin of _kinematics.arrival_time_s, the same operations in the same order.
-    change_up = (u * u - v0 * v0) / (2.0 * a)
-    line_up = 2.0 * d / (v0 + np.sqrt(v0 * v0 + 2.0 * a * d))
-    cruise_up = (u - v0) / a + (d - change_up) / u
-    change_dn = (v0 * v0 - u * u) / (2.0 * b)
-    line_dn = 2.0 * d / (v0 + np.sqrt(v0 * v0 - 2.0 * b * d))
-    cruise_dn = np.where(u == 0.0, np.inf, (v0 - u) / b + (d - change_dn) / u)
-    up = np.where(change_up >= d, line_up, cruise_up)
-    dn = np.where(change_dn >= d, line_dn, cruise_dn)
-    return np.asarray(np.where(u >= v0, up, dn), dtype=np.float64)
-
-
-def _target_speed_array(
-    d: _FloatArray, v0: _FloatArray, t: _FloatArray, a: float, b: float
-) -> _FloatArray:
-    # Twin of _kinematics.target_speed_for_arrival_mps.
-    p_up = v0 + a * t
-    c_up = v0 * v0 + 2.0 * a * d
-    u_up = c_up / (p_up + np.sqrt(np.maximum(p_up * p_up - c_up, 0.0)))
-    p_dn = v0 - b * t
-    c_dn = v0 * v0 - 2.0 * b * d
-    root_dn = np.sqrt(np.maximum(p_dn * p_dn - c_dn, 0.0))
-    u_dn = np.where(p_dn >= 0.0, p_dn + root_dn, c_dn / (p_dn - root_dn))
-    return np.asarray(np.where(v0 * t <= d, u_up, u_dn), dtype=np.float64)
-
-
-def glosa_band_array(
-    distance_m: npt.ArrayLike,
-    speed_mps: npt.ArrayLike,
-    window_start_s: npt.ArrayLike,
-    window_end_s: npt.ArrayLike,
-    *,
-    speed_limit_mps: npt.ArrayLike,
-    options: GlosaOptions = _DEFAULT_OPTIONS,
-) -> SpeedBandArrays:
-    """Array twin of :func:`glosa_band`; the five arrays broadcast, ``options`` is shared.
-
-    Returns
-    -------
-    SpeedBandArrays
-        Float arrays of the broadcast shape; NaN in both where :func:`glosa_band` gives
-        ``None``.
-
-    Raises
-    ------
-    InvalidInputError
-        Naming the first bad flat index, for the ranges of :func:`glosa_band`.
-
-    Examples
-    --------
-    >>> r = glosa_band_array([200.0, 200.0], 10.0, [10.0, 50.0], [40.0, 60.0],
-    ...                      speed_limit_mps=25.0, options=GlosaOptions.paper())
-    >>> r.min_speed_mps, r.max_speed_mps
-    (array([ 5., nan]), array([20., nan]))
-    """
-    opt = _check_options(options)
-    d = np.asarray(distance_m, dtype=np.float64)
-    check_array("distance_m", d, np.isfinite(d) & (d > 0.0), "a finite number > 0")
-    v0 = np.asarray(speed_mps, dtype=np.float64)
-    check_array("speed_mps", v0, np.isfinite(v0) & (v0 >= 0.0), "a finite number >= 0")
-    t_a = np.asarray(window_start_s, dtype=np.float64)
-    check_array("window_start_s", t_a, t_a >= 0.0, "a number >= 0 or inf")
-    t_b = np.asarray(window_end_s, dtype=np.float64)
-    check_array("window_end_s", t_b, t_b >= 0.0, "a number >= 0 or inf")
-    v_lim = np.asarray(speed_limit_mps, dtype=np.float64)
-    check_array("speed_limit_mps", v_lim, np.isfinite(v_lim) & (v_lim > 0.0), "a finite number > 0")
-    d, v0, t_a, t_b, v_lim = np.broadcast_arrays(d, v0, t_a, t_b, v_lim)
-    v_min = np.full_like(d, opt.min_advisory_speed_mps)
-    invalid = (t_b < t_a) | (t_b == 0.0) | (t_a == np.inf) | (v_lim < v_min)
-    with np.errstate(all="ignore"):  # lanes masked out below may overflow or be NaN
-        if not opt.use_acceleration:
-            hi = np.where(t_a == 0.0, v_lim, np.minimum(d / t_a, v_lim))
-            lo = np.where(t_b == np.inf, v_min, np.maximum(d / t_b, v_min))
-        else:
-            a = opt.accel_mps2
-            b = opt.decel_mps2
-            t_fast = _arrival_time_array(d, v0, v_lim, a, b)
-            t_slow = _arrival_time_array(d, v0, v_min, a, b)
-            hi = np.where(
-                t_fast >= t_a,
-                v_lim,
-                np.where(t_slow < t_a, np.nan, _target_speed_array(d, v0, t_a, a, b)),
-            )
-            lo = np.where(
-                t_slow <= t_b,
-                v_min,
-                np.where(t_fast > t_b, np.nan, _target_speed_array(d, v0, t_b, a, b)),
-            )
-            hi = np.minimum(hi, v_lim)
-            lo = np.maximum(lo, v_min)
-        none = invalid | np.isnan(hi) | np.isnan(lo) | (lo > hi)
-    lo = np.where(none, np.nan, lo).astype(np.float64)
-    hi = np.where(none, np.nan, hi).astype(np.float64)
-    return SpeedBandArrays(min_speed_mps=lo, max_speed_mps=hi)
+# The numpy twin lives in its own module (one concept per file); it needs GlosaOptions
+# from here, so it is imported last.
+from glosa_core._glosa_array import SpeedBandArrays, glosa_band_array  # noqa: E402

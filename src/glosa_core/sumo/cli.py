@@ -1,5 +1,5 @@
-"""``glosa-core sumo-eval``: the three modes on the same scenario and seeds, as a table
-and as JSON.
+"""``glosa-core sumo-eval``: the modes on the same scenarios and seeds, as tables (runs,
+means with 95 % intervals, the issue-16 targets as ratios), as JSON and as plots.
 
 :func:`sumo_eval_main` is the command's body; the package's ``glosa-core`` entry point
 hooks it in as the ``sumo-eval`` sub-command. Exit status 0 on success; 2 on bad arguments
@@ -23,25 +23,33 @@ from typing import Final
 from glosa_core._command import CliError, check_output_path, naming, reason, run_command
 from glosa_core.glosa import GlosaOptions
 from glosa_core.sumo.advisors import DEFAULT_RANGE_M, BandTarget
-from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
-from glosa_core.sumo.scenario import (
-    Scenario,
-    actuated_scenario,
-    demand,
-    fixed_time_scenario,
-    write_scenario,
+from glosa_core.sumo.report import (
+    format_intervals,
+    format_targets,
+    interval_table,
+    plot_scenarios,
+    target_rows,
 )
+from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
+from glosa_core.sumo.scenario import SCENARIOS, Scenario, demand, write_scenario
 
 __all__ = ["Row", "format_table", "mean_rows", "sumo_eval_main"]
 
-_DEFAULT_MODES: Final = (Mode.NONE, Mode.SUMO_GLOSA, Mode.GLOSA_CORE)
+_DEFAULT_MODES: Final = (Mode.NONE, Mode.SUMO_GLOSA, Mode.SUMO_GLOSA_LIMIT, Mode.GLOSA_CORE)
 _EXIT_NO_SUMO: Final = 3
+_OPTIONS: Final = {
+    "road": GlosaOptions.road,
+    "default": GlosaOptions,
+    "paper": GlosaOptions.paper,
+}
 _MEAN_SEED: Final = -1  # the seed of a row that averages the seeds
 _FLAG_OF: Final = {  # the parameters of Scenario, RunConfig and demand by their flags
     "main_vehicles": "--vehicles",
     "range_m": "--range-m",
     "step_length_s": "--step-length",
     "seed": "--seeds",
+    "arrival_margin_start_s": "--margin-start",
+    "arrival_margin_end_s": "--margin-end",
 }
 _COLUMNS: Final = (
     ("scenario", "scenario", "{}"),
@@ -145,9 +153,15 @@ def _parser() -> argparse.ArgumentParser:
         "generated SUMO scenario and seeds; print a table and write JSON.",
     )
     p.add_argument(
-        "--scenario", choices=("fixed", "actuated", "both"), default="both", help="default both"
+        "--scenario",
+        nargs="+",
+        choices=(*SCENARIOS, "both", "all"),
+        default=["all"],
+        help="scenarios (both: fixed actuated; all, the default: " + " ".join(SCENARIOS) + ")",
     )
-    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3], help="default 1 2 3")
+    p.add_argument(
+        "--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5], help="default 1 2 3 4 5"
+    )
     p.add_argument("--vehicles", type=int, default=120, help="approach vehicles (default 120)")
     p.add_argument(
         "--range-m",
@@ -161,7 +175,7 @@ def _parser() -> argparse.ArgumentParser:
         nargs="+",
         choices=[m.value for m in Mode],
         default=[m.value for m in _DEFAULT_MODES],
-        help="default: none sumo-glosa glosa_core",
+        help="default: " + " ".join(m.value for m in _DEFAULT_MODES),
     )
     p.add_argument(
         "--band-target",
@@ -171,41 +185,68 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--glosa-options",
-        choices=("default", "paper"),
-        default="default",
-        help="glosa_core's GlosaOptions: default (robust timing, acceleration) or "
-        "paper (GlosaOptions.paper(): minEndTime as exact, constant speed)",
+        choices=tuple(_OPTIONS),
+        default="road",
+        help="glosa_core's GlosaOptions: road (GlosaOptions.road(): robust timing, "
+        "acceleration, arrival margins; the default), default (GlosaOptions(): no margins) "
+        "or paper (GlosaOptions.paper(): minEndTime as exact, constant speed)",
+    )
+    p.add_argument(
+        "--margin-start",
+        type=float,
+        default=None,
+        help="override GlosaOptions.arrival_margin_start_s (s after green starts)",
+    )
+    p.add_argument(
+        "--margin-end",
+        type=float,
+        default=None,
+        help="override GlosaOptions.arrival_margin_end_s (s before green ends)",
     )
     p.add_argument("--json", type=Path, default=None, help="write the figures here")
+    p.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        help="write one PNG per scenario into this directory (needs the 'plot' extra)",
+    )
     p.add_argument(
         "--workdir", type=Path, default=None, help="keep SUMO's files here (default: a temp dir)"
     )
     return p
 
 
-def _scenarios(name: str, vehicles: int) -> list[Scenario]:
-    out = []
-    if name in ("fixed", "both"):
-        out.append(fixed_time_scenario(main_vehicles=vehicles))
-    if name in ("actuated", "both"):
-        out.append(actuated_scenario(main_vehicles=vehicles))
-    return out
+def _scenarios(names: Sequence[str], vehicles: int) -> list[Scenario]:
+    wanted: list[str] = []
+    for name in names:
+        if name == "all":
+            wanted += list(SCENARIOS)
+        elif name == "both":
+            wanted += ["fixed", "actuated"]
+        else:
+            wanted.append(name)
+    return [SCENARIOS[n](main_vehicles=vehicles) for n in dict.fromkeys(wanted)]
 
 
 def _config(args: argparse.Namespace) -> RunConfig:
+    options = _OPTIONS[args.glosa_options]()
+    if args.margin_start is not None:
+        options = dataclasses.replace(options, arrival_margin_start_s=args.margin_start)
+    if args.margin_end is not None:
+        options = dataclasses.replace(options, arrival_margin_end_s=args.margin_end)
     return RunConfig(
         range_m=args.range_m,
         step_length_s=args.step_length,
         band_target=BandTarget(args.band_target),
-        glosa_options=GlosaOptions.paper() if args.glosa_options == "paper" else GlosaOptions(),
+        glosa_options=options,
     )
 
 
-def _workdir(path: Path) -> Path:
+def _workdir(path: Path, flag: str = "--workdir") -> Path:
     try:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise CliError(f"--workdir {path}: {reason(exc)}") from None
+        raise CliError(f"{flag} {path}: {reason(exc)}") from None
     return path
 
 
@@ -219,6 +260,7 @@ def _evaluate(argv: Sequence[str]) -> int:
     if args.json is not None:
         check_output_path(args.json, "--json")
     workdir = None if args.workdir is None else _workdir(args.workdir)
+    plot_dir = None if args.plot is None else _workdir(args.plot, "--plot")
     try:
         import libsumo  # noqa: F401  (only to fail early and clearly)
     except ImportError:
@@ -233,6 +275,19 @@ def _evaluate(argv: Sequence[str]) -> int:
                 rows.extend(run_mode(files, mode, config).metrics for mode in modes)
     means = mean_rows(rows)
     print(format_table([dataclasses.asdict(m) for m in rows] + means))
+    print()
+    print(format_intervals(rows))
+    targets = target_rows(rows)
+    print()
+    print(format_targets(targets))
+    if plot_dir is not None:
+        try:
+            for path in plot_scenarios(rows, plot_dir):
+                print(f"wrote {path}")
+        except ImportError:
+            raise CliError(
+                "--plot needs the 'plot' extra: pip install 'glosa-core[plot]'"
+            ) from None
     if args.json is not None:
         doc = {
             "config": {
@@ -241,17 +296,26 @@ def _evaluate(argv: Sequence[str]) -> int:
                 "margin_s": config.margin_s,
                 "band_target": config.band_target.value,
                 "glosa_options": args.glosa_options,
+                "arrival_margins_s": [
+                    config.glosa_options.arrival_margin_start_s,
+                    config.glosa_options.arrival_margin_end_s,
+                ],
                 "start_unix_s": config.start_unix_s,
                 "edition": config.edition.name,
                 "vehicles": args.vehicles,
+                "scenarios": [s.name for s in scenarios],
+                "modes": [m.value for m in modes],
                 "seeds": list(args.seeds),
                 "sumo_glosa_options": {
                     "device.glosa.probability": 1,
                     "device.glosa.range": config.range_m,
                 },
+                "sumo_glosa_limit_options": {"device.glosa.max-speedfactor": 1.0},
             },
             "runs": [dataclasses.asdict(m) for m in rows],
             "means": means,
+            "intervals": interval_table(rows),
+            "targets": [dataclasses.asdict(t) for t in targets],
         }
         args.json.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     return 0
