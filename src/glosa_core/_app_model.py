@@ -13,6 +13,7 @@ parameters) and "Trust across phases" (the state it keeps).
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass, field
 from typing import Final, final
 
@@ -34,7 +35,12 @@ from glosa_core.mapdata import (
 )
 from glosa_core.signal import MovementPhaseState, SignalColor
 from glosa_core.spat import IntersectionState, Spat
-from glosa_core.timemark import DEFAULT_PAST_TOLERANCE_S
+from glosa_core.timemark import (
+    DEFAULT_PAST_TOLERANCE_S,
+    DSECOND_LEAP_LAST,
+    DSECOND_UNAVAILABLE,
+    message_time_unix,
+)
 from glosa_core.timing import DEFAULT_MONOTONIC_SLACK_S, TimingMemory
 
 DEFAULT_MAX_SPAT_AGE_S: Final = 1.0  # ten missed messages at the usual 10 Hz
@@ -150,6 +156,8 @@ class PreparedMap:
     # evaluate skips the MAP without projecting the fix. Empty when the MAP has no
     # segment; the whole globe where no box is computed.
     _box: tuple[float, float, float, float] = field(init=False, repr=False)
+    # geometry.vehicle_max_speed_mps(), looked up once here rather than on every fix.
+    _vehicle_max_speed_mps: float | None = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.geometry, IntersectionGeometry):
@@ -166,6 +174,7 @@ class PreparedMap:
         object.__setattr__(self, "_key", (self.geometry.id.region, self.geometry.id.id))
         box = self.compiled.reach_box_deg
         object.__setattr__(self, "_box", (-90.0, 90.0, -180.0, 180.0) if box is None else box)
+        object.__setattr__(self, "_vehicle_max_speed_mps", self.geometry.vehicle_max_speed_mps())
 
     @property
     def key(self) -> tuple[int | None, int]:
@@ -196,17 +205,35 @@ class ReceivedSpat:
 
     spat: Spat
     receive_unix_s: float
-    # The IntersectionStates by intersection id, in message order (for _find_spat).
-    _by_id: dict[int, tuple[IntersectionState, ...]] = field(init=False, repr=False)
+    # The IntersectionStates by intersection id, in message order, each with its message
+    # time (_message_time: fixed by the message and its receive time, so computed once
+    # here rather than on every fix it is held for; for _find_spat and _held_conflict).
+    _by_id: dict[int, tuple[tuple[IntersectionState, float], ...]] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.spat, Spat):
             raise InvalidInputError("spat", "a Spat", self.spat)
         _store(self, "receive_unix_s", check_unix_time("receive_unix_s", self.receive_unix_s))
-        by_id: dict[int, list[IntersectionState]] = {}
+        by_id: dict[int, list[tuple[IntersectionState, float]]] = {}
         for ist in self.spat.intersections:
-            by_id.setdefault(ist.id.id, []).append(ist)
+            by_id.setdefault(ist.id.id, []).append((ist, _message_time(ist, self)))
         object.__setattr__(self, "_by_id", {k: tuple(v) for k, v in by_id.items()})
+
+
+def _message_time(ist: IntersectionState, received: ReceivedSpat) -> float:
+    """The message time the application layer orders states by: from moy and timeStamp
+    (the IntersectionState's moy, else the SPaT's), else the receive time; ``math.inf``
+    for a reserved timeStamp (61000..65534), so that such a state is the newest whatever
+    the order it is held in, and is refused (``spat-time-invalid``)."""
+    ms = ist.timestamp_ms
+    if ms is not None and DSECOND_LEAP_LAST < ms < DSECOND_UNAVAILABLE:
+        return math.inf
+    msg = message_time_unix(
+        moy=ist.moy if ist.moy is not None else received.spat.moy,
+        timestamp_ms=ms,
+        receive_unix_s=received.receive_unix_s,
+    )
+    return received.receive_unix_s if msg is None else msg
 
 
 @final

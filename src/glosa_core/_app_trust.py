@@ -1,7 +1,8 @@
 """Which SPaT the application layer uses, and whether it trusts it.
 
 The newest held IntersectionState of the intersection by message time (``_find_spat``,
-``_message_time``, ``_timing_message_time``), then the trust checks on its movement: the
+on the message times ``ReceivedSpat`` computes once, ``_app_model._message_time``;
+``_timing_message_time``), then the trust checks on its movement: the
 monotonic checks against the last trusted message, the distrust after a contradiction
 (``_check_timing``, ``_distrust``, ``_latest_end``), an out-of-order state
 (``_out_of_order``) and held states that contradict the newest (``_held_conflict``).
@@ -18,7 +19,7 @@ from typing import Final
 
 from glosa_core._app_model import AppConfig, Reason, ReceivedSpat, _Work
 from glosa_core.spat import IntersectionState
-from glosa_core.timemark import DSECOND_LEAP_LAST, DSECOND_UNAVAILABLE, message_time_unix
+from glosa_core.timemark import DSECOND_UNAVAILABLE, message_time_unix
 from glosa_core.timing import (
     TimingIssue,
     TimingMemory,
@@ -52,29 +53,12 @@ def _find_spat(
     region, ident = key
     best: tuple[IntersectionState, float, float, ReceivedSpat] | None = None
     for received in spats:
-        for ist in received._by_id.get(ident, ()):
+        for ist, t in received._by_id.get(ident, ()):  # t: _message_time(ist, received)
             if region is not None and ist.id.region is not None and ist.id.region != region:
                 continue
-            t = _message_time(ist, received)
             if best is None or t > best[2]:
                 best = (ist, received.receive_unix_s, t, received)
     return best
-
-
-def _message_time(ist: IntersectionState, received: ReceivedSpat) -> float:
-    """The message time ``_find_spat`` orders states by: from moy and timeStamp (the
-    IntersectionState's moy, else the SPaT's), else the receive time; ``math.inf`` for a
-    reserved timeStamp (61000..65534), so that such a state is the newest whatever the
-    order it is held in, and is refused (``spat-time-invalid``)."""
-    ms = ist.timestamp_ms
-    if ms is not None and DSECOND_LEAP_LAST < ms < DSECOND_UNAVAILABLE:
-        return math.inf
-    msg = message_time_unix(
-        moy=ist.moy if ist.moy is not None else received.spat.moy,
-        timestamp_ms=ms,
-        receive_unix_s=received.receive_unix_s,
-    )
-    return received.receive_unix_s if msg is None else msg
 
 
 def _timing_message_time(ist: IntersectionState, received: ReceivedSpat, t: float) -> float | None:
@@ -256,12 +240,12 @@ def _held_conflict(
     costs one identity test."""
     region, ident = key
     for received in spats:
-        for ist in received.spat.intersections:
-            if ist is chosen or ist.id.id != ident:
+        # The intersection's states in message order, t: _message_time(ist, received).
+        for ist, t in received._by_id.get(ident, ()):
+            if ist is chosen:
                 continue
             if region is not None and ist.id.region is not None and ist.id.region != region:
                 continue
-            t = _message_time(ist, received)
             if t > chosen_t:
                 continue  # only where the chosen time is invalid (inf): refused already
             if t == chosen_t and ist == chosen:

@@ -84,7 +84,7 @@ from glosa_core.errors import InvalidInputError
 from glosa_core.geometry import compile_intersection
 from glosa_core.glosa import SpeedAdvice, _advice
 from glosa_core.lanematch import _FixMatch
-from glosa_core.mapdata import IntersectionGeometry, Lane, MapData
+from glosa_core.mapdata import Lane, MapData
 from glosa_core.signal import SignalColor, time_interval_confidence_probability
 from glosa_core.timing import _movement_timing_core, _Timing
 
@@ -140,10 +140,10 @@ def _check_items(name: str, items: object, kind: type, allowed: str) -> None:
             raise InvalidInputError(f"{name}[{i}]", allowed, item)
 
 
-def _speed_limit(geometry: IntersectionGeometry, config: AppConfig) -> float:
+def _speed_limit(prepared: PreparedMap, config: AppConfig) -> float:
     if config.speed_limit_mps is not None:
         return config.speed_limit_mps
-    limit = geometry.vehicle_max_speed_mps()
+    limit = prepared._vehicle_max_speed_mps  # the geometry's vehicle_max_speed_mps()
     return config.default_speed_limit_mps if limit is None or limit <= 0.0 else limit
 
 
@@ -212,11 +212,13 @@ def _approach(
 ) -> Evaluation:
     """From a located lane to the Evaluation: signal group, SPaT, timing, algorithms."""
     now = fix.time_unix_s
+    speed = fix.speed_mps
     coasting = w.coasting
-    if not coasting and match.distance_to_stop_m is not None:
+    distance_to_stop = match.distance_to_stop_m
+    if not coasting and distance_to_stop is not None:
         # What a later miss dead-reckons from (_coast).
-        w.last_distance_m = match.distance_to_stop_m
-        w.last_distance_speed_mps = fix.speed_mps
+        w.last_distance_m = distance_to_stop
+        w.last_distance_speed_mps = speed
         w.last_distance_unix_s = now
         w.last_matched_unix_s = now
     map_age = now - prepared.receive_unix_s
@@ -224,7 +226,8 @@ def _approach(
     spat_age: float | None = None
     timing: _Timing | None = None
     reason = Reason.OK
-    found = None if group is None else _find_spat(prepared.key, spats)
+    key = prepared._key  # prepared.key
+    found = None if group is None else _find_spat(key, spats)
     if group is None:
         reason = Reason.NO_SIGNAL_GROUP
     elif found is None:
@@ -258,14 +261,16 @@ def _approach(
                 config.edition,
                 float(config.past_tolerance_s),
             )
-            conflict = _held_conflict(prepared.key, ist, message_t, timing, spats, config)
+            conflict = _held_conflict(key, ist, message_t, timing, spats, config)
             reason = _check_timing(timing, group, message_t, w, config, conflict)
     warning = False
     advice: SpeedAdvice | None = None
     band: tuple[float, float] | None = None
+    remaining_min = None if timing is None else timing.remaining_min_s
+    remaining_max = None if timing is None else timing.remaining_max_s
     if timing is not None and reason is Reason.OK:
         _learn_yellow(w, timing, config)
-        distance = 0.0 if match.distance_to_stop_m is None else match.distance_to_stop_m
+        distance = 0.0 if distance_to_stop is None else float(distance_to_stop)
         yellow = config.yellow_s if config.yellow_s is not None else (w.yellow_s or 0.0)
         confidence = _confidence(timing)
         # glosa_advice's decision table without re-checking its arguments: the Fix, the
@@ -275,11 +280,11 @@ def _approach(
         # colour, distance, speed, minEndTime and yellow: the layer's warning.
         advice = _advice(
             timing.color,
-            float(distance),
-            float(fix.speed_mps),
-            float(_speed_limit(prepared.geometry, config)),
-            timing.remaining_min_s,
-            timing.remaining_max_s,
+            distance,
+            float(speed),
+            float(_speed_limit(prepared, config)),
+            remaining_min,
+            remaining_max,
             timing.remaining_likely_s,
             _next_green_s(timing),
             None if confidence is None else float(confidence),
@@ -292,9 +297,9 @@ def _approach(
         warning = _shown_warning(
             advice.rlvw_warning,
             timing.color,
-            float(distance),
-            float(fix.speed_mps),
-            timing.remaining_min_s,
+            distance,
+            float(speed),
+            remaining_min,
             float(yellow),
             now,
             cause,
@@ -314,15 +319,15 @@ def _approach(
     return Evaluation(
         time_unix_s=now,
         reason=reason,
-        speed_mps=fix.speed_mps,
+        speed_mps=speed,
         intersection=prepared.geometry.id,
         lane_id=lane.lane_id,
         signal_group=group,
         phase_state=None if timing is None else timing.state,
         color=None if timing is None else timing.color,
-        remaining_s=None if timing is None else timing.remaining_min_s,
-        remaining_max_s=None if timing is None else timing.remaining_max_s,
-        distance_m=match.distance_to_stop_m,
+        remaining_s=remaining_min,
+        remaining_max_s=remaining_max,
+        distance_m=distance_to_stop,
         straight_distance_m=match.straight_to_stop_m,
         lateral_offset_m=match.lateral_offset_m,
         warning=warning,
