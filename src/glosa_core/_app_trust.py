@@ -118,7 +118,8 @@ def _check_timing(
             timing.max_end_unix_s,
             slack,
         )
-        if issue in _CONTRADICTIONS:
+        # (NONE first: a plain Enum hashes in Python, and NONE is the common case.)
+        if issue is not TimingIssue.NONE and issue in _CONTRADICTIONS:
             _distrust(w, group, _latest_end(-math.inf, timing), memory)
             return _FROM_ISSUE[issue]
     if issue is not TimingIssue.NONE:

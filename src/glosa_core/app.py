@@ -48,6 +48,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Final
 
 from glosa_core._app_display import _narrowed, _shown_state, _shown_warning, _smooth_band
 from glosa_core._app_locate import _locate
@@ -129,9 +130,14 @@ def prepare_map(message: MapData, *, receive_unix_s: float) -> tuple[PreparedMap
 # ---------------------------------------------------------------------------------------
 
 
+# The common containers of maps and spats, as a constant (a `tuple | list` union would be
+# built on every call).
+_TUPLE_OR_LIST: Final = (tuple, list)
+
+
 def _check_items(name: str, items: object, kind: type, allowed: str) -> None:
     """``items`` is a sequence of ``kind`` (raises naming the argument and the index)."""
-    if not isinstance(items, tuple | list) and (
+    if not isinstance(items, _TUPLE_OR_LIST) and (
         isinstance(items, str | bytes) or not isinstance(items, Sequence)
     ):
         raise InvalidInputError(name, f"a sequence of {kind.__name__}", items)
