@@ -33,6 +33,7 @@ from glosa_core.frame import MATCH_RANGE_M
 from glosa_core.glosa import ApproachState
 from glosa_core.lanematch import MatchStatus
 from glosa_core.spat import Spat
+from glosa_core.timemark import message_time_unix
 from tests._build import raises_wrong_type, wrong_type_when_compiled
 from tests._samples import require_sample
 from tests.test_app import (
@@ -88,6 +89,34 @@ def test_reserved_dsecond_is_refused_whatever_the_order_it_is_held_in() -> None:
         received = [ReceivedSpat(spat=s, receive_unix_s=T0 + 0.05) for s in held]
         ev, _ = evaluate(f, example_prepared(), received, AppState(), CONFIG)
         _refused(ev, Reason.SPAT_TIME_INVALID)
+
+
+def test_a_received_spat_holds_each_state_with_its_message_time_in_message_order() -> None:
+    """ReceivedSpat computes each state's message time once (evaluate reads it on every
+    fix): moy and timeStamp resolved against the receive time (the state's moy, else the
+    SPaT's), the receive time without a timeStamp, infinity for a reserved one; states
+    grouped by intersection id in message order."""
+    base = spat(T0, (RED, 10.0, 10.0)).intersections[0]
+    other = replace(base, id=replace(base.id, id=EXAMPLE_ID + 1))
+    own_moy = replace(base, moy=1000, timestamp_ms=1234)
+    no_stamp = replace(base, timestamp_ms=None)
+    reserved = replace(other, timestamp_ms=61000)
+    message = Spat(intersections=(base, reserved, own_moy, no_stamp), moy=2000)
+    receive = T0 + 0.05
+    held = ReceivedSpat(spat=message, receive_unix_s=receive)
+
+    def resolved(moy: int, ms: int | None) -> float:
+        t = message_time_unix(moy=moy, timestamp_ms=ms, receive_unix_s=receive)
+        return receive if t is None else t
+
+    assert held._by_id == {
+        EXAMPLE_ID: (
+            (base, resolved(2000, base.timestamp_ms)),
+            (own_moy, resolved(1000, 1234)),
+            (no_stamp, receive),
+        ),
+        EXAMPLE_ID + 1: ((reserved, math.inf),),
+    }
 
 
 # ---------------------------------------------------------------------------------------
