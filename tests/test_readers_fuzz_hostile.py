@@ -21,6 +21,7 @@ import encodings.aliases
 import functools
 import json
 import os
+import re
 import time
 import tracemalloc
 from collections.abc import Callable, Mapping
@@ -389,7 +390,8 @@ def test_any_declared_encoding_is_read_only_if_allowed(
     """Property: a name outside the allow-list is refused at (document); bytes in any
     codec under any declaration give only GlosaError."""
     declaration = f'<?xml version="1.0" encoding="{declared}"?>'
-    body = TEXTS[name]
+    # The body's own declaration, if any, is replaced (two would be malformed XML).
+    body = re.sub(r"\A<\?xml[^>]*\?>\s*", "", TEXTS[name])
     allowed = declared.upper() in XML_ENCODINGS
     try:
         raw = (declaration + body).encode(codec)

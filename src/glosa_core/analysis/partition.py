@@ -120,12 +120,26 @@ def _field_names(cls: type) -> tuple[str, ...]:
     return names
 
 
+_THROUGH_INIT: set[type] = set()  # classes whose fields cannot be set directly
+
+
 def _rebuild(cls: type, values: tuple[object, ...]) -> object:
-    """A dataclass instance from its field values, as pickled (already validated once)."""
-    obj: object = object.__new__(cls)
-    for name, value in zip(_field_names(cls), values, strict=True):
-        object.__setattr__(obj, name, value)
-    return obj
+    """A dataclass instance from its field values, as pickled (already validated once).
+
+    Fields are set directly where the class allows it (the pure build); a compiled (mypyc)
+    frozen class refuses that, and is rebuilt through its constructor from its ``init``
+    fields instead (its ``__post_init__`` recomputes the rest)."""
+    names = _field_names(cls)
+    if cls not in _THROUGH_INIT:
+        obj: object = object.__new__(cls)
+        try:
+            for name, value in zip(names, values, strict=True):
+                object.__setattr__(obj, name, value)
+            return obj
+        except dataclasses.FrozenInstanceError:
+            _THROUGH_INIT.add(cls)
+    init = {f.name for f in dataclasses.fields(cls) if f.init}
+    return cls(**{n: v for n, v in zip(names, values, strict=True) if n in init})
 
 
 class _Pickler(pickle.Pickler):
