@@ -74,3 +74,22 @@ def test_compiled_flag_is_the_build_ci_expects() -> None:
     package_dir = Path(glosa_core.__file__ or "").resolve().parent
     if glosa_core.COMPILED:
         assert package_dir != ROOT / "src" / "glosa_core"
+
+
+def test_value_classes_pickle_round_trip_in_either_build() -> None:
+    """Property of both builds: the model's and the application layer's frozen values
+    survive pickling (Dask ships them to workers); the compiled build needs the
+    constructor-based reducers of glosa_core._pickle for it."""
+    import pickle
+
+    from glosa_core.app import AppConfig, AppState, Fix
+    from glosa_core.mapdata import IntersectionReferenceId
+
+    values: list[object] = [
+        IntersectionReferenceId(id=5, region=2),
+        AppConfig(lane_acquire_fixes=2),
+        AppState(),
+        Fix(time_unix_s=1.7e9, lat_deg=39.6, lon_deg=-105.09, speed_mps=10.0),
+    ]
+    for value in values:
+        assert pickle.loads(pickle.dumps(value)) == value

@@ -335,7 +335,8 @@ def test_band_array_rejects_bad_entries_and_broadcasts() -> None:
         glosa_band_array([1.0, 0.0], 0.0, 0.0, 1.0, speed_limit_mps=10.0)
     with pytest.raises(InvalidInputError, match=r"window_start_s\[0\]"):
         glosa_band_array(1.0, 0.0, np.nan, 1.0, speed_limit_mps=10.0)
-    with raises_wrong_type("options"):
+    # The array twin (glosa_core._glosa_array) is pure in both builds: its own check.
+    with pytest.raises(InvalidInputError, match="options"):
         glosa_band_array(1.0, 0.0, 0.0, 1.0, speed_limit_mps=10.0, options=None)  # type: ignore[arg-type]
 
 

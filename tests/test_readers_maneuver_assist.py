@@ -11,6 +11,7 @@ from glosa_core.errors import DecodeError, InvalidInputError
 from glosa_core.readers import read_spat
 from glosa_core.readers._build import Dialect, build_spat
 from glosa_core.spat import ConnectionManeuverAssist, Spat
+from tests._build import raises_wrong_type
 from tests._readers_util import jer_to_asn1tools
 
 _ASSIST: dict[str, object] = {
@@ -123,5 +124,5 @@ def test_maneuver_assist_list_size_is_bounded() -> None:
 def test_model_refuses_zero_zone_length_and_non_bool_flags() -> None:
     with pytest.raises(InvalidInputError, match="queue_length_m"):
         ConnectionManeuverAssist(connection_id=1, queue_length_m=0)
-    with pytest.raises(InvalidInputError, match="wait_on_stop"):
+    with raises_wrong_type("wait_on_stop"):
         ConnectionManeuverAssist(connection_id=1, wait_on_stop=1)  # type: ignore[arg-type]

@@ -126,6 +126,18 @@ __version__ = "0.1.0"
 #: ``GLOSA_CORE_COMPILE=1``), ``False`` for the pure-Python build; see docs/performance.md.
 COMPILED: bool = (_timemark_module.__file__ or "").endswith(tuple(_machinery.EXTENSION_SUFFIXES))
 
+if COMPILED:  # compiled value classes pickle through their constructors (_pickle)
+    import sys as _sys
+
+    from glosa_core._pickle import register_compiled_reducers as _register
+
+    _register(
+        name
+        for name, module in list(_sys.modules.items())
+        if name.startswith("glosa_core.")
+        and (getattr(module, "__file__", None) or "").endswith(tuple(_machinery.EXTENSION_SUFFIXES))
+    )
+
 __all__ = [
     "COMPILED",
     "DEFAULT_EDITION",

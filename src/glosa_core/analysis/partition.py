@@ -131,12 +131,14 @@ def _rebuild(cls: type, values: tuple[object, ...]) -> object:
     fields instead (its ``__post_init__`` recomputes the rest)."""
     names = _field_names(cls)
     if cls not in _THROUGH_INIT:
-        obj: object = object.__new__(cls)
         try:
+            obj: object = object.__new__(cls)
             for name, value in zip(names, values, strict=True):
                 object.__setattr__(obj, name, value)
             return obj
-        except dataclasses.FrozenInstanceError:
+        except (TypeError, dataclasses.FrozenInstanceError):
+            # A compiled (mypyc) native class: object.__new__ is refused for it, or its
+            # frozen fields cannot be set from outside.
             _THROUGH_INIT.add(cls)
     init = {f.name for f in dataclasses.fields(cls) if f.init}
     return cls(**{n: v for n, v in zip(names, values, strict=True) if n in init})
@@ -149,7 +151,7 @@ class _Pickler(pickle.Pickler):
 
     def reducer_override(self, obj: object) -> Any:
         cls = type(obj)
-        if dataclasses.is_dataclass(cls) and "__slots__" in cls.__dict__:
+        if dataclasses.is_dataclass(cls):  # slotted, or a compiled (mypyc) native class
             return _rebuild, (cls, tuple(getattr(obj, n) for n in _field_names(cls)))
         return NotImplemented
 
