@@ -18,13 +18,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Final
 
-from glosa_core.readers._build import (
-    _LANE_DIRECTION_BITS,
-    _LANE_SHARING_BITS,
-    _LANE_TYPE_BITS,
-    _MANEUVER_BITS,
-    _STATUS_BITS,
-)
+from glosa_core.analysis.corpus import _ode_lane
+from glosa_core.readers._build import _STATUS_BITS
 from glosa_core.sim.output import utc_iso
 from glosa_core.sim.scenarios import Step, run_scenario, scenario
 from glosa_core.spat import Spat
@@ -37,36 +32,6 @@ SPAT_LATENCY_S: Final = 0.02
 BSM_LATENCY_S: Final = 0.03
 VEHICLE_B_DELAY_S: Final = 0.05
 CORRUPT_SPEED: Final = 9999  # beyond DE_Speed 0..8191: a decode error at coreData.speed
-
-
-def _named_bits(hex_text: str, names: tuple[str, ...]) -> dict[str, bool]:
-    data = bytes.fromhex(hex_text)
-    flags = [bool(data[i >> 3] >> (7 - (i & 7)) & 1) for i in range(len(data) * 8)]
-    return {name: flags[i] for i, name in enumerate(names) if i < len(flags)}
-
-
-def _ode_lane(lane: dict[str, object]) -> dict[str, object]:
-    out = dict(lane)
-    attributes = dict(lane["laneAttributes"])  # type: ignore[call-overload]
-    attributes["directionalUse"] = _named_bits(attributes["directionalUse"], _LANE_DIRECTION_BITS)
-    attributes["sharedWith"] = _named_bits(attributes["sharedWith"], _LANE_SHARING_BITS)
-    ((alt, hex_bits),) = attributes["laneType"].items()
-    type_names = next(n for t, (n, _size) in _LANE_TYPE_BITS.items() if t.value == alt)
-    attributes["laneType"] = {alt: _named_bits(hex_bits, type_names)}
-    out["laneAttributes"] = attributes
-    if "maneuvers" in lane:
-        out["maneuvers"] = _named_bits(lane["maneuvers"], _MANEUVER_BITS)  # type: ignore[arg-type]
-    connections = []
-    for c in lane.get("connectsTo", []):  # type: ignore[attr-defined]
-        c = dict(c)
-        connecting = dict(c["connectingLane"])
-        if "maneuver" in connecting:
-            connecting["maneuver"] = _named_bits(connecting["maneuver"], _MANEUVER_BITS)
-        c["connectingLane"] = connecting
-        connections.append(c)
-    if connections:
-        out["connectsTo"] = connections
-    return out
 
 
 def ode_map_body() -> dict[str, object]:

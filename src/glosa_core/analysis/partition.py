@@ -27,6 +27,7 @@ of each spill, the bucket's vehicle states and the held messages; never a whole 
 
 from __future__ import annotations
 
+import copyreg
 import dataclasses
 import heapq
 import os
@@ -120,28 +121,12 @@ def _field_names(cls: type) -> tuple[str, ...]:
     return names
 
 
-_THROUGH_INIT: set[type] = set()  # classes whose fields cannot be set directly
-
-
 def _rebuild(cls: type, values: tuple[object, ...]) -> object:
-    """A dataclass instance from its field values, as pickled (already validated once).
-
-    Fields are set directly where the class allows it (the pure build); a compiled (mypyc)
-    frozen class refuses that, and is rebuilt through its constructor from its ``init``
-    fields instead (its ``__post_init__`` recomputes the rest)."""
-    names = _field_names(cls)
-    if cls not in _THROUGH_INIT:
-        try:
-            obj: object = object.__new__(cls)
-            for name, value in zip(names, values, strict=True):
-                object.__setattr__(obj, name, value)
-            return obj
-        except (TypeError, dataclasses.FrozenInstanceError):
-            # A compiled (mypyc) native class: object.__new__ is refused for it, or its
-            # frozen fields cannot be set from outside.
-            _THROUGH_INIT.add(cls)
-    init = {f.name for f in dataclasses.fields(cls) if f.init}
-    return cls(**{n: v for n, v in zip(names, values, strict=True) if n in init})
+    """A dataclass instance from its field values, as pickled (already validated once)."""
+    obj: object = object.__new__(cls)
+    for name, value in zip(_field_names(cls), values, strict=True):
+        object.__setattr__(obj, name, value)
+    return obj
 
 
 class _Pickler(pickle.Pickler):
@@ -151,7 +136,8 @@ class _Pickler(pickle.Pickler):
 
     def reducer_override(self, obj: object) -> Any:
         cls = type(obj)
-        if dataclasses.is_dataclass(cls):  # slotted, or a compiled (mypyc) native class
+        # A compiled (mypyc) class has its own reducer (glosa_core._pickle): use it.
+        if dataclasses.is_dataclass(cls) and cls not in copyreg.dispatch_table:
             return _rebuild, (cls, tuple(getattr(obj, n) for n in _field_names(cls)))
         return NotImplemented
 
