@@ -28,7 +28,7 @@ from glosa_core.bsm import (
     TransmissionState,
     VehicleSize,
 )
-from glosa_core.errors import DecodeError, InvalidInputError
+from glosa_core.errors import DecodeError
 from glosa_core.readers._build import (
     Dialect,
     _degrees_to_units,
@@ -40,6 +40,7 @@ from glosa_core.readers._build import (
     _mapping,
     _required,
 )
+from glosa_core.readers._build import _make as _build_make
 
 __all__ = ["build_bsm"]
 
@@ -95,11 +96,7 @@ _FIELD_OF_PARAMETER: Final = {
 
 
 def _make(path: str, factory: Callable[[], _T]) -> _T:
-    try:
-        return factory()
-    except InvalidInputError as exc:
-        field = _FIELD_OF_PARAMETER.get(exc.parameter, exc.parameter)
-        raise DecodeError(_join(path, field), exc.allowed, exc.value) from exc
+    return _build_make(path, factory, _FIELD_OF_PARAMETER)
 
 
 def _temporary_id(value: object, path: str) -> bytes:

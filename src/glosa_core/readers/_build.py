@@ -391,12 +391,15 @@ _FIELD_OF_PARAMETER: Final[dict[str, str]] = {
 }
 
 
-def _make(path: str, factory: Callable[[], _T]) -> _T:
-    """Build a model object; a validation error becomes a DecodeError at ``path``."""
+def _make(
+    path: str, factory: Callable[[], _T], field_of: Mapping[str, str] = _FIELD_OF_PARAMETER
+) -> _T:
+    """Build a model object; a validation error becomes a DecodeError at ``path``, the
+    model's parameter named as its J2735 field (``field_of``)."""
     try:
         return factory()
     except InvalidInputError as exc:
-        field = _FIELD_OF_PARAMETER.get(exc.parameter, exc.parameter)
+        field = field_of.get(exc.parameter, exc.parameter)
         raise DecodeError(f"{path}.{field}" if path else field, exc.allowed, exc.value) from exc
 
 
