@@ -732,8 +732,10 @@ def _first_equal_row(
         return np.zeros(0, dtype=np.int64)
     u_seg = seg.astype(np.uint64) + np.uint64(1)
     u_pos = slot_in_row.astype(np.uint64) + np.uint64(1)
-    mix = (u_seg * np.uint64(_ROW_HASH_SEG)) ^ (u_pos * np.uint64(_ROW_HASH_POS))
-    mix ^= mix >> np.uint64(29)
+    mix: npt.NDArray[np.uint64] = np.bitwise_xor(
+        u_seg * np.uint64(_ROW_HASH_SEG), u_pos * np.uint64(_ROW_HASH_POS)
+    )
+    mix = np.bitwise_xor(mix, mix >> np.uint64(29))
     row_len = np.diff(np.append(row_first, n_ent))
     finger = np.add.reduceat(mix * np.uint64(_ROW_HASH_SEG), row_first)
     finger += row_len.astype(np.uint64) * np.uint64(_ROW_HASH_POS)
