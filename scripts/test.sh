@@ -11,6 +11,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV="${GLOSA_VENV:-.venv}"
+# The checking tools at the versions this tree was checked with (see the file).
+export PIP_CONSTRAINT="$PWD/scripts/ci-constraints.txt"
 python3 -m venv "$VENV"
 "$VENV/bin/python" -m pip install --quiet --upgrade pip
 "$VENV/bin/python" -m pip install --quiet -e '.[dev,plot,sumo]'
