@@ -9,7 +9,8 @@ import pytest
 
 from glosa_core.errors import DecodeError, InvalidInputError
 from glosa_core.readers import read_spat
-from glosa_core.readers._build import Dialect, build_spat
+from glosa_core.readers._build import Dialect
+from glosa_core.readers._build_spat import build_spat
 from glosa_core.spat import ConnectionManeuverAssist, Spat
 from tests._build import raises_wrong_type
 from tests._readers_util import jer_to_asn1tools

@@ -15,7 +15,9 @@ from glosa_core.bsm import BasicSafetyMessage
 from glosa_core.errors import DecodeError
 from glosa_core.mapdata import MapData
 from glosa_core.readers._bsm import build_bsm
-from glosa_core.readers._build import Dialect, XerText, build_map, build_spat, xer_int
+from glosa_core.readers._build import Dialect, XerText, xer_int
+from glosa_core.readers._build_map import build_map
+from glosa_core.readers._build_spat import build_spat
 from glosa_core.spat import Spat
 
 __all__ = [
