@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from typing import Final
 
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from glosa_core import J2735Edition, MovementPhaseState
@@ -182,6 +182,18 @@ def _contradicts(older: tuple[float, S, float], newer: tuple[float, S, float]) -
 
 
 @settings(max_examples=150, deadline=None)
+# Found by this test: the MAP went stale for one fix (the fixes' times step back and forth),
+# the lane was dropped, and re-acquiring it cleared the distrust, so an older message of
+# the broken promise was shown. The trust memory now belongs to the intersection.
+@example(
+    phase_s=[6.0, 20.0],
+    step_s=0.4375,
+    start_red=False,
+    flips=[],
+    second_source_from=0,
+    second_lag_s=0.5,
+    hold_two=False,
+)
 @given(
     phase_s=st.lists(st.floats(3.0, 20.0), min_size=2, max_size=4),
     step_s=st.floats(0.1, 1.0),

@@ -484,3 +484,42 @@ def test_a_late_message_with_nothing_trusted_still_guards_against_the_next_one()
     _refused(evs[2], evs[2].reason)
     assert evs[2].reason is not Reason.OK
     assert state.untrusted_until_unix_s is not None
+
+
+def test_distrust_survives_the_lane_being_dropped_and_acquired_again() -> None:
+    """The trust memory belongs to the intersection's SPaT stream, not to the lane: after
+    a contradiction, losing the lane (fixes far away until it is dropped) and acquiring
+    it again does not make a message sent before the broken promise's end trusted."""
+    seq = [
+        (T0, spat(T0, (RED, 20.0, 20.0))),
+        (T0 + 0.1, spat(T0 + 0.1, (GREEN, 15.0, 15.0))),  # breaks the red's 20 s
+    ]
+    evs, state = _feed(seq)
+    _refused(evs[1], Reason.PHASE_CHANGED_BEFORE_MIN_END)
+    away = fix_on_lane1(60.0, T0 + 0.2, speed=11.0)
+    for k in range(CONFIG.lane_drop_fixes + CONFIG.lane_coast_fixes + 2):
+        far = _antipode_of(replace(away, time_unix_s=T0 + 0.2 + 0.1 * k))
+        ev, state = evaluate(far, example_prepared(), [], state, CONFIG)
+        assert ev.reason is Reason.NO_LANE
+    assert state.lane_id is None  # the lane was dropped
+    back = T0 + 3.0
+    evs, state = _feed([(back + 0.1 * k, spat(back, (RED, 5.0, 5.0))) for k in range(3)], state)
+    assert state.lane_id is not None  # acquired again
+    for ev in evs:
+        assert not ev.warning
+        assert ev.min_speed_mps is None
+    assert evs[-1].reason is Reason.UNTRUSTED_AFTER_CONTRADICTION
+
+
+def test_distrust_holds_for_every_movement_of_the_intersection() -> None:
+    """The distrust after a contradiction is the source's: a message about another signal
+    group of the same intersection, sent before the broken promise's end, is refused."""
+    seq = [
+        (T0, spat(T0, (RED, 20.0, 20.0))),
+        (T0 + 0.1, spat(T0 + 0.1, (GREEN, 15.0, 15.0))),  # breaks the red's 20 s
+    ]
+    _, state = _feed(seq)
+    assert state.signal_group is not None
+    other = replace(state, signal_group=state.signal_group + 1, timing_memory=None)
+    evs, _ = _feed([(T0 + 1.0, spat(T0 + 1.0, (RED, 5.0, 5.0)))], other)
+    _refused(evs[0], Reason.UNTRUSTED_AFTER_CONTRADICTION)

@@ -342,7 +342,9 @@ class AppState:
     One approach at a time: the held intersection and lane, the lane-switch candidate,
     the last trusted timing of the held movement (for the monotonic checks), the time
     until which the movement is untrusted after a contradiction (``docs/application.md``,
-    "Trust across phases"), the newest SPaT message time used, the learned yellow
+    "Trust across phases"), the newest SPaT message time used (these four belong to the
+    intersection's SPaT stream, ``spat_intersection``, and survive a lane change or drop),
+    the learned yellow
     duration, the learned cycle (:mod:`glosa_core.greens`), the last advised band, the last
     along-path distance on the held lane (for coasting) and the shown warning's episode
     (for its hold).
@@ -358,6 +360,7 @@ class AppState:
     timing_memory: TimingMemory | None = None
     untrusted_until_unix_s: float | None = None
     last_spat_message_unix_s: float | None = None
+    spat_intersection: tuple[int | None, int] | None = None
     yellow_s: float | None = None
     yellow_seen_state: bool = False
     last_fix_unix_s: float | None = None
@@ -441,6 +444,7 @@ class _Work:
         "map_revision",
         "miss_count",
         "signal_group",
+        "spat_intersection",
         "timing_memory",
         "untrusted_until_unix_s",
         "warning_cause",
@@ -461,6 +465,7 @@ class _Work:
         self.timing_memory = s.timing_memory
         self.untrusted_until_unix_s = s.untrusted_until_unix_s
         self.last_spat_message_unix_s = s.last_spat_message_unix_s
+        self.spat_intersection = s.spat_intersection
         self.yellow_s = s.yellow_s
         self.yellow_seen_state = s.yellow_seen_state
         self.band = s.band
@@ -482,8 +487,16 @@ class _Work:
         lane_id: int | None,
         map_revision: int | None = None,
     ) -> None:
-        """A new lane (or none): forget everything tied to the previous approach."""
-        if key != self.intersection:
+        """A new lane (or none): forget everything tied to the previous approach.
+
+        The SPaT trust memory (signal group, timing memory, distrust, newest message time)
+        is about the intersection's SPaT stream, not the lane: it is kept when the lane is
+        dropped or changes, and cleared only when a lane of another intersection is held."""
+        if key is not None and key != self.spat_intersection:
+            self.spat_intersection = key
+            self.signal_group = None
+            self.timing_memory = None
+            self.untrusted_until_unix_s = None
             self.last_spat_message_unix_s = None
         self.intersection = key
         self.map_revision = map_revision
@@ -491,9 +504,6 @@ class _Work:
         self.candidate_lane = None
         self.candidate_count = 0
         self.miss_count = 0
-        self.signal_group = None
-        self.timing_memory = None
-        self.untrusted_until_unix_s = None
         self.yellow_s = None
         self.yellow_seen_state = False
         self.band = None
@@ -519,6 +529,7 @@ class _Work:
             timing_memory=self.timing_memory,
             untrusted_until_unix_s=self.untrusted_until_unix_s,
             last_spat_message_unix_s=self.last_spat_message_unix_s,
+            spat_intersection=self.spat_intersection,
             yellow_s=self.yellow_s,
             yellow_seen_state=self.yellow_seen_state,
             last_fix_unix_s=now,

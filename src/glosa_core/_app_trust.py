@@ -92,7 +92,9 @@ def _check_timing(
     same_group = w.signal_group == group
     memory = w.timing_memory if same_group else None
     slack = config.monotonic_slack_s
-    until = w.untrusted_until_unix_s if same_group else None
+    # The distrust is the source's (docs/application.md, "Trust across phases"): it holds
+    # for every movement of the intersection, not only the one that contradicted itself.
+    until = w.untrusted_until_unix_s
     if until is not None:
         if message_t < until - slack:
             # Still untrusted: every promise made meanwhile must expire too.
@@ -151,7 +153,7 @@ def _out_of_order(
     contradiction. Otherwise ``spat-out-of-order``."""
     same_group = w.signal_group == group
     memory = w.timing_memory if same_group else None
-    until = w.untrusted_until_unix_s if same_group else None
+    until = w.untrusted_until_unix_s  # the source's distrust, whatever the movement
     older = _movement_timing_core(
         ist,
         group,
