@@ -13,6 +13,8 @@ cd "$(dirname "$0")/.."
 VENV="${GLOSA_VENV:-.venv}"
 # The checking tools at the versions this tree was checked with (see the file).
 export PIP_CONSTRAINT="$PWD/scripts/ci-constraints.txt"
+# Property tests with fixed examples (tests/conftest.py): a reproducible verdict.
+export HYPOTHESIS_PROFILE="${HYPOTHESIS_PROFILE:-ci}"
 python3 -m venv "$VENV"
 "$VENV/bin/python" -m pip install --quiet --upgrade pip
 "$VENV/bin/python" -m pip install --quiet -e '.[dev,plot,sumo]'
