@@ -20,6 +20,12 @@ from typing import Final, final
 from glosa_core._check import check_finite, check_nonnegative, check_range, check_unix_time
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import InvalidInputError
+from glosa_core.follow import (
+    DEFAULT_FOLLOW_TOLERANCE_MPS,
+    DEFAULT_NOT_FOLLOWING_AFTER_S,
+    NOT_OBSERVED,
+    FollowMemory,
+)
 from glosa_core.geometry import CompiledIntersection
 from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice
 from glosa_core.greens import NO_CYCLE, CycleMemory
@@ -280,6 +286,18 @@ class AppConfig:
     heading_tolerance_deg, width_factor : float
         The lane matcher's heading and width gates
         (:func:`~glosa_core.lanematch.match_lane`).
+    use_queue_length : bool
+        Queue-aware arrival (GLOSA row G17): the queueLength the SPaT's
+        ConnectionManeuverAssist reports for the matched lane's connections delays the
+        arrival window (default True; without queue data nothing changes). False ignores
+        it. See ``docs/application.md``, "Queue".
+    follow_check : bool
+        Drivers who do not follow (row G19, :mod:`glosa_core.follow`): once the vehicle
+        has stayed below the band shown, the band is planned for the speed it drives
+        (default True). See ``docs/application.md``, "Drivers who do not follow".
+    follow_tolerance_mps, not_following_after_s : float
+        The follow check's ``tolerance_mps`` (1.0 m/s, in ``[0, 10]``) and ``after_s``
+        (3.0 s, in ``[0, 60]``), :func:`~glosa_core.follow.follow_update`.
     """
 
     edition: J2735Edition = DEFAULT_EDITION
@@ -303,6 +321,10 @@ class AppConfig:
     glosa: GlosaOptions = field(default_factory=GlosaOptions)
     heading_tolerance_deg: float = DEFAULT_HEADING_TOLERANCE_DEG
     width_factor: float = DEFAULT_WIDTH_FACTOR
+    use_queue_length: bool = True
+    follow_check: bool = True
+    follow_tolerance_mps: float = DEFAULT_FOLLOW_TOLERANCE_MPS
+    not_following_after_s: float = DEFAULT_NOT_FOLLOWING_AFTER_S
 
     def __post_init__(self) -> None:
         if not isinstance(self.edition, J2735Edition):
@@ -332,6 +354,11 @@ class AppConfig:
         check_range("width_factor", self.width_factor, 0.01, 100.0)
         if not isinstance(self.glosa, GlosaOptions):
             raise InvalidInputError("glosa", "a GlosaOptions", self.glosa)
+        for name in ("use_queue_length", "follow_check"):
+            if not isinstance(getattr(self, name), bool):
+                raise InvalidInputError(name, "a bool", getattr(self, name))
+        check_range("follow_tolerance_mps", self.follow_tolerance_mps, 0.0, 10.0)
+        check_range("not_following_after_s", self.not_following_after_s, 0.0, 60.0)
 
 
 @final
@@ -344,8 +371,8 @@ class AppState:
     until which the movement is untrusted after a contradiction (``docs/application.md``,
     "Trust across phases"), the newest SPaT message time used, the learned yellow
     duration, the learned cycle (:mod:`glosa_core.greens`), the last advised band, the last
-    along-path distance on the held lane (for coasting) and the shown warning's episode
-    (for its hold).
+    along-path distance on the held lane (for coasting), the shown warning's episode
+    (for its hold) and whether the driver follows the band (:mod:`glosa_core.follow`).
     """
 
     intersection: tuple[int | None, int] | None = None
@@ -376,6 +403,8 @@ class AppState:
     warning_cause: tuple[object, ...] | None = None
     # The movement's learned cycle (glosa_core.greens), for predicted greens.
     cycle: CycleMemory = NO_CYCLE
+    # Whether the driver follows the band (glosa_core.follow, row G19).
+    follow: FollowMemory = NOT_OBSERVED
 
 
 @final
@@ -430,6 +459,7 @@ class _Work:
         "candidate_lane",
         "coasting",
         "cycle",
+        "follow",
         "intersection",
         "lane_id",
         "last_distance_m",
@@ -474,6 +504,7 @@ class _Work:
         self.warning_on_unix_s = s.warning_on_unix_s
         self.warning_shown_unix_s = s.warning_shown_unix_s
         self.warning_cause = s.warning_cause
+        self.follow = s.follow
         self.coasting = False  # this fix only: set by _coast
 
     def reset_approach(
@@ -506,6 +537,7 @@ class _Work:
         self.warning_on_unix_s = None
         self.warning_shown_unix_s = None
         self.warning_cause = None
+        self.follow = NOT_OBSERVED
 
     def freeze(self, now: float) -> AppState:
         return AppState(
@@ -532,4 +564,5 @@ class _Work:
             warning_on_unix_s=self.warning_on_unix_s,
             warning_shown_unix_s=self.warning_shown_unix_s,
             warning_cause=self.warning_cause,
+            follow=self.follow,
         )

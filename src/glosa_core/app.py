@@ -82,12 +82,14 @@ from glosa_core._app_trust import _find_spat as _find_spat
 from glosa_core._app_trust import _timing_message_time as _timing_message_time
 from glosa_core._check import check_unix_time
 from glosa_core.errors import InvalidInputError
+from glosa_core.follow import _follow_update
 from glosa_core.geometry import compile_intersection
-from glosa_core.glosa import SpeedAdvice, _advice
+from glosa_core.glosa import SpeedAdvice, _advice, _queued_vehicles
 from glosa_core.greens import _advice_greens, _learn_cycle
 from glosa_core.lanematch import _FixMatch
 from glosa_core.mapdata import Lane, MapData
 from glosa_core.signal import SignalColor, time_interval_confidence_probability
+from glosa_core.spat import IntersectionState
 from glosa_core.timing import _movement_timing_core, _Timing
 
 # An import "as" itself is a re-export: AppConfig's documented defaults, and the private
@@ -228,6 +230,16 @@ def _approach(
         w.last_distance_speed_mps = speed
         w.last_distance_unix_s = now
         w.last_matched_unix_s = now
+    if config.follow_check:
+        # Row G19: against the band shown at the previous fix (glosa_core.follow).
+        w.follow = _follow_update(
+            w.follow,
+            now,
+            speed,
+            None if w.band is None else w.band[0],
+            config.follow_tolerance_mps,
+            config.not_following_after_s,
+        )
     map_age = now - prepared.receive_unix_s
     group = prepared._signal_group(lane, config.maneuver)
     spat_age: float | None = None
@@ -293,6 +305,15 @@ def _approach(
         distance = 0.0 if distance_to_stop is None else float(distance_to_stop)
         yellow = config.yellow_s if config.yellow_s is not None else (w.yellow_s or 0.0)
         confidence = _confidence(timing)
+        limit = _speed_limit(prepared, config)
+        cap = w.follow.cap_mps
+        if cap is not None and cap < limit:
+            limit = cap  # planning_limit_mps: the speed the driver drives (row G19)
+        queue = (
+            _queue_vehicles(ist, group, lane, distance, config)
+            if config.use_queue_length and group is not None
+            else None
+        )
         # glosa_advice's decision table without re-checking its arguments: the Fix, the
         # AppConfig and the MAP's speed limit are validated, the match gives a finite
         # distance, and a timing with Reason.OK has its end times in order
@@ -302,7 +323,7 @@ def _approach(
             timing.color,
             distance,
             float(speed),
-            float(_speed_limit(prepared, config)),
+            float(limit),
             remaining_min,
             remaining_max,
             timing.remaining_likely_s,
@@ -314,6 +335,7 @@ def _approach(
             config.glosa,
             later=later,
             predicted=predicted,
+            queue=queue,
         )
         cause = (w.intersection, w.lane_id, group, timing.color)
         warning = _shown_warning(
@@ -363,6 +385,31 @@ def _approach(
         coasting=coasting,
         advised_speed_mps=None if band is None else band[1],
     )
+
+
+def _queue_vehicles(
+    ist: IntersectionState, group: int, lane: Lane, distance: float, config: AppConfig
+) -> int | None:
+    """The queued vehicles ahead for row G17 (``docs/application.md``, "Queue"), or
+    ``None`` where the SPaT reports no queue: the longest queueLength that the movement's
+    ConnectionManeuverAssist gives for a connection of the matched lane on this signal
+    group (one lane, one queue in single file), no longer than the distance to the stop
+    line (a vehicle inside the queue waits only for the part ahead of it)."""
+    movement = ist.movement(group)
+    if movement is None or not movement.maneuver_assist:
+        return None
+    longest: int | None = None
+    for c in lane.connections:
+        if c.signal_group != group or c.connection_id is None:
+            continue
+        assist = movement.assist_for(c.connection_id)
+        if assist is None or assist.queue_length_m is None:
+            continue
+        if longest is None or assist.queue_length_m > longest:
+            longest = assist.queue_length_m
+    if longest is None:
+        return None
+    return _queued_vehicles(min(float(longest), distance), config.glosa)
 
 
 def _learn_yellow(w: _Work, timing: _Timing, config: AppConfig) -> None:

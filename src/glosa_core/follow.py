@@ -78,6 +78,14 @@ def follow_update(
     lo = None if band_min_mps is None else check_positive("band_min_mps", band_min_mps)
     tol = check_nonnegative("tolerance_mps", tolerance_mps)
     wait = check_nonnegative("after_s", after_s)
+    return _follow_update(memory, t, v, lo, tol, wait)
+
+
+def _follow_update(
+    memory: FollowMemory, t: float, v: float, lo: float | None, tol: float, wait: float
+) -> FollowMemory:
+    # follow_update on arguments already checked as it checks them (the application
+    # layer's per-fix path: its Fix and AppConfig are validated).
     if memory.cap_mps is not None:
         return FollowMemory(last_speed_mps=v, cap_mps=max(memory.cap_mps, v))
     rising = memory.last_speed_mps is not None and v > memory.last_speed_mps + _RISING_MPS
