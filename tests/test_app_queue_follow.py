@@ -89,17 +89,20 @@ def test_a_reported_queue_delays_the_arrival_as_glosa_advice_with_that_queue() -
         speed_limit_mps=LIMIT,
         min_end_s=ev.remaining_s,
         max_end_s=ev.remaining_max_s,
-        green_s=plain.advice.window_end_s - plain.advice.window_start_s,  # type: ignore[operator]
+        green_s=30.0,  # RED_THEN_GREEN: green from 20 s to 50 s
         queue_length_m=30.0,
     )
     assert expected.max_speed_mps is not None
     assert plain.max_speed_mps is not None
+    assert ev.max_speed_mps is not None
     assert ev.max_speed_mps == pytest.approx(expected.max_speed_mps, abs=1e-9)
     assert ev.max_speed_mps < plain.max_speed_mps - 0.5
-    assert ev.advice.window_start_s == plain.advice.window_start_s  # the green, not the queue
+    start = ev.advice.window_start_s
+    assert start is not None
+    assert start == plain.advice.window_start_s  # the green, not the queue
     # The advised speed arrives no earlier than green + lost time + 4 headways.
     t = arrival_time_s(200.0, 10.0, ev.max_speed_mps, 1.0, 1.5)
-    assert t >= ev.advice.window_start_s + 2.0 + 4 * 2.0 - 1e-6  # type: ignore[operator]
+    assert t >= start + 2.0 + 4 * 2.0 - 1e-6
 
 
 @pytest.mark.parametrize(
@@ -310,6 +313,7 @@ def test_property_a_longer_reported_queue_never_makes_the_advised_arrival_earlie
     """Property: for one fix, a longer queueLength never gives a band where a shorter one
     gives none, and never an advised speed that arrives earlier; no queue at all arrives
     no later than any queue."""
+    events: tuple[tuple[S, float, float], ...]
     if red:
         events = (
             (S.STOP_AND_REMAIN, end_s, end_s),
