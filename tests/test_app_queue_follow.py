@@ -15,7 +15,7 @@ from glosa_core import glosa_advice, read_spat
 from glosa_core._kinematics import arrival_time_s
 from glosa_core.app import AppConfig, AppState, Evaluation, Fix, ReceivedSpat, evaluate
 from glosa_core.errors import InvalidInputError
-from glosa_core.follow import NOT_OBSERVED
+from glosa_core.follow import FollowMemory, follow_update
 from glosa_core.glosa import ApproachState, GlosaOptions
 from glosa_core.session import ObuSession
 from glosa_core.signal import SignalColor
@@ -385,10 +385,10 @@ def test_a_driver_who_stays_below_the_band_gets_a_band_for_the_speed_he_drives()
     evs, states = drive(TWO_GREENS, 200.0, [8.0] * 16)
     assert evs[0].min_speed_mps is not None
     assert evs[0].min_speed_mps > 9.0
-    flagged = next(k for k, s in enumerate(states) if s.follow.cap_mps is not None)
+    flagged = next(k for k, s in enumerate(states) if s.follow_cap_mps is not None)
     # below since fix 1 (the band shown at fix 0), 3 s = 6 fixes of 0.5 s later
     assert flagged == 7
-    assert states[flagged].follow.cap_mps == 8.0
+    assert states[flagged].follow_cap_mps == 8.0
     for ev in evs[:flagged]:
         assert ev.min_speed_mps is not None
         assert ev.min_speed_mps > 9.0
@@ -401,10 +401,27 @@ def test_a_driver_who_stays_below_the_band_gets_a_band_for_the_speed_he_drives()
         assert ev.advice.window_start_s == pytest.approx(30.0 - (ev.time_unix_s - T0), abs=0.06)
 
 
+def test_the_state_carries_follow_update_of_the_band_shown_at_the_previous_fix() -> None:
+    """AppState's follow fields are glosa_core.follow.follow_update's memory, fed each fix
+    with the speed and the lower edge of the band shown at the fix before."""
+    speeds = [10.0, 9.0, 8.0, 8.0, 8.2, 8.0, 7.9] + [7.9] * 9
+    evs, states = drive(TWO_GREENS, 200.0, speeds)
+    memory = FollowMemory()
+    shown: float | None = None
+    for ev, s in zip(evs, states, strict=True):
+        memory = follow_update(memory, ev.time_unix_s, ev.speed_mps, shown)
+        assert s.follow_below_since_unix_s == memory.below_since_unix_s
+        assert s.follow_last_speed_mps == memory.last_speed_mps
+        assert s.follow_cap_mps == memory.cap_mps
+        shown = ev.min_speed_mps
+    assert memory.cap_mps == 7.9
+
+
 def test_with_the_follow_check_off_the_band_above_the_speed_stays() -> None:
     off = dataclasses.replace(CONFIG, follow_check=False)
     evs, states = drive(TWO_GREENS, 200.0, [8.0] * 16, config=off)
-    assert all(s.follow == NOT_OBSERVED for s in states)
+    assert all(s.follow_cap_mps is None for s in states)
+    assert all(s.follow_below_since_unix_s is None for s in states)
     # past fix 7, where the check plans for 8 m/s, until this green is out of reach
     for ev in evs[:11]:
         assert ev.min_speed_mps is not None
@@ -413,7 +430,7 @@ def test_with_the_follow_check_off_the_band_above_the_speed_stays() -> None:
 
 def test_a_driver_who_speeds_up_towards_the_band_is_not_flagged() -> None:
     evs, states = drive(TWO_GREENS, 200.0, [6.0 + 0.5 * k for k in range(12)])
-    assert all(s.follow.cap_mps is None for s in states)
+    assert all(s.follow_cap_mps is None for s in states)
     assert evs[-1].min_speed_mps is not None
 
 
@@ -421,7 +438,7 @@ def test_a_driver_too_slow_for_any_advice_gets_none_rather_than_a_band_he_does_n
     """3.5 m/s, below the lowest advisory speed (5 m/s): once flagged, no band at all."""
     evs, states = drive(TWO_GREENS, 200.0, [3.5] * 12)
     assert evs[0].min_speed_mps is not None
-    assert states[-1].follow.cap_mps == 3.5
+    assert states[-1].follow_cap_mps == 3.5
     assert evs[-1].min_speed_mps is None
     assert evs[-1].approach_state is ApproachState.NO_RECOMMENDATION
     assert evs[-1].advice is not None
@@ -431,12 +448,13 @@ def test_a_driver_too_slow_for_any_advice_gets_none_rather_than_a_band_he_does_n
 def test_the_follow_memory_is_per_approach() -> None:
     """Forgotten with the approach (here: no MAP held, as every reset), kept otherwise."""
     _, states = drive(TWO_GREENS, 200.0, [8.0] * 10)
-    assert states[-1].follow.cap_mps == 8.0
+    assert states[-1].follow_cap_mps == 8.0
     t = T0 + 5.0
     _, after = evaluate(fix_on_lane1(150.0, t, 8.0), (), [], states[-1], CONFIG)
-    assert after.follow == NOT_OBSERVED
+    assert after.follow_cap_mps is None
+    assert after.follow_last_speed_mps is None
     ev, kept = one_fix(150.0, [plan_spat(TWO_GREENS, t)], speed=8.0, state=states[-1], t=t)
-    assert kept.follow.cap_mps == 8.0
+    assert kept.follow_cap_mps == 8.0
     assert ev.max_speed_mps is not None
     assert ev.max_speed_mps <= 8.0
 
@@ -490,5 +508,5 @@ def test_property_a_band_above_a_steady_speed_is_shown_for_at_most_the_follow_wa
         above = ev.min_speed_mps is not None and ev.min_speed_mps > speed + 1.0
         run = run + 1 if above else 0
         assert run <= bound
-        if s.follow.cap_mps is not None and ev.max_speed_mps is not None:
+        if s.follow_cap_mps is not None and ev.max_speed_mps is not None:
             assert ev.max_speed_mps <= speed + 1e-9

@@ -20,12 +20,7 @@ from typing import Final, final
 from glosa_core._check import check_finite, check_nonnegative, check_range, check_unix_time
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import InvalidInputError
-from glosa_core.follow import (
-    DEFAULT_FOLLOW_TOLERANCE_MPS,
-    DEFAULT_NOT_FOLLOWING_AFTER_S,
-    NOT_OBSERVED,
-    FollowMemory,
-)
+from glosa_core.follow import DEFAULT_FOLLOW_TOLERANCE_MPS, DEFAULT_NOT_FOLLOWING_AFTER_S
 from glosa_core.geometry import CompiledIntersection
 from glosa_core.glosa import ApproachState, GlosaOptions, SpeedAdvice
 from glosa_core.greens import NO_CYCLE, CycleMemory
@@ -403,8 +398,12 @@ class AppState:
     warning_cause: tuple[object, ...] | None = None
     # The movement's learned cycle (glosa_core.greens), for predicted greens.
     cycle: CycleMemory = NO_CYCLE
-    # Whether the driver follows the band (glosa_core.follow, row G19).
-    follow: FollowMemory = NOT_OBSERVED
+    # Whether the driver follows the band (glosa_core.follow, row G19): the fields of its
+    # FollowMemory (since when below the band shown, the previous fix's speed, and the
+    # speed planned for once the driver is taken not to follow).
+    follow_below_since_unix_s: float | None = None
+    follow_last_speed_mps: float | None = None
+    follow_cap_mps: float | None = None
 
 
 @final
@@ -459,7 +458,9 @@ class _Work:
         "candidate_lane",
         "coasting",
         "cycle",
-        "follow",
+        "follow_below_since_unix_s",
+        "follow_cap_mps",
+        "follow_last_speed_mps",
         "intersection",
         "lane_id",
         "last_distance_m",
@@ -504,7 +505,9 @@ class _Work:
         self.warning_on_unix_s = s.warning_on_unix_s
         self.warning_shown_unix_s = s.warning_shown_unix_s
         self.warning_cause = s.warning_cause
-        self.follow = s.follow
+        self.follow_below_since_unix_s = s.follow_below_since_unix_s
+        self.follow_last_speed_mps = s.follow_last_speed_mps
+        self.follow_cap_mps = s.follow_cap_mps
         self.coasting = False  # this fix only: set by _coast
 
     def reset_approach(
@@ -537,7 +540,9 @@ class _Work:
         self.warning_on_unix_s = None
         self.warning_shown_unix_s = None
         self.warning_cause = None
-        self.follow = NOT_OBSERVED
+        self.follow_below_since_unix_s = None
+        self.follow_last_speed_mps = None
+        self.follow_cap_mps = None
 
     def freeze(self, now: float) -> AppState:
         return AppState(
@@ -564,5 +569,7 @@ class _Work:
             warning_on_unix_s=self.warning_on_unix_s,
             warning_shown_unix_s=self.warning_shown_unix_s,
             warning_cause=self.warning_cause,
-            follow=self.follow,
+            follow_below_since_unix_s=self.follow_below_since_unix_s,
+            follow_last_speed_mps=self.follow_last_speed_mps,
+            follow_cap_mps=self.follow_cap_mps,
         )

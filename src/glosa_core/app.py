@@ -82,7 +82,7 @@ from glosa_core._app_trust import _find_spat as _find_spat
 from glosa_core._app_trust import _timing_message_time as _timing_message_time
 from glosa_core._check import check_unix_time
 from glosa_core.errors import InvalidInputError
-from glosa_core.follow import _follow_update
+from glosa_core.follow import _follow_step
 from glosa_core.geometry import compile_intersection
 from glosa_core.glosa import SpeedAdvice, _advice, _queued_vehicles
 from glosa_core.greens import _advice_greens, _learn_cycle
@@ -232,14 +232,17 @@ def _approach(
         w.last_matched_unix_s = now
     if config.follow_check:
         # Row G19: against the band shown at the previous fix (glosa_core.follow).
-        w.follow = _follow_update(
-            w.follow,
+        w.follow_below_since_unix_s, w.follow_cap_mps = _follow_step(
+            w.follow_below_since_unix_s,
+            w.follow_last_speed_mps,
+            w.follow_cap_mps,
             now,
             speed,
             None if w.band is None else w.band[0],
             config.follow_tolerance_mps,
             config.not_following_after_s,
         )
+        w.follow_last_speed_mps = speed
     map_age = now - prepared.receive_unix_s
     group = prepared._signal_group(lane, config.maneuver)
     spat_age: float | None = None
@@ -306,7 +309,7 @@ def _approach(
         yellow = config.yellow_s if config.yellow_s is not None else (w.yellow_s or 0.0)
         confidence = _confidence(timing)
         limit = _speed_limit(prepared, config)
-        cap = w.follow.cap_mps
+        cap = w.follow_cap_mps
         if cap is not None and cap < limit:
             limit = cap  # planning_limit_mps: the speed the driver drives (row G19)
         queue = (

@@ -78,23 +78,34 @@ def follow_update(
     lo = None if band_min_mps is None else check_positive("band_min_mps", band_min_mps)
     tol = check_nonnegative("tolerance_mps", tolerance_mps)
     wait = check_nonnegative("after_s", after_s)
-    return _follow_update(memory, t, v, lo, tol, wait)
+    since, cap = _follow_step(
+        memory.below_since_unix_s, memory.last_speed_mps, memory.cap_mps, t, v, lo, tol, wait
+    )
+    return FollowMemory(below_since_unix_s=since, last_speed_mps=v, cap_mps=cap)
 
 
-def _follow_update(
-    memory: FollowMemory, t: float, v: float, lo: float | None, tol: float, wait: float
-) -> FollowMemory:
-    # follow_update on arguments already checked as it checks them (the application
-    # layer's per-fix path: its Fix and AppConfig are validated).
-    if memory.cap_mps is not None:
-        return FollowMemory(last_speed_mps=v, cap_mps=max(memory.cap_mps, v))
-    rising = memory.last_speed_mps is not None and v > memory.last_speed_mps + _RISING_MPS
+def _follow_step(
+    below_since: float | None,
+    last_speed: float | None,
+    cap: float | None,
+    t: float,
+    v: float,
+    lo: float | None,
+    tol: float,
+    wait: float,
+) -> tuple[float | None, float | None]:
+    """:func:`follow_update` on the memory's fields, already checked as it checks them:
+    the new ``(below_since_unix_s, cap_mps)`` (``last_speed_mps`` becomes ``v``). The
+    application layer's per-fix path, which carries the three fields in its state."""
+    if cap is not None:
+        return None, max(cap, v)
+    rising = last_speed is not None and v > last_speed + _RISING_MPS
     if lo is None or v >= lo - tol or rising:
-        return FollowMemory(last_speed_mps=v)
-    since = t if memory.below_since_unix_s is None else memory.below_since_unix_s
+        return None, None
+    since = t if below_since is None else below_since
     if t - since >= wait:
-        return FollowMemory(last_speed_mps=v, cap_mps=v)
-    return FollowMemory(below_since_unix_s=since, last_speed_mps=v)
+        return None, v
+    return since, None
 
 
 def planning_limit_mps(memory: FollowMemory, speed_limit_mps: float) -> float:
