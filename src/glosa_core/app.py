@@ -36,6 +36,15 @@ Hysteresis (documented parameters in :class:`AppConfig`):
   (so smoothing never makes advice unsafe); within it, each bound may move outwards by at
   most ``band_widen_rate_mps_per_s`` times the time since the previous fix. Narrowing is
   immediate. Any cause (new lane, new phase, new end times, a first fix) resets it.
+* Follow check (row G19, ``AppConfig.follow_check``): once the speed has stayed more than
+  ``follow_tolerance_mps`` below the band shown, without speeding up, for
+  ``not_following_after_s``, the band is planned for the highest speed driven since
+  (:mod:`glosa_core.follow`); forgotten with the approach.
+
+Queue (row G17, ``AppConfig.use_queue_length``): the longest queueLength that the
+movement's ConnectionManeuverAssist reports for a connection of the matched lane on its
+signal group, at most the distance to the stop line, delays the arrival window; without
+one, nothing changes (``docs/application.md``, "Queue").
 
 Layout: this module holds the public functions and the step itself (:func:`evaluate`,
 its per-lane part ``_approach``, the yellow and next-green inputs to the algorithms); the
