@@ -186,7 +186,7 @@ def test_library_movement_timing_reads_the_adapter_spat(
     phase's end times to a tenth, and the library trusts the message."""
     from glosa_core.mapdata import IntersectionReferenceId
     from glosa_core.spat import IntersectionState, IntersectionStatus
-    from glosa_core.sumo.run import _moy_and_dsecond
+    from glosa_core.sumo.sites import moy_and_dsecond
     from glosa_core.timemark import seconds_of_hour
     from glosa_core.timing import TimingIssue, movement_timing
 
@@ -201,7 +201,7 @@ def test_library_movement_timing_reads_the_adapter_spat(
         ),
     )
     movement = movement_state(runs, now_s, signal_group=1, edition=ED)
-    moy, dsecond = _moy_and_dsecond(unix_s)
+    moy, dsecond = moy_and_dsecond(unix_s)
     state = IntersectionState(
         id=IntersectionReferenceId(id=1),
         revision=1,
@@ -552,7 +552,7 @@ def test_sumo_device_held_to_the_limit_keeps_every_car_at_or_below_it(
 
 @needs_sumo
 def test_map_distance_matches_sumo_lane_position(short_files: ScenarioFiles) -> None:
-    from glosa_core.sumo.run import _geometry
+    from glosa_core.sumo.sites import site_geometry
 
     libsumo.start(
         [
@@ -566,7 +566,9 @@ def test_map_distance_matches_sumo_lane_position(short_files: ScenarioFiles) -> 
         ]
     )
     try:
-        geo = _geometry(libsumo, float(libsumo.lane.getMaxSpeed(APPROACH_LANE)))
+        geo = site_geometry(
+            libsumo, float(libsumo.lane.getMaxSpeed(APPROACH_LANE)), short_files.sites[0]
+        )
         lane = geo.lane(1)
         assert lane is not None
         pts = lane_points_m(lane)

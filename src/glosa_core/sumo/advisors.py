@@ -381,6 +381,17 @@ class GlosaCoreAdvisor:
             return advice.advised_speed_mps
         return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
 
+    def new_approach(self, vehicle_id: str) -> None:
+        """The vehicle has reached the next intersection's approach (a corridor): its
+        follow memory starts afresh, one per approach as :mod:`glosa_core.follow` asks.
+
+        >>> adv = GlosaCoreAdvisor()
+        >>> adv.follow["v"] = (NOT_OBSERVED, 10.0)
+        >>> adv.new_approach("v"); "v" in adv.follow
+        False
+        """
+        self.follow.pop(vehicle_id, None)
+
 
 @final
 @dataclass(slots=True)

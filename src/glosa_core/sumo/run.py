@@ -45,7 +45,6 @@ speed fell to 0.1 m/s or below); travel time = tripinfo ``duration``; delay = tr
 from __future__ import annotations
 
 import dataclasses
-import datetime as _dt
 import enum
 import math
 import statistics
@@ -59,11 +58,10 @@ from glosa_core.app import AppConfig, Fix, PreparedMap, ReceivedSpat, prepare_ma
 from glosa_core.edition import J2735Edition
 from glosa_core.errors import InvalidInputError
 from glosa_core.frame import LocalFrame
-from glosa_core.geometry import frame_for
 from glosa_core.glosa import GlosaOptions
-from glosa_core.mapdata import IntersectionGeometry, IntersectionReferenceId, MapData, Position3D
-from glosa_core.signal import SignalColor, signal_color
-from glosa_core.spat import IntersectionState, IntersectionStatus, Spat
+from glosa_core.mapdata import IntersectionGeometry, MapData
+from glosa_core.signal import SignalColor
+from glosa_core.spat import IntersectionState, Spat
 from glosa_core.sumo.advisors import (
     DEFAULT_ARRIVAL_MARGIN_S,
     DEFAULT_RANGE_M,
@@ -76,28 +74,14 @@ from glosa_core.sumo.advisors import (
     SpeedLimitAdvisor,
     VehicleObservation,
 )
-from glosa_core.sumo.geometry import (
-    LaneShape,
-    distance_to_stop_line_m,
-    intersection_geometry,
-    lane_points_m,
-)
-from glosa_core.sumo.scenario import APPROACH_LANE, PROGRAM_ID, TLS_ID, PlanKind, ScenarioFiles
-from glosa_core.sumo.spat_adapter import (
-    ProgramPhase,
-    SignalTiming,
-    decode_timing,
-    movement_state,
-    phase_state,
-    predict_runs,
-    queue_assist,
-)
-from glosa_core.timemark import seconds_of_hour
-from glosa_core.timing import (
-    TimingIssue,
-    TimingMemory,
-    check_timing_consistency,
-    movement_timing,
+from glosa_core.sumo.geometry import distance_to_stop_line_m
+from glosa_core.sumo.scenario import PlanKind, ScenarioFiles
+from glosa_core.sumo.sites import (
+    SiteState,
+    plane_frame,
+    roadside_spat,
+    start_site,
+    vehicle_timing,
 )
 
 __all__ = [
@@ -119,13 +103,6 @@ __all__ = [
 # 2026-06-01T07:55:00Z: the top of the hour comes 300 s into every run, so the TimeMarks
 # roll over while vehicles are being advised.
 DEFAULT_START_UNIX_S: Final = 1780300500.0
-APPROACH_SIGNAL_GROUP: Final = 1
-APPROACH_CONNECTION_ID: Final = 1  # the approach's MAP connection (its lane id)
-INTERSECTION_ID: Final = 1
-CROSS_SIGNAL_GROUP: Final = 2
-_LANE_IDS: Final = {"WC_0": 1, "CE_0": 2, "NC_0": 3, "CS_0": 4}
-# Where SUMO's origin lies (any point works; the MAP needs one).
-REF_POINT: Final = Position3D(lat_e7=481351000, lon_e7=115820000, elevation_dm=5200)
 APPLY_ACCEL_MPS2: Final = 1.0  # = glosa_core.glosa.DEFAULT_ACCEL_MPS2
 APPLY_DECEL_MPS2: Final = 1.5  # = glosa_core.glosa.DEFAULT_DECEL_MPS2
 HALT_SPEED_MPS: Final = 0.1  # SUMO's halting threshold (waitingCount, jam detectors)
@@ -274,11 +251,15 @@ class RunResult:
     vehicles: tuple[VehicleResult, ...]
     tripinfo_file: Path
     geometry: IntersectionGeometry
+    """The first intersection's MAP (the only one outside a corridor)."""
     timing_samples: int
     uncertain_timing_samples: int
     timing_issues: tuple[tuple[str, int], ...]
-    """Steps with a SPaT read; of them, those whose current minEnd and maxEnd differ; and
-    the steps the library's trust checks refused (no advice then), by TimingIssue value."""
+    """Steps with a SPaT read (per intersection); of them, those whose current minEnd and
+    maxEnd differ; and the steps the library's trust checks refused (no advice then), by
+    TimingIssue value."""
+    geometries: tuple[IntersectionGeometry, ...] = ()
+    """Every intersection's MAP, along the main road."""
 
 
 def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
@@ -372,7 +353,8 @@ def summarize(
 @dataclass(slots=True)
 class _Track:
     # Mutable per-vehicle bookkeeping of one run (private, never returned).
-    on_approach: bool = False
+    on_approach: SiteState | None = None  # the intersection whose approach lane it is on
+    last_approach: SiteState | None = None  # the last one it was on
     halted: bool = False
     halts: int = 0
     violations: int = 0
@@ -387,28 +369,6 @@ class _Track:
     fuel_in_range_mg: float = 0.0
     fuel_after_line_mg: float = 0.0
     fuel_mg: float = 0.0
-
-
-class _GreenTimer:
-    # Durations of the approach's greens, seen from their start to their end.
-    __slots__ = ("_durations", "_previous", "_since")
-
-    def __init__(self) -> None:
-        self._durations: list[float] = []
-        self._previous: SignalColor | None = None
-        self._since: float | None = None
-
-    def observe(self, color: SignalColor, now_s: float) -> None:
-        if color is self._previous:
-            return
-        if color is SignalColor.GREEN:
-            self._since = now_s
-        elif self._previous is SignalColor.GREEN and self._since is not None:
-            self._durations.append(now_s - self._since)
-        self._previous = color
-
-    def durations_s(self) -> tuple[float, ...]:
-        return tuple(self._durations[1:])  # the first green may have begun before t = 0
 
 
 def _fix(frame: LocalFrame, x_m: float, y_m: float, unix_s: float, speed_mps: float) -> Fix:
@@ -447,35 +407,11 @@ def _apply(
     track.advised_steps += 1
 
 
-class _PhaseHistory:
-    # The roadside's likelyTime predictor: the mean duration seen so far for each phase
-    # (the program's nominal duration until one has been seen), within [minDur, maxDur].
-    __slots__ = ("_current", "_phases", "_since", "_sums")
-
-    def __init__(self, phases: tuple[ProgramPhase, ...]) -> None:
-        self._phases = phases
-        self._sums = [(0.0, 0) for _ in phases]
-        self._current: int | None = None
-        self._since = 0.0
-
-    def observe(self, index: int, now_s: float) -> None:
-        if index == self._current:
-            return
-        if self._current is not None and now_s > self._since:
-            total, n = self._sums[self._current]
-            self._sums[self._current] = (total + (now_s - self._since), n + 1)
-        self._current = index
-        self._since = now_s
-
-    def likely_phases(self) -> tuple[ProgramPhase, ...]:
-        out = []
-        for p, (total, n) in zip(self._phases, self._sums, strict=True):
-            if n == 0 or p.min_duration_s == p.max_duration_s:
-                out.append(p)
-                continue
-            mean = min(max(total / n, p.min_duration_s), p.max_duration_s)
-            out.append(dataclasses.replace(p, duration_s=mean))
-        return tuple(out)
+def _new_approach(adv: Advisor | None, vehicle_id: str) -> None:
+    # The vehicle is on the next intersection's approach: an advisor that keeps memory
+    # per approach starts it afresh.
+    if isinstance(adv, GlosaCoreAdvisor):
+        adv.new_approach(vehicle_id)
 
 
 def _sumo_args(files: ScenarioFiles, mode: Mode, config: RunConfig, tripinfo: Path) -> list[str]:
@@ -504,53 +440,6 @@ def _sumo_args(files: ScenarioFiles, mode: Mode, config: RunConfig, tripinfo: Pa
     return args
 
 
-def _program(sim: object, link_index: int) -> tuple[ProgramPhase, ...]:
-    # The active program's phases as the approach link sees them.
-    tls = sim.trafficlight  # type: ignore[attr-defined]
-    program = str(tls.getProgram(TLS_ID))
-    for logic in tls.getAllProgramLogics(TLS_ID):
-        if str(logic.programID) != program:
-            continue
-        static = int(logic.type) == 0
-        out = []
-        for p in logic.phases:
-            duration = float(p.duration)
-            lo = duration if static else min(float(p.minDur), duration)
-            hi = duration if static else max(float(p.maxDur), duration)
-            out.append(
-                ProgramPhase(
-                    link_state=str(p.state)[link_index],
-                    duration_s=duration,
-                    min_duration_s=lo,
-                    max_duration_s=hi,
-                )
-            )
-        return tuple(out)
-    raise RuntimeError(f"program {program!r} of {TLS_ID} not found")
-
-
-def _geometry(sim: object, speed_limit_mps: float) -> IntersectionGeometry:
-    lane_api = sim.lane  # type: ignore[attr-defined]
-    shapes = []
-    for sumo_lane, lane_id in _LANE_IDS.items():
-        pts = tuple((float(x), float(y)) for x, y in lane_api.getShape(sumo_lane))
-        ingress = sumo_lane in ("WC_0", "NC_0")
-        shapes.append(
-            LaneShape(
-                lane_id=lane_id,
-                points_m=pts,
-                ingress=ingress,
-                signal_group=(APPROACH_SIGNAL_GROUP if sumo_lane == "WC_0" else CROSS_SIGNAL_GROUP)
-                if ingress
-                else None,
-                connects_to=(2 if sumo_lane == "WC_0" else 4) if ingress else None,
-            )
-        )
-    return intersection_geometry(
-        tuple(shapes), ref_point=REF_POINT, speed_limit_mps=speed_limit_mps
-    )
-
-
 def _read_tripinfo(path: Path, wanted: frozenset[str]) -> dict[str, ET.Element]:
     out: dict[str, ET.Element] = {}
     for trip in ET.parse(path).getroot().iter("tripinfo"):
@@ -558,93 +447,6 @@ def _read_tripinfo(path: Path, wanted: frozenset[str]) -> dict[str, ET.Element]:
         if vid in wanted:
             out[vid] = trip
     return out
-
-
-def _roadside_spat(
-    sim: object,
-    phases: tuple[ProgramPhase, ...],
-    now_sim_s: float,
-    config: RunConfig,
-    actuated: bool,
-) -> IntersectionState:
-    # What the roadside unit sends at this step: the approach's MovementState with
-    # TimeMarks, and the message time as moy and timeStamp.
-    tls = sim.trafficlight  # type: ignore[attr-defined]
-    to_switch = max(0.0, float(tls.getNextSwitch(TLS_ID)) - now_sim_s)
-    runs = predict_runs(
-        phases,
-        int(tls.getPhase(TLS_ID)),
-        time_to_switch_s=to_switch,
-        spent_s=max(0.0, float(tls.getSpentDuration(TLS_ID))),
-        count=8,
-    )
-    unix_s = config.start_unix_s + now_sim_s
-    # Stop-bar detection: the halting vehicles on the approach as its queueLength.
-    halting = int(sim.lane.getLastStepHaltingNumber(APPROACH_LANE))  # type: ignore[attr-defined]
-    movement = movement_state(
-        runs,
-        seconds_of_hour(unix_s),
-        signal_group=APPROACH_SIGNAL_GROUP,
-        edition=config.edition,
-        maneuver_assist=(queue_assist(APPROACH_CONNECTION_ID, halting),),
-    )
-    moy, timestamp_ms = _moy_and_dsecond(unix_s)
-    return IntersectionState(
-        id=IntersectionReferenceId(id=INTERSECTION_ID),
-        revision=1,
-        status=IntersectionStatus.TRAFFIC_DEPENDENT_OPERATION
-        if actuated
-        else IntersectionStatus.FIXED_TIME_OPERATION,
-        states=(movement,),
-        moy=moy,
-        timestamp_ms=timestamp_ms,
-    )
-
-
-def _moy_and_dsecond(unix_s: float) -> tuple[int, int]:
-    # DE_MinuteOfTheYear and DE_DSecond (ms in the minute) of a UNIX time (UTC).
-    t = _dt.datetime.fromtimestamp(unix_s, tz=_dt.UTC)
-    year_start = _dt.datetime(t.year, 1, 1, tzinfo=_dt.UTC)
-    since_s = unix_s - year_start.timestamp()
-    minute = int(since_s // 60.0)
-    return minute, min(59999, round((since_s - 60.0 * minute) * 1000.0))
-
-
-def _vehicle_timing(
-    spat: IntersectionState, now_unix_s: float, config: RunConfig, previous: TimingMemory | None
-) -> tuple[SignalTiming | None, TimingMemory | None, TimingIssue]:
-    # What the vehicle makes of it: the library's movement_timing (message time, trust
-    # checks) and its consistency check against the previous message; the per-event end
-    # times for the advisor from the same TimeMarks. None when the timing is not trusted.
-    mt = movement_timing(
-        spat,
-        APPROACH_SIGNAL_GROUP,
-        at_unix_s=now_unix_s,
-        receive_unix_s=now_unix_s,
-        edition=config.edition,
-    )
-    if mt is None:
-        return None, previous, TimingIssue.SIGNAL_GROUP_ABSENT
-    issue = mt.issue
-    if issue is TimingIssue.NONE:
-        issue = check_timing_consistency(previous, mt)
-    memory = TimingMemory(
-        state=mt.state,
-        message_unix_s=mt.message_unix_s,
-        min_end_unix_s=mt.min_end_unix_s,
-        max_end_unix_s=mt.max_end_unix_s,
-    )
-    if issue is not TimingIssue.NONE:
-        return None, memory, issue
-    movement = spat.movement(APPROACH_SIGNAL_GROUP)
-    assert movement is not None  # movement_timing found it
-    timing = decode_timing(
-        movement,
-        seconds_of_hour(mt.message_unix_s),
-        edition=config.edition,
-        connection_id=APPROACH_CONNECTION_ID,
-    )
-    return timing, memory, issue
 
 
 def run_mode(
@@ -693,32 +495,24 @@ def run_mode(
     sim = libsumo
     sim.start(_sumo_args(files, mode, cfg, tripinfo))
     try:
-        sim.trafficlight.setProgram(TLS_ID, PROGRAM_ID)
-        link_index = next(
-            i
-            for i, links in enumerate(sim.trafficlight.getControlledLinks(TLS_ID))
-            if links and str(links[0][0]) == APPROACH_LANE
-        )
-        lane_limit_mps = float(sim.lane.getMaxSpeed(APPROACH_LANE))
-        approach_length_m = float(sim.lane.getLength(APPROACH_LANE))
-        geometry = _geometry(sim, lane_limit_mps)
-        approach = geometry.lane(_LANE_IDS[APPROACH_LANE])
-        assert approach is not None
-        approach_pts = lane_points_m(approach)
-        map_limit = geometry.vehicle_max_speed_mps()
+        lane_limit_mps = float(sim.lane.getMaxSpeed(files.sites[0].approach_lane))
+        # One state per signalized intersection (its MAP, SPaT and phase history), and
+        # which one each approach lane leads to.
+        sites = tuple(start_site(sim, site, lane_limit_mps) for site in files.sites)
+        by_lane = {st.site.approach_lane: st for st in sites}
+        map_limit = sites[0].geometry.vehicle_max_speed_mps()
         limit_mps = lane_limit_mps if map_limit is None else map_limit
-        phases = _program(sim, link_index)
         advised = (
             mode in (Mode.GLOSA_CORE, Mode.SPEED_LIMIT, Mode.GLOSA_CORE_APP, Mode.SUMO_GLOSA_LIMIT)
             or advisor is not None
         )
         obu = isinstance(adv, ApplicationLayerAdvisor)
         # The OBU's inputs, only where the application layer runs (PROJ and the MAP
-        # compilation cost time).
-        frame = frame_for(geometry) if obu else None
+        # compilation cost time): one MAP message with every intersection.
+        frame = plane_frame() if obu else None
         prepared = (
             prepare_map(
-                MapData(msg_issue_revision=1, intersections=(geometry,)),
+                MapData(msg_issue_revision=1, intersections=tuple(st.geometry for st in sites)),
                 receive_unix_s=cfg.start_unix_s,
             )
             if obu
@@ -726,22 +520,16 @@ def run_mode(
         )
         received_spat: ReceivedSpat | None = None
         maps: tuple[PreparedMap, ...] = prepared
-        greens = _GreenTimer()
-        seen = _PhaseHistory(phases)
         samples = uncertain = 0
         issues: dict[str, int] = {}
-        memory: TimingMemory | None = None
         actuated = files.scenario.plan.kind is PlanKind.ACTUATED
         while sim.simulation.getMinExpectedNumber() > 0:
             sim.simulationStep()
             now = float(sim.simulation.getTime())
             if now > cfg.max_time_s:
                 break
-            seen.observe(int(sim.trafficlight.getPhase(TLS_ID)), now)
-            color = signal_color(
-                phase_state(str(sim.trafficlight.getRedYellowGreenState(TLS_ID))[link_index])
-            )
-            greens.observe(color, now)
+            for st in sites:
+                st.observe(sim, now)
             for vid in sim.simulation.getDepartedIDList():
                 if vid in main_ids:
                     tracks[vid] = _Track(speed_factor=float(sim.vehicle.getSpeedFactor(vid)))
@@ -751,29 +539,39 @@ def run_mode(
                         sim.vehicle.setMaxSpeed(vid, files.scenario.slow_driver_max_mps)
                     if cfg.ignore_red_light:
                         sim.vehicle.setSpeedMode(vid, _SPEED_MODE_IGNORE_RED)
-            timing: SignalTiming | None = None
-            if adv is not None and int(sim.lane.getLastStepVehicleNumber(APPROACH_LANE)) == 0:
-                memory = None  # nobody on the approach receives: the next car starts afresh
-            elif adv is not None:
+            spats: list[IntersectionState] = []
+            for st in sites:
+                st.timing = None
+                if adv is None:
+                    continue
+                if int(sim.lane.getLastStepVehicleNumber(st.site.approach_lane)) == 0:
+                    st.memory = None  # nobody on the approach receives: the next car starts afresh
+                    continue
                 # The SPaT is broadcast every step (10 Hz and more in the field) and read
                 # while cars are on the approach, so the consistency check compares
-                # consecutive messages.
-                spat = _roadside_spat(sim, seen.likely_phases(), now, cfg, actuated)
-                timing, memory, issue = _vehicle_timing(spat, cfg.start_unix_s + now, cfg, memory)
-                if obu:  # what the OBU holds: this step's SPaT, the MAP (1 Hz, fresh)
-                    received_spat = ReceivedSpat(
-                        spat=Spat(intersections=(spat,)), receive_unix_s=cfg.start_unix_s + now
-                    )
-                    maps = tuple(
-                        dataclasses.replace(p, receive_unix_s=cfg.start_unix_s + math.floor(now))
-                        for p in prepared
-                    )
+                # consecutive messages of the same intersection.
+                spat = roadside_spat(
+                    sim, st, now, start_unix_s=cfg.start_unix_s, edition=cfg.edition,
+                    actuated=actuated,
+                )  # fmt: skip
+                st.timing, st.memory, issue = vehicle_timing(
+                    spat, cfg.start_unix_s + now, cfg.edition, st.memory
+                )
+                spats.append(spat)
                 samples += 1
-                if timing is None:
+                if st.timing is None:
                     issues[issue.value] = issues.get(issue.value, 0) + 1
                 else:
-                    cur = timing.current
+                    cur = st.timing.current
                     uncertain += int(cur.end_min_s != cur.end_max_s)
+            if obu and spats:  # what the OBU holds: this step's SPaT, the MAP (1 Hz, fresh)
+                received_spat = ReceivedSpat(
+                    spat=Spat(intersections=tuple(spats)), receive_unix_s=cfg.start_unix_s + now
+                )
+                maps = tuple(
+                    dataclasses.replace(p, receive_unix_s=cfg.start_unix_s + math.floor(now))
+                    for p in prepared
+                )
             for vid in sim.vehicle.getIDList():
                 track = tracks.get(vid)
                 if track is None:
@@ -784,27 +582,37 @@ def run_mode(
                 if halted and not track.halted:
                     track.halts += 1
                 track.halted = halted
-                on_approach = str(sim.vehicle.getLaneID(vid)) == APPROACH_LANE
-                if track.on_approach and not on_approach and color is SignalColor.RED:
-                    track.violations += 1  # crossed the stop line during this step, on red
-                if track.on_approach and not on_approach and color is SignalColor.YELLOW:
-                    track.yellow_crossings += 1
-                    last = track.last_advised_s
-                    if last is not None and now - last <= _UNDER_ADVICE_S:
-                        track.yellow_under_advice += 1
-                track.on_approach = on_approach
+                here = by_lane.get(str(sim.vehicle.getLaneID(vid)))  # the approach it is on
+                left = track.on_approach
+                if left is not None and here is not left:
+                    # crossed left's stop line during this step: counted by its colour
+                    if left.color is SignalColor.RED:
+                        track.violations += 1
+                    if left.color is SignalColor.YELLOW:
+                        track.yellow_crossings += 1
+                        last = track.last_advised_s
+                        if last is not None and now - last <= _UNDER_ADVICE_S:
+                            track.yellow_under_advice += 1
+                if here is not None and track.last_approach not in (None, here):
+                    _new_approach(adv, vid)  # the next intersection's advice starts afresh
+                track.on_approach = here
+                if here is not None:
+                    track.last_approach = here
                 fuel_mg = float(sim.vehicle.getFuelConsumption(vid)) * dt  # mg/s x s
                 track.fuel_mg += fuel_mg
-                if not on_approach:
+                if here is None:
                     track.fuel_after_line_mg += fuel_mg
-                elif approach_length_m - float(sim.vehicle.getLanePosition(vid)) <= cfg.range_m:
-                    track.fuel_in_range_mg += fuel_mg
+                else:
+                    to_line_m = here.approach_length_m - float(sim.vehicle.getLanePosition(vid))
+                    if to_line_m <= cfg.range_m:
+                        track.fuel_in_range_mg += fuel_mg
                 if adv is None:
                     continue
                 target: float | None = None
-                if on_approach:
+                if here is not None:
                     x, y = sim.vehicle.getPosition(vid)
-                    d = distance_to_stop_line_m(approach_pts, float(x), float(y))
+                    ox, oy = here.origin_m
+                    d = distance_to_stop_line_m(here.points_m, float(x) - ox, float(y) - oy)
                     if d is not None:
                         inputs = None
                         if frame is not None and received_spat is not None:
@@ -820,7 +628,7 @@ def run_mode(
                             distance_m=d,
                             speed_mps=speed,
                             speed_limit_mps=limit_mps,
-                            timing=timing if d <= cfg.range_m else None,
+                            timing=here.timing if d <= cfg.range_m else None,
                             obu=inputs,
                             time_s=now,
                         )
@@ -869,13 +677,14 @@ def run_mode(
         mode=mode.value if advisor is None else advisor.name,
         seed=files.seed,
         speed_limit_mps=lane_limit_mps,
-        green_durations_s=greens.durations_s(),
+        green_durations_s=tuple(d for st in sites for d in st.greens.durations_s()),
     )
     return RunResult(
         metrics=metrics,
         vehicles=result_vehicles,
         tripinfo_file=tripinfo,
-        geometry=geometry,
+        geometry=sites[0].geometry,
+        geometries=tuple(st.geometry for st in sites),
         timing_samples=samples,
         uncertain_timing_samples=uncertain,
         timing_issues=tuple(sorted(issues.items())),

@@ -1,4 +1,5 @@
-"""Generated SUMO scenarios: one signalized approach, its exit road and seeded demand.
+"""Generated SUMO scenarios: signalized approaches in series, their exit road and seeded
+demand.
 
 Everything here is written by code into a directory the caller chooses, from plain XML
 (nodes, edges and connections for ``netconvert``; the signal program, the vehicle type and
@@ -16,6 +17,18 @@ origin, which is also the reference point of the MAP-like geometry)::
 The measured traffic drives W -> C -> E (the approach lane ``WC_0`` is the one the
 advisors act on); the cross street N -> S only takes the signal's other half and, under an
 actuated program, makes the approach's red end time uncertain.
+
+A corridor (``Scenario.signals`` > 1) puts ``signals`` such intersections in series on
+the main road, ``spacing_m`` apart, each with its own cross street and its own signal
+program (the same plan, shifted by its offset)::
+
+    W ----> C1 ----> C2 ----> C3 ----> E        (C1 at the origin, Ck at (k-1) * spacing)
+            |        |        |
+            N1/S1    N2/S2    N3/S3
+
+Its names carry the signal's number (:func:`signal_sites`): signal ``C2``, approach edge
+``C1C2``, cross street ``N2C2`` -> ``C2S2``, cross route ``cross2``, cross cars
+``x2_0000``, ...; a single intersection keeps the names above.
 
 Signal plans. A fixed-time plan shows the approach green ``green_s``, yellow ``yellow_s``
 and red ``red_s``; the red holds an all-red clearance of ``ALL_RED_S`` at each end and the
@@ -60,13 +73,16 @@ __all__ = [
     "Scenario",
     "ScenarioFiles",
     "SignalPlan",
+    "SignalSite",
     "actuated_scenario",
+    "corridor_scenario",
     "demand",
     "fixed_40_scenario",
     "fixed_time_scenario",
     "netconvert_binary",
     "program_xml",
     "queue_scenario",
+    "signal_sites",
     "slow_driver_scenario",
     "write_scenario",
 ]
@@ -171,6 +187,14 @@ class Scenario:
     """Every n-th approach car (ids ending ``n - 1``, ``2n - 1``, ...) cannot or will not
     drive faster than ``slow_driver_max_mps``, advised or not; 0: none."""
     slow_driver_max_mps: float = 8.0
+    signals: int = 1
+    """Signalized intersections in series on the main road: 1, the single approach; more,
+    a corridor (:func:`signal_sites`), each with its own cross street."""
+    spacing_m: float = 400.0
+    """A corridor's distance between consecutive intersection centres, m."""
+    offsets_s: tuple[float, ...] = ()
+    """Per signal, when its cycle (the main road's green) starts: seconds after simulation
+    time 0, modulo the cycle; empty: all 0."""
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier():
@@ -187,6 +211,26 @@ class Scenario:
         check_range("cross_flow_vph", self.cross_flow_vph, 1.0, 3600.0 / MIN_HEADWAY_S)
         check_int("slow_driver_every", self.slow_driver_every, 0, 100000)
         check_range("slow_driver_max_mps", self.slow_driver_max_mps, 1.0, 40.0)
+        check_int("signals", self.signals, 1, 9)
+        check_range("spacing_m", self.spacing_m, 100.0, 5000.0)
+        if not isinstance(self.offsets_s, tuple) or len(self.offsets_s) not in (
+            0,
+            self.signals,
+        ):
+            raise InvalidInputError(
+                "offsets_s", f"a tuple of 0 or {self.signals} offsets", self.offsets_s
+            )
+        for offset in self.offsets_s:
+            check_range("offsets_s", offset, 0.0, self.plan.cycle_s, hi_open=True)
+
+    def offset_s(self, index: int) -> float:
+        """When signal ``index`` (0-based) starts its cycle, s (:attr:`offsets_s`).
+
+        >>> corridor_scenario().offset_s(2)
+        40.0
+        """
+        i = check_int("index", index, 0, self.signals - 1)
+        return self.offsets_s[i] if self.offsets_s else 0.0
 
     def is_slow_driver(self, vehicle_id: str) -> bool:
         """True for an approach car that does not drive above ``slow_driver_max_mps``.
@@ -288,14 +332,137 @@ def slow_driver_scenario(
     )
 
 
+CORRIDOR_OFFSETS_S: Final = (0.0, 20.0, 40.0)
+"""The corridor's offsets: each green starts 20 s after the one before, a green wave for
+400 m / 20 s = 20 m/s (72 km/h) on a 50 km/h road, so the tail of a platoon that drives
+the limit meets the next red (``docs/sumo.md``)."""
+
+
+def corridor_scenario(
+    *, main_vehicles: int = 120, cross_vehicles: int = 20, name: str = "corridor"
+) -> Scenario:
+    """Three signalized intersections 400 m apart, each on the 30/4/36 plan, offsets
+    0 / 20 / 40 s (:data:`CORRIDOR_OFFSETS_S`); the main road's demand as ``fixed``, each
+    cross street ``cross_vehicles`` cars at 60 per hour.
+
+    >>> s = corridor_scenario()
+    >>> (s.signals, s.spacing_m, s.offsets_s, s.plan.cycle_s)
+    (3, 400.0, (0.0, 20.0, 40.0), 70.0)
+    """
+    return Scenario(
+        name=name,
+        plan=SignalPlan(kind=PlanKind.FIXED),
+        main_vehicles=main_vehicles,
+        cross_vehicles=cross_vehicles,
+        signals=3,
+        spacing_m=400.0,
+        offsets_s=CORRIDOR_OFFSETS_S,
+    )
+
+
 SCENARIOS: Final = {
     "fixed": fixed_time_scenario,
     "fixed40": fixed_40_scenario,
     "actuated": actuated_scenario,
     "queue900": queue_scenario,
     "slow": slow_driver_scenario,
+    "corridor": corridor_scenario,
 }
 """The evaluation's scenarios by name (``docs/sumo.md``)."""
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class SignalSite:
+    """One signalized intersection of a scenario: its SUMO names and where it is.
+
+    ``number`` counts from 1 along the main road and is also the MAP's and the SPaT's
+    intersection id; ``centre_x_m`` is the centre's x in SUMO's plane (y = 0);
+    ``offset_s`` when its cycle starts (:meth:`Scenario.offset_s`).
+    """
+
+    number: int
+    tls_id: str
+    approach_edge: str
+    exit_edge: str
+    cross_in_edge: str
+    cross_out_edge: str
+    north_node: str
+    south_node: str
+    cross_route: str
+    cross_prefix: str
+    centre_x_m: float
+    offset_s: float
+
+    @property
+    def approach_lane(self) -> str:
+        """The main road's ingress lane (the one the advisors act on)."""
+        return f"{self.approach_edge}_0"
+
+    @property
+    def exit_lane(self) -> str:
+        """The main road's egress lane (the next signal's approach in a corridor)."""
+        return f"{self.exit_edge}_0"
+
+    @property
+    def cross_in_lane(self) -> str:
+        """The cross street's ingress lane."""
+        return f"{self.cross_in_edge}_0"
+
+    @property
+    def cross_out_lane(self) -> str:
+        """The cross street's egress lane."""
+        return f"{self.cross_out_edge}_0"
+
+
+def signal_sites(scenario: Scenario) -> tuple[SignalSite, ...]:
+    """The scenario's signalized intersections along the main road, first one first.
+
+    >>> [s.approach_lane for s in signal_sites(corridor_scenario())]
+    ['WC1_0', 'C1C2_0', 'C2C3_0']
+    >>> signal_sites(fixed_time_scenario())[0].tls_id
+    'C'
+    """
+    if scenario.signals == 1:
+        return (
+            SignalSite(
+                number=1,
+                tls_id=TLS_ID,
+                approach_edge=APPROACH_EDGE,
+                exit_edge=EXIT_EDGE,
+                cross_in_edge=CROSS_EDGE,
+                cross_out_edge="CS",
+                north_node="N",
+                south_node="S",
+                cross_route=CROSS_ROUTE,
+                cross_prefix="x",
+                centre_x_m=0.0,
+                offset_s=scenario.offset_s(0),
+            ),
+        )
+    n = scenario.signals
+    out: list[SignalSite] = []
+    for k in range(1, n + 1):
+        centre = f"C{k}"
+        before = "W" if k == 1 else f"C{k - 1}"
+        after = "E" if k == n else f"C{k + 1}"
+        out.append(
+            SignalSite(
+                number=k,
+                tls_id=centre,
+                approach_edge=before + centre,
+                exit_edge=centre + after,
+                cross_in_edge=f"N{k}{centre}",
+                cross_out_edge=f"{centre}S{k}",
+                north_node=f"N{k}",
+                south_node=f"S{k}",
+                cross_route=f"{CROSS_ROUTE}{k}",
+                cross_prefix=f"x{k}_",
+                centre_x_m=(k - 1) * scenario.spacing_m,
+                offset_s=scenario.offset_s(k - 1),
+            )
+        )
+    return tuple(out)
 
 
 @final
@@ -349,10 +516,16 @@ def demand(scenario: Scenario, seed: int) -> tuple[Departure, ...]:
     main = _arrivals(
         random.Random(s), scenario.main_vehicles, scenario.main_flow_vph, "m", MAIN_ROUTE
     )
-    # A separate stream for the cross street: changing its count leaves the approach alone.
-    cross = _arrivals(
-        random.Random(s + 7919), scenario.cross_vehicles, scenario.cross_flow_vph, "x", CROSS_ROUTE
-    )
+    # A separate stream for each cross street: changing its count leaves the approach alone.
+    cross: list[Departure] = []
+    for site in signal_sites(scenario):
+        cross += _arrivals(
+            random.Random(s + 7919 * site.number),
+            scenario.cross_vehicles,
+            scenario.cross_flow_vph,
+            site.cross_prefix,
+            site.cross_route,
+        )
     return tuple(sorted(main + cross, key=lambda d: (d.depart_s, d.vehicle_id)))
 
 
@@ -363,34 +536,56 @@ def _pretty(root: ET.Element) -> str:
 
 def _network_xml(scenario: Scenario) -> tuple[str, str, str]:
     v = f"{scenario.speed_limit_mps:.4f}"
+    sites = signal_sites(scenario)
     nodes = ET.Element("nodes")
-    for node_id, x, y in (
+    points = [
         ("W", -scenario.approach_length_m, 0.0),
-        ("E", scenario.exit_length_m, 0.0),
-        ("N", 0.0, scenario.cross_length_m),
-        ("S", 0.0, -scenario.cross_length_m),
-    ):
+        ("E", sites[-1].centre_x_m + scenario.exit_length_m, 0.0),
+    ]
+    for site in sites:
+        points.append((site.north_node, site.centre_x_m, scenario.cross_length_m))
+        points.append((site.south_node, site.centre_x_m, -scenario.cross_length_m))
+    for node_id, x, y in points:
         ET.SubElement(nodes, "node", id=node_id, x=f"{x:.2f}", y=f"{y:.2f}")
-    ET.SubElement(nodes, "node", id=TLS_ID, x="0.00", y="0.00", type="traffic_light", tl=TLS_ID)
+    for site in sites:
+        ET.SubElement(
+            nodes,
+            "node",
+            id=site.tls_id,
+            x=f"{site.centre_x_m:.2f}",
+            y="0.00",
+            type="traffic_light",
+            tl=site.tls_id,
+        )
     edges = ET.Element("edges")
-    for edge_id, a, b in (
-        ("WC", "W", TLS_ID),
-        ("CE", TLS_ID, "E"),
-        ("NC", "N", TLS_ID),
-        ("CS", TLS_ID, "S"),
-    ):
+    before = ["W", *(site.tls_id for site in sites)]
+    links = [(site.approach_edge, before[i], site.tls_id) for i, site in enumerate(sites)]
+    links.append((sites[-1].exit_edge, sites[-1].tls_id, "E"))
+    for site in sites:
+        links.append((site.cross_in_edge, site.north_node, site.tls_id))
+        links.append((site.cross_out_edge, site.tls_id, site.south_node))
+    for edge_id, a, b in links:
         ET.SubElement(
             edges, "edge", id=edge_id, attrib={"from": a, "to": b, "numLanes": "1", "speed": v}
         )
     cons = ET.Element("connections")
-    for a, b in (("WC", "CE"), ("NC", "CS")):
+    pairs = [(site.approach_edge, site.exit_edge) for site in sites]
+    pairs += [(site.cross_in_edge, site.cross_out_edge) for site in sites]
+    for a, b in pairs:
         ET.SubElement(
             cons, "connection", attrib={"from": a, "to": b, "fromLane": "0", "toLane": "0"}
         )
     return _pretty(nodes), _pretty(edges), _pretty(cons)
 
 
-def program_xml(plan: SignalPlan, approach_index: int, cross_index: int) -> str:
+def program_xml(
+    plan: SignalPlan,
+    approach_index: int,
+    cross_index: int,
+    *,
+    tls_id: str = TLS_ID,
+    start_s: float = 0.0,
+) -> str:
     """The tlLogic (an additional file) for the plan, given the two link indices.
 
     Parameters
@@ -399,6 +594,11 @@ def program_xml(plan: SignalPlan, approach_index: int, cross_index: int) -> str:
     approach_index, cross_index : int
         The TLS link indices of the approach and of the cross street (0 and 1 in some order;
         ``netconvert`` assigns them).
+    tls_id : str, optional
+        The traffic light's id (default the single intersection's, ``C``).
+    start_s : float, optional
+        When the cycle (the approach's green) starts, s after simulation time 0, in
+        ``[0, cycle)``: a corridor's offset (:meth:`Scenario.offset_s`).
 
     Returns
     -------
@@ -411,10 +611,24 @@ def program_xml(plan: SignalPlan, approach_index: int, cross_index: int) -> str:
     >>> '<phase duration="30.0" state="rG" />' in xml
     True
     """
+    root = ET.Element("additional")
+    _add_program(root, plan, approach_index, cross_index, tls_id, start_s)
+    return _pretty(root)
+
+
+def _add_program(
+    root: ET.Element,
+    plan: SignalPlan,
+    approach_index: int,
+    cross_index: int,
+    tls_id: str,
+    start_s: float,
+) -> None:
     if {approach_index, cross_index} != {0, 1}:
         raise InvalidInputError(
             "approach_index/cross_index", "0 and 1", (approach_index, cross_index)
         )
+    start = check_range("start_s", start_s, 0.0, plan.cycle_s, hi_open=True)
 
     def state(approach: str, cross: str) -> str:
         chars = ["", ""]
@@ -423,9 +637,10 @@ def program_xml(plan: SignalPlan, approach_index: int, cross_index: int) -> str:
         return "".join(chars)
 
     actuated = plan.kind is PlanKind.ACTUATED
-    root = ET.Element("additional")
+    # SUMO's offset: at time t the program is at (t - offset) modulo the cycle, so the
+    # cycle starts at t = offset (checked in the tests).
     logic = ET.SubElement(
-        root, "tlLogic", id=TLS_ID, type=plan.kind.value, programID=PROGRAM_ID, offset="0"
+        root, "tlLogic", id=tls_id, type=plan.kind.value, programID=PROGRAM_ID, offset=f"{start:g}"
     )
     rows: list[tuple[float, str, bool]] = [
         (plan.green_s, state("G", "r"), actuated),
@@ -441,7 +656,6 @@ def program_xml(plan: SignalPlan, approach_index: int, cross_index: int) -> str:
             attrib["minDur"] = f"{plan.min_green_s:.1f}"
             attrib["maxDur"] = f"{plan.max_green_s:.1f}"
         ET.SubElement(logic, "phase", attrib=attrib)
-    return _pretty(root)
 
 
 def _routes_xml(scenario: Scenario, departures: tuple[Departure, ...]) -> str:
@@ -459,8 +673,13 @@ def _routes_xml(scenario: Scenario, departures: tuple[Departure, ...]) -> str:
         decel="4.5",
         sigma="0.5",
     )
-    ET.SubElement(root, "route", id=MAIN_ROUTE, edges=f"{APPROACH_EDGE} {EXIT_EDGE}")
-    ET.SubElement(root, "route", id=CROSS_ROUTE, edges=f"{CROSS_EDGE} CS")
+    sites = signal_sites(scenario)
+    main = " ".join([*(site.approach_edge for site in sites), sites[-1].exit_edge])
+    ET.SubElement(root, "route", id=MAIN_ROUTE, edges=main)
+    for site in sites:
+        ET.SubElement(
+            root, "route", id=site.cross_route, edges=f"{site.cross_in_edge} {site.cross_out_edge}"
+        )
     for d in departures:
         ET.SubElement(
             root,
@@ -493,6 +712,11 @@ class ScenarioFiles:
         """The ids of the vehicles on the approach (the measured ones)."""
         return frozenset(d.vehicle_id for d in self.departures if d.route == MAIN_ROUTE)
 
+    @property
+    def sites(self) -> tuple[SignalSite, ...]:
+        """The signalized intersections along the main road (:func:`signal_sites`)."""
+        return signal_sites(self.scenario)
+
 
 def netconvert_binary() -> str:
     """Path of SUMO's ``netconvert``: ``$SUMO_HOME/bin``, then the ``eclipse-sumo`` package,
@@ -516,18 +740,18 @@ def netconvert_binary() -> str:
     raise FileNotFoundError("netconvert not found: install the 'sumo' extra (eclipse-sumo)")
 
 
-def _link_indices(net_file: Path) -> tuple[int, int]:
+def _link_indices(net_file: Path, site: SignalSite) -> tuple[int, int]:
     approach = cross = -1
     for con in ET.parse(net_file).getroot().iter("connection"):
-        if con.get("tl") != TLS_ID:
+        if con.get("tl") != site.tls_id:
             continue
         index = int(con.get("linkIndex", "-1"))
-        if con.get("from") == APPROACH_EDGE:
+        if con.get("from") == site.approach_edge:
             approach = index
-        elif con.get("from") == CROSS_EDGE:
+        elif con.get("from") == site.cross_in_edge:
             cross = index
     if approach < 0 or cross < 0:
-        raise RuntimeError(f"{net_file}: netconvert did not signalize both links")
+        raise RuntimeError(f"{net_file}: netconvert did not signalize both links of {site.tls_id}")
     return approach, cross
 
 
@@ -573,9 +797,12 @@ def write_scenario(scenario: Scenario, seed: int, directory: Path) -> ScenarioFi
         capture_output=True,
         text=True,
     )  # fmt: skip
-    approach, cross = _link_indices(net_file)
+    programs = ET.Element("additional")
+    for site in signal_sites(scenario):
+        approach, cross = _link_indices(net_file, site)
+        _add_program(programs, scenario.plan, approach, cross, site.tls_id, site.offset_s)
     program_file = Path(f"{stem}.tll.xml")
-    program_file.write_text(program_xml(scenario.plan, approach, cross), encoding="utf-8")
+    program_file.write_text(_pretty(programs), encoding="utf-8")
     routes_file = Path(f"{stem}.rou.xml")
     routes_file.write_text(_routes_xml(scenario, departures), encoding="utf-8")
     return ScenarioFiles(
