@@ -1,7 +1,9 @@
 """The software-in-the-loop run: SUMO (libsumo, in-process), the SPaT and MAP adapters,
 an advisor per mode, and the metrics from SUMO's own outputs.
 
-Each step of SUMO:
+Each step of SUMO, for every signalized intersection of the scenario (one, or a
+corridor's several; :mod:`glosa_core.sumo.sites`: each with its own MAP, SPaT and
+TimeMarks):
 
 1. the signal program is turned into a SPaT IntersectionState: the approach's
    MovementState with TimeMarks (:mod:`glosa_core.sumo.spat_adapter`) for "now"
@@ -26,6 +28,12 @@ Each step of SUMO:
 4. the stop-line crossing of every approach vehicle is checked against the signal state of
    that step (red-light violations), and every speed against the limit.
 
+A vehicle is advised for the intersection whose approach lane it is on (within range):
+after it crosses a stop line, inside the junction, it has no advice (SUMO's driver, held
+to the limit in the advised modes), and once on the next approach lane it is advised for
+the next intersection, with a fresh per-approach memory (``new_approach``). Metrics are
+per car over its whole route; crossings are counted at every stop line.
+
 Modes: :attr:`Mode.NONE` (SUMO's drivers alone), :attr:`Mode.SUMO_GLOSA` (SUMO's GLOSA
 device, ``--device.glosa.probability 1 --device.glosa.range <range_m>``, its other options
 at their defaults: max-speedfactor 1.1, min-speed 5 m/s), :attr:`Mode.GLOSA_CORE`
@@ -48,6 +56,7 @@ import dataclasses
 import enum
 import math
 import statistics
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final, final
@@ -206,6 +215,10 @@ class VehicleResult:
     """Per-step tally of ``vehicle.getFuelConsumption``: within the advice range of the
     stop line, after the stop line (junction and exit), and in all (a cross-check of the
     tripinfo figure, not a replacement)."""
+    red_light_violations_by_signal: tuple[int, ...] = ()
+    yellow_crossings_by_signal: tuple[int, ...] = ()
+    """The red-light violations and yellow crossings at each stop line along the main road
+    (one entry per signal; they sum to the totals)."""
 
 
 @final
@@ -240,6 +253,9 @@ class RunMetrics:
     mean_green_s: float | None = None
     fuel_in_range_per_car_g: float | None = None
     fuel_after_line_per_car_g: float | None = None
+    red_light_violations_by_signal: tuple[int, ...] = ()
+    yellow_crossings_by_signal: tuple[int, ...] = ()
+    """Per stop line along the main road (a corridor has several), summed over the cars."""
 
 
 @final
@@ -347,7 +363,22 @@ def summarize(
         advised_yellow_crossings=sum(v.yellow_crossings for v in vehicles if v.advised_steps > 0),
         yellow_crossings_under_advice=sum(v.yellow_crossings_under_advice for v in vehicles),
         cars_advised_above_limit=sum(1 for v in vehicles if v.advised_above_limit),
+        red_light_violations_by_signal=_per_signal(
+            v.red_light_violations_by_signal for v in vehicles
+        ),
+        yellow_crossings_by_signal=_per_signal(v.yellow_crossings_by_signal for v in vehicles),
     )
+
+
+def _per_signal(counts: Iterable[tuple[int, ...]]) -> tuple[int, ...]:
+    # Element-wise sums of per-signal counts (of equal length; none given: ()).
+    out: list[int] = []
+    for row in counts:
+        if not out:
+            out = [0] * len(row)
+        for i, n in enumerate(row):
+            out[i] += n
+    return tuple(out)
 
 
 @dataclass(slots=True)
@@ -359,6 +390,8 @@ class _Track:
     halts: int = 0
     violations: int = 0
     yellow_crossings: int = 0
+    violations_at: dict[int, int] = field(default_factory=dict)  # by signal number
+    yellow_at: dict[int, int] = field(default_factory=dict)
     yellow_under_advice: int = 0
     last_advised_s: float | None = None
     advised_above_limit: bool = False
@@ -409,9 +442,11 @@ def _apply(
 
 def _new_approach(adv: Advisor | None, vehicle_id: str) -> None:
     # The vehicle is on the next intersection's approach: an advisor that keeps memory
-    # per approach starts it afresh.
-    if isinstance(adv, GlosaCoreAdvisor):
-        adv.new_approach(vehicle_id)
+    # per approach (a ``new_approach(vehicle_id)`` method, as GlosaCoreAdvisor's) starts
+    # it afresh.
+    start_afresh = getattr(adv, "new_approach", None)
+    if callable(start_afresh):
+        start_afresh(vehicle_id)
 
 
 def _sumo_args(files: ScenarioFiles, mode: Mode, config: RunConfig, tripinfo: Path) -> list[str]:
@@ -586,10 +621,13 @@ def run_mode(
                 left = track.on_approach
                 if left is not None and here is not left:
                     # crossed left's stop line during this step: counted by its colour
+                    number = left.site.number
                     if left.color is SignalColor.RED:
                         track.violations += 1
+                        track.violations_at[number] = track.violations_at.get(number, 0) + 1
                     if left.color is SignalColor.YELLOW:
                         track.yellow_crossings += 1
+                        track.yellow_at[number] = track.yellow_at.get(number, 0) + 1
                         last = track.last_advised_s
                         if last is not None and now - last <= _UNDER_ADVICE_S:
                             track.yellow_under_advice += 1
@@ -668,6 +706,12 @@ def run_mode(
                 fuel_in_range_g=track.fuel_in_range_mg / _MG_PER_G,
                 fuel_after_line_g=track.fuel_after_line_mg / _MG_PER_G,
                 fuel_tally_g=track.fuel_mg / _MG_PER_G,
+                red_light_violations_by_signal=tuple(
+                    track.violations_at.get(st.site.number, 0) for st in sites
+                ),
+                yellow_crossings_by_signal=tuple(
+                    track.yellow_at.get(st.site.number, 0) for st in sites
+                ),
             )
         )
     result_vehicles = tuple(vehicles)
