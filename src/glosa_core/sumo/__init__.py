@@ -5,13 +5,16 @@ imports SUMO (``libsumo``, in-process, no sockets; ``netconvert`` from ``eclipse
 only when a simulation is built or run, so importing it needs neither.
 
 * :mod:`glosa_core.sumo.scenario`: generated scenarios (a 1 km approach at 50 km/h into
-  one signalized intersection, fixed-time or actuated, seeded demand).
+  one signalized intersection, fixed-time or actuated, or a corridor of several in
+  series; seeded demand).
 * :mod:`glosa_core.sumo.spat_adapter`: SUMO's signal program as J2735 MovementStates with
   TimeMarks (min, max and likely end times), and their decoding.
 * :mod:`glosa_core.sumo.geometry`: the approach as a MAP IntersectionGeometry, and the
   distance to the stop line from it.
 * :mod:`glosa_core.sumo.advisors`: the advisor protocol and its implementations (no
   advice, the speed limit, glosa_core's GLOSA, the whole application layer).
+* :mod:`glosa_core.sumo.sites`: each signalized intersection of a run: its MAP, its
+  roadside SPaT and the vehicle's decode of it.
 * :mod:`glosa_core.sumo.run`: the loop and the metrics from SUMO's outputs.
 * :mod:`glosa_core.sumo.report`: mean and 95 % interval over seeds, the targets, plots.
 * :mod:`glosa_core.sumo.cli`: ``sumo_eval_main``, the ``glosa-core sumo-eval`` command.
