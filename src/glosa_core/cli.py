@@ -76,6 +76,12 @@ def _parser() -> argparse.ArgumentParser:
         " (the sumo extra; see glosa-core sumo-eval --help)",
         add_help=False,
     )
+    sub.add_parser(
+        "sumo-bound",
+        help="one car across the signal cycle in SUMO against the perfect-information fuel"
+        " bound (the sumo extra; see glosa-core sumo-bound --help)",
+        add_help=False,
+    )
     return parser
 
 
@@ -84,14 +90,19 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     0 on success; 2 for an unusable file or flag (one line on stderr naming it); 130 on
     ^C; a subcommand's own codes otherwise (``demo``: 1 when a story check fails;
-    ``vectors check``: 1 on a failed case; ``sumo-eval``: 3 without SUMO). ``--help``,
-    ``--version`` and argparse's usage errors exit through ``SystemExit`` as usual.
+    ``vectors check``: 1 on a failed case; ``sumo-eval``, ``sumo-bound``: 3 without
+    SUMO). ``--help``, ``--version`` and argparse's usage errors exit through
+    ``SystemExit`` as usual.
     """
     arguments = list(sys.argv[1:] if argv is None else argv)
     if arguments[:1] == ["sumo-eval"]:
         from glosa_core.sumo.cli import sumo_eval_main  # handles its own errors alike
 
         return sumo_eval_main(arguments[1:])
+    if arguments[:1] == ["sumo-bound"]:
+        from glosa_core.sumo.sweep import sumo_bound_main  # handles its own errors alike
+
+        return sumo_bound_main(arguments[1:])
     command = arguments[0] if arguments and not arguments[0].startswith("-") else ""
     prog = f"glosa-core {command}".rstrip()
 

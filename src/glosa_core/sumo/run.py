@@ -176,6 +176,8 @@ class RunConfig:
     ignore_red_light : bool
         Test hook: approach vehicles get a speed mode that does not stop for red lights
         (checks that the violation count can count).
+    extra_sumo_args : tuple of str
+        More of SUMO's options, appended to its command line.
     """
 
     step_length_s: float = 0.5
@@ -187,6 +189,8 @@ class RunConfig:
     glosa_options: GlosaOptions = field(default_factory=GlosaOptions.road)
     band_target: BandTarget = BandTarget.HIGHEST
     ignore_red_light: bool = False
+    extra_sumo_args: tuple[str, ...] = ()
+    """Appended to SUMO's command line (e.g. ``--emission-output``: the bound's sweep)."""
 
     def __post_init__(self) -> None:
         check_range("step_length_s", self.step_length_s, 0.05, 1.0)
@@ -501,7 +505,7 @@ def _sumo_args(files: ScenarioFiles, mode: Mode, config: RunConfig, tripinfo: Pa
         ]  # fmt: skip
     if mode is Mode.SUMO_GLOSA_LIMIT:
         args += ["--device.glosa.max-speedfactor", "1.0"]
-    return args
+    return args + list(config.extra_sumo_args)
 
 
 def _program(sim: object, link_index: int) -> tuple[ProgramPhase, ...]:

@@ -68,6 +68,7 @@ __all__ = [
     "program_xml",
     "queue_scenario",
     "slow_driver_scenario",
+    "sumo_binary",
     "write_scenario",
 ]
 
@@ -171,6 +172,9 @@ class Scenario:
     """Every n-th approach car (ids ending ``n - 1``, ``2n - 1``, ...) cannot or will not
     drive faster than ``slow_driver_max_mps``, advised or not; 0: none."""
     slow_driver_max_mps: float = 8.0
+    first_depart_s: float = 0.0
+    """Departure time of the first vehicle on each road, s (the perfect-information sweep
+    places a single car in the cycle with it)."""
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier():
@@ -187,6 +191,7 @@ class Scenario:
         check_range("cross_flow_vph", self.cross_flow_vph, 1.0, 3600.0 / MIN_HEADWAY_S)
         check_int("slow_driver_every", self.slow_driver_every, 0, 100000)
         check_range("slow_driver_max_mps", self.slow_driver_max_mps, 1.0, 40.0)
+        check_range("first_depart_s", self.first_depart_s, 0.0, 86400.0)
 
     def is_slow_driver(self, vehicle_id: str) -> bool:
         """True for an approach car that does not drive above ``slow_driver_max_mps``.
@@ -309,10 +314,10 @@ class Departure:
 
 
 def _arrivals(
-    rng: random.Random, count: int, flow_vph: float, prefix: str, route: str
+    rng: random.Random, count: int, flow_vph: float, prefix: str, route: str, start_s: float
 ) -> list[Departure]:
     out: list[Departure] = []
-    t = 0.0
+    t = start_s
     mean_gap_s = 3600.0 / flow_vph
     for i in range(count):
         if i > 0:
@@ -347,11 +352,21 @@ def demand(scenario: Scenario, seed: int) -> tuple[Departure, ...]:
     """
     s = check_int("seed", seed, 0, 2**31 - 1)
     main = _arrivals(
-        random.Random(s), scenario.main_vehicles, scenario.main_flow_vph, "m", MAIN_ROUTE
+        random.Random(s),
+        scenario.main_vehicles,
+        scenario.main_flow_vph,
+        "m",
+        MAIN_ROUTE,
+        scenario.first_depart_s,
     )
     # A separate stream for the cross street: changing its count leaves the approach alone.
     cross = _arrivals(
-        random.Random(s + 7919), scenario.cross_vehicles, scenario.cross_flow_vph, "x", CROSS_ROUTE
+        random.Random(s + 7919),
+        scenario.cross_vehicles,
+        scenario.cross_flow_vph,
+        "x",
+        CROSS_ROUTE,
+        scenario.first_depart_s,
     )
     return tuple(sorted(main + cross, key=lambda d: (d.depart_s, d.vehicle_id)))
 
@@ -495,25 +510,31 @@ class ScenarioFiles:
 
 
 def netconvert_binary() -> str:
-    """Path of SUMO's ``netconvert``: ``$SUMO_HOME/bin``, then the ``eclipse-sumo`` package,
-    then ``PATH``. Raises :class:`FileNotFoundError` when none has it."""
+    """Path of SUMO's ``netconvert`` (see :func:`sumo_binary`)."""
+    return sumo_binary("netconvert")
+
+
+def sumo_binary(name: str) -> str:
+    """Path of one of SUMO's programs (``netconvert``, ``emissionsDrivingCycle``, ...):
+    ``$SUMO_HOME/bin``, then the ``eclipse-sumo`` package, then ``PATH``. Raises
+    :class:`FileNotFoundError` when none has it."""
     candidates: list[str] = []
     home = os.environ.get("SUMO_HOME")
     if home:
-        candidates.append(os.path.join(home, "bin", "netconvert"))
+        candidates.append(os.path.join(home, "bin", name))
     try:
         import sumo  # the eclipse-sumo wheel
 
-        candidates.append(os.path.join(str(sumo.SUMO_HOME), "bin", "netconvert"))
+        candidates.append(os.path.join(str(sumo.SUMO_HOME), "bin", name))
     except ImportError:
         pass
-    found = shutil.which("netconvert")
+    found = shutil.which(name)
     if found:
         candidates.append(found)
     for path in candidates:
         if os.path.isfile(path) and os.access(path, os.X_OK):
             return path
-    raise FileNotFoundError("netconvert not found: install the 'sumo' extra (eclipse-sumo)")
+    raise FileNotFoundError(f"{name} not found: install the 'sumo' extra (eclipse-sumo)")
 
 
 def _link_indices(net_file: Path) -> tuple[int, int]:
