@@ -219,12 +219,12 @@ def test_dp_equals_brute_force_on_a_tiny_grid(
     """Property: for any nonnegative fuel table (speed x acceleration), start speed and
     signal timing, the DP's least fuel equals the least fuel over all speed sequences."""
     grid = SpeedGrid(limit_mps=3.0, steps=3, step_s=1.0, accel_mps2=1.0, decel_mps2=2.0)
-    lookup = np.array(rates).reshape(4, 4)  # [k, j + 2], j in -2..1
+    lookup = np.array(rates, dtype=np.float64).reshape(4, 4)  # [k, j + 2], j in -2..1
 
     def model(v: FloatArray, a: FloatArray) -> FloatArray:
         k = np.rint(v).astype(int)
         j = np.rint(a).astype(int)
-        return lookup[k, j + 2]
+        return np.asarray(lookup[k, j + 2], dtype=np.float64)
 
     table = FuelTable.build(grid, model)
     sig = FixedSignal(green_s=green, cycle_s=8.0, offset_s=offset)
@@ -344,3 +344,29 @@ def test_one_car_sweep_compares_like_for_like(tmp_path: Path) -> None:
     assert row.crossing_s is not None
     assert row.stops == 0
     assert 0.5 < row.ratio < 3.0
+
+
+@pytest.mark.parametrize(
+    ("flag", "value"),
+    [
+        ("--grid-steps", "1"),
+        ("--departures", "-5"),
+        ("--after-line-m", "0"),
+        ("--seed", "-1"),
+    ],
+)
+def test_sumo_bound_flags_are_named_and_refused_before_the_run(
+    flag: str, value: str, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from glosa_core._command import EXIT_USAGE
+    from glosa_core.cli import main
+
+    def ran(*_args: object, **_kw: object) -> object:
+        raise AssertionError("sumo-bound ran before refusing its flags")
+
+    monkeypatch.setattr("glosa_core.sumo.sweep.sweep", ran)
+    code = main(["sumo-bound", flag, value])
+    captured = capsys.readouterr()
+    assert code == EXIT_USAGE, captured
+    (line,) = captured.err.splitlines()
+    assert line.startswith(f"glosa-core sumo-bound: {flag} must be "), line

@@ -15,6 +15,9 @@ only when a simulation is built or run, so importing it needs neither.
 * :mod:`glosa_core.sumo.run`: the loop and the metrics from SUMO's outputs.
 * :mod:`glosa_core.sumo.report`: mean and 95 % interval over seeds, the targets, plots.
 * :mod:`glosa_core.sumo.cli`: ``sumo_eval_main``, the ``glosa-core sumo-eval`` command.
+* :mod:`glosa_core.sumo.fuel`, :mod:`glosa_core.sumo.bound`, :mod:`glosa_core.sumo.sweep`:
+  SUMO's fuel model from SUMO, the perfect-information fuel bound (a DP), and the
+  single-car sweep across the cycle, ``glosa-core sumo-bound``.
 
 See ``docs/sumo.md`` for the scenario, the modes, the metric definitions and results.
 """
