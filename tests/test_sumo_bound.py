@@ -4,6 +4,7 @@ table holds it against a libsumo run."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from pathlib import Path
@@ -67,16 +68,10 @@ def test_fuel_linear_in_time_gives_the_least_time() -> None:
     # Red until t = 20 s: at the line (60 m) no earlier than the step that starts at 20 s,
     # then 63 m more at the limit = 13 steps; speed changes are free here (100 m/s²).
     red_first = FixedSignal(green_s=50.0, cycle_s=100.0, offset_s=20.0)
-    r = fuel_bound(dataclass_replace(p, signal=red_first), table, trace=True)
+    r = fuel_bound(dataclasses.replace(p, signal=red_first), table, trace=True)
     assert r.steps == 40 + 13
     assert r.crossing_s is not None
     assert r.crossing_s >= 20.0 + 0.5
-
-
-def dataclass_replace(p: BoundProblem, **changes: object) -> BoundProblem:
-    import dataclasses
-
-    return dataclasses.replace(p, **changes)  # type: ignore[arg-type]
 
 
 def test_always_green_with_a_convex_model_cruises_at_the_limit() -> None:
@@ -154,7 +149,7 @@ def test_bound_never_exceeds_a_feasible_profile(model: object) -> None:
     # The traced profile costs what the bound says (rates evaluated afresh).
     assert profile_fuel_mg(table, p.v0_mps, r.speeds_mps) == pytest.approx(r.fuel_g * 1000.0)
     # A constraint never lowers the bound; without the red the limit is feasible and dearer.
-    free = fuel_bound(dataclass_replace(p, signal=ALWAYS), table)
+    free = fuel_bound(dataclasses.replace(p, signal=ALWAYS), table)
     cruise = (10.0,) * math.ceil(220.0 / 5.0)
     assert free.fuel_g <= r.fuel_g
     assert free.fuel_g * 1000.0 <= profile_fuel_mg(table, p.v0_mps, cruise) + 1e-9
@@ -370,3 +365,12 @@ def test_sumo_bound_flags_are_named_and_refused_before_the_run(
     assert code == EXIT_USAGE, captured
     (line,) = captured.err.splitlines()
     assert line.startswith(f"glosa-core sumo-bound: {flag} must be "), line
+
+
+def test_sweep_refuses_an_actuated_plan(tmp_path: Path) -> None:
+    # The bound needs the signal's future exactly: only fixed-time plans.
+    from glosa_core.sumo.scenario import PlanKind, SignalPlan
+    from glosa_core.sumo.sweep import sweep
+
+    with pytest.raises(InvalidInputError, match="plan"):
+        sweep(SignalPlan(kind=PlanKind.ACTUATED), tmp_path)

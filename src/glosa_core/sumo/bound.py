@@ -245,7 +245,7 @@ def _relax(
     return m, arg
 
 
-_TOGO: dict[int, FloatArray] = {}
+_TOGO: dict[tuple[object, bytes], FloatArray] = {}
 
 
 def _cost_to_go(table: FuelTable, distance: int) -> FloatArray:
@@ -253,7 +253,7 @@ def _cost_to_go(table: FuelTable, distance: int) -> FloatArray:
     # at the limit, with no signal and no clock: a lower bound of the DP's cost to go.
     # d = 0 is unused (inf). Backward over d: a move from (k, d) ends at speed k' and
     # distance d - k'; k' >= d finishes (only at the limit).
-    key = id(table)
+    key = (table.grid, table.step_mg.tobytes())  # the table's content, not its identity
     have = _TOGO.get(key)
     if have is not None and have.shape[1] > distance:
         return have[:, : distance + 1]

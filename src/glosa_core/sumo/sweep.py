@@ -45,6 +45,8 @@ from glosa_core.sumo.scenario import (
     Scenario,
     ScenarioFiles,
     SignalPlan,
+    fixed_40_scenario,
+    fixed_time_scenario,
     write_scenario,
 )
 
@@ -68,13 +70,14 @@ DEFAULT_AFTER_LINE_M: Final = 200.0
 DEFAULT_DEPARTURES_S: Final = tuple(float(t) for t in range(0, 70, 5))
 _DEFAULT_MODES: Final = (Mode.GLOSA_CORE, Mode.NONE, Mode.SUMO_GLOSA_LIMIT)
 _PLANS: Final = {
-    "fixed": SignalPlan(kind=PlanKind.FIXED),
-    "fixed40": SignalPlan(kind=PlanKind.FIXED, green_s=40.0, yellow_s=3.0, red_s=27.0),
+    "fixed": fixed_time_scenario().plan,
+    "fixed40": fixed_40_scenario().plan,
 }
 _CAR: Final = "m0000"
 _MG_PER_G: Final = 1000.0
 _EXIT_NO_SUMO: Final = 3
 _TARGET_RATIO: Final = 1.03  # issue 16: within 3 % of the bound
+_TRACE_MAX_STEPS: Final = 64
 
 
 def single_car_scenario(plan: SignalPlan, depart_s: float, *, name: str = "bound") -> Scenario:
@@ -222,6 +225,7 @@ class SweepRow:
     crossing_s: float | None
     """SUMO time at which the car's front crossed the line (end of that step)."""
     bound_crossing_s: float | None
+    """The bound's crossing time (grids of up to 64 steps; None on finer ones)."""
     travel_s: float
     bound_travel_s: float
 
@@ -252,7 +256,10 @@ def sweep(
     ``sumo``, SUMO's own, or ``no-cutoff``); ``table`` replaces it on the grid (tests).
     """
     check_positive("after_line_m", after_line_m)
+    if plan.kind is not PlanKind.FIXED:
+        raise InvalidInputError("plan", "a fixed-time plan", plan.kind)
     cfg = RunConfig() if config is None else config
+    # run_mode switches to the plan at SUMO time 0, so its green starts at 0, 70, ...
     signal = FixedSignal(green_s=plan.green_s, cycle_s=plan.cycle_s)
     rows: list[SweepRow] = []
     tab = table
@@ -301,7 +308,9 @@ def _one(
         end_m=end_m - x0,
         signal=signal,
     )
-    bound = fuel_bound(problem, table, trace=True)
+    # The traced profile gives the bound's crossing time; its memory grows with the grid
+    # (about 100 MB at 50 steps, 800 MB at 100), so finer grids report the fuel only.
+    bound = fuel_bound(problem, table, trace=table.grid.steps <= _TRACE_MAX_STEPS)
     last = next(i for i, x in enumerate(traj.position_m) if x >= end_m)
     return SweepRow(
         depart_s=depart_s,
