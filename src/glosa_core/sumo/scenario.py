@@ -84,6 +84,7 @@ __all__ = [
     "queue_scenario",
     "signal_sites",
     "slow_driver_scenario",
+    "sumo_binary",
     "write_scenario",
 ]
 
@@ -195,6 +196,9 @@ class Scenario:
     offsets_s: tuple[float, ...] = ()
     """Per signal, when its cycle (the main road's green) starts: seconds after simulation
     time 0, modulo the cycle; empty: all 0."""
+    first_depart_s: float = 0.0
+    """Departure time of the first vehicle on each road, s (the perfect-information sweep
+    places a single car in the cycle with it)."""
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier():
@@ -222,6 +226,7 @@ class Scenario:
             )
         for offset in self.offsets_s:
             check_range("offsets_s", offset, 0.0, self.plan.cycle_s, hi_open=True)
+        check_range("first_depart_s", self.first_depart_s, 0.0, 86400.0)
 
     def offset_s(self, index: int) -> float:
         """When signal ``index`` (0-based) starts its cycle, s (:attr:`offsets_s`).
@@ -476,10 +481,10 @@ class Departure:
 
 
 def _arrivals(
-    rng: random.Random, count: int, flow_vph: float, prefix: str, route: str
+    rng: random.Random, count: int, flow_vph: float, prefix: str, route: str, start_s: float
 ) -> list[Departure]:
     out: list[Departure] = []
-    t = 0.0
+    t = start_s
     mean_gap_s = 3600.0 / flow_vph
     for i in range(count):
         if i > 0:
@@ -514,7 +519,12 @@ def demand(scenario: Scenario, seed: int) -> tuple[Departure, ...]:
     """
     s = check_int("seed", seed, 0, 2**31 - 1)
     main = _arrivals(
-        random.Random(s), scenario.main_vehicles, scenario.main_flow_vph, "m", MAIN_ROUTE
+        random.Random(s),
+        scenario.main_vehicles,
+        scenario.main_flow_vph,
+        "m",
+        MAIN_ROUTE,
+        scenario.first_depart_s,
     )
     # A separate stream for each cross street: changing its count leaves the approach alone.
     cross: list[Departure] = []
@@ -525,6 +535,7 @@ def demand(scenario: Scenario, seed: int) -> tuple[Departure, ...]:
             scenario.cross_flow_vph,
             site.cross_prefix,
             site.cross_route,
+            scenario.first_depart_s,
         )
     return tuple(sorted(main + cross, key=lambda d: (d.depart_s, d.vehicle_id)))
 
@@ -719,25 +730,31 @@ class ScenarioFiles:
 
 
 def netconvert_binary() -> str:
-    """Path of SUMO's ``netconvert``: ``$SUMO_HOME/bin``, then the ``eclipse-sumo`` package,
-    then ``PATH``. Raises :class:`FileNotFoundError` when none has it."""
+    """Path of SUMO's ``netconvert`` (see :func:`sumo_binary`)."""
+    return sumo_binary("netconvert")
+
+
+def sumo_binary(name: str) -> str:
+    """Path of one of SUMO's programs (``netconvert``, ``emissionsDrivingCycle``, ...):
+    ``$SUMO_HOME/bin``, then the ``eclipse-sumo`` package, then ``PATH``. Raises
+    :class:`FileNotFoundError` when none has it."""
     candidates: list[str] = []
     home = os.environ.get("SUMO_HOME")
     if home:
-        candidates.append(os.path.join(home, "bin", "netconvert"))
+        candidates.append(os.path.join(home, "bin", name))
     try:
         import sumo  # the eclipse-sumo wheel
 
-        candidates.append(os.path.join(str(sumo.SUMO_HOME), "bin", "netconvert"))
+        candidates.append(os.path.join(str(sumo.SUMO_HOME), "bin", name))
     except ImportError:
         pass
-    found = shutil.which("netconvert")
+    found = shutil.which(name)
     if found:
         candidates.append(found)
     for path in candidates:
         if os.path.isfile(path) and os.access(path, os.X_OK):
             return path
-    raise FileNotFoundError("netconvert not found: install the 'sumo' extra (eclipse-sumo)")
+    raise FileNotFoundError(f"{name} not found: install the 'sumo' extra (eclipse-sumo)")
 
 
 def _link_indices(net_file: Path, site: SignalSite) -> tuple[int, int]:
