@@ -38,6 +38,7 @@ from glosa_core.app import AppConfig, AppState, Fix, PreparedMap, ReceivedSpat, 
 from glosa_core.errors import InvalidInputError
 from glosa_core.follow import NOT_OBSERVED, FollowMemory, follow_update, planning_limit_mps
 from glosa_core.glosa import GlosaOptions, SpeedAdvice, glosa_advice
+from glosa_core.profile import profile_for_advice, profile_speed_at_time
 from glosa_core.signal import SignalColor
 from glosa_core.sumo.spat_adapter import DecodedEvent, SignalTiming
 
@@ -69,6 +70,10 @@ class BandTarget(enum.Enum):
     """The band speed closest to the current speed: the smallest change."""
     HIGHEST = "highest"
     """The band's maximum (never above the limit): the earliest arrival in green."""
+    PROFILE = "profile"
+    """The speed profile for automated vehicles (:func:`glosa_core.profile.profile_for_advice`):
+    arrive when the band's maximum would, crossing the line at the highest speed it can;
+    the target is the profile's speed one step ahead, replanned every step."""
 
 
 @final
@@ -322,7 +327,10 @@ class GlosaCoreAdvisor:
         Watch whether each driver follows (needs the observation's ``time_s``).
     target : BandTarget
         Which speed of the band (default :attr:`BandTarget.HIGHEST`; ``docs/sumo.md``
-        compares the two).
+        compares them), or :attr:`BandTarget.PROFILE`, the speed profile.
+    step_s : float
+        The loop's step, s: with :attr:`BandTarget.PROFILE` the target is the profile's
+        speed this far ahead (the loop's rate limits are the profile's rates).
 
     Examples
     --------
@@ -336,6 +344,8 @@ class GlosaCoreAdvisor:
     13.9
     >>> 11.0 < GlosaCoreAdvisor(target=BandTarget.CLOSEST_TO_CURRENT).advise(obs) < 13.9
     True
+    >>> GlosaCoreAdvisor(target=BandTarget.PROFILE).advise(obs)  # 0.5 s at 1 m/s^2
+    11.5
     """
 
     range_m: float = DEFAULT_RANGE_M
@@ -344,12 +354,14 @@ class GlosaCoreAdvisor:
     target: BandTarget = BandTarget.HIGHEST
     name: str = "glosa_core"
     follow_check: bool = True
+    step_s: float = 0.5
     follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
     """Per vehicle: its follow memory and the lower band edge shown at the last step."""
 
     def __post_init__(self) -> None:
         check_positive("range_m", self.range_m)
         check_nonnegative("margin_s", self.margin_s)
+        check_positive("step_s", self.step_s)
         if not isinstance(self.options, GlosaOptions):
             raise InvalidInputError("options", "a GlosaOptions", self.options)
         if not isinstance(self.target, BandTarget):
@@ -375,11 +387,26 @@ class GlosaCoreAdvisor:
             if self.follow_check and observation.time_s is not None:
                 self.follow[vid] = (memory, None)
             return None
+        shown_min = advice.min_speed_mps
+        target = advice.advised_speed_mps
+        if self.target is BandTarget.PROFILE:
+            v_lim = observation.speed_limit_mps if limit is None else limit
+            profile = profile_for_advice(
+                advice,
+                observation.distance_m,
+                observation.speed_mps,
+                speed_limit_mps=min(v_lim, observation.speed_limit_mps),
+                options=self.options,
+            )
+            if profile is not None:
+                # A profile cruises below the band to cross faster: that is following.
+                shown_min = min(shown_min, profile.cruise_speed_mps)
+                target = profile_speed_at_time(profile, self.step_s)
         if self.follow_check and observation.time_s is not None:
-            self.follow[vid] = (memory, advice.min_speed_mps)
-        if self.target is BandTarget.HIGHEST:
-            return advice.advised_speed_mps
-        return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
+            self.follow[vid] = (memory, shown_min)
+        if self.target is BandTarget.CLOSEST_TO_CURRENT:
+            return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
+        return target
 
 
 @final

@@ -147,6 +147,8 @@ class Mode(enum.Enum):
     GLOSA_CORE = "glosa_core"
     SPEED_LIMIT = "speed-limit"
     GLOSA_CORE_APP = "glosa_core-app"
+    GLOSA_CORE_PROFILE = "glosa_core-profile"
+    """glosa_core's advisor driving the speed profile (:attr:`BandTarget.PROFILE`)."""
 
 
 @final
@@ -303,6 +305,16 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
             margin_s=config.margin_s,
             options=config.glosa_options,
             target=config.band_target,
+            step_s=config.step_length_s,
+        )
+    if mode is Mode.GLOSA_CORE_PROFILE:
+        return GlosaCoreAdvisor(
+            range_m=config.range_m,
+            margin_s=config.margin_s,
+            options=config.glosa_options,
+            target=BandTarget.PROFILE,
+            name=Mode.GLOSA_CORE_PROFILE.value,
+            step_s=config.step_length_s,
         )
     return None
 
@@ -709,7 +721,14 @@ def run_mode(
         limit_mps = lane_limit_mps if map_limit is None else map_limit
         phases = _program(sim, link_index)
         advised = (
-            mode in (Mode.GLOSA_CORE, Mode.SPEED_LIMIT, Mode.GLOSA_CORE_APP, Mode.SUMO_GLOSA_LIMIT)
+            mode
+            in (
+                Mode.GLOSA_CORE,
+                Mode.GLOSA_CORE_PROFILE,
+                Mode.SPEED_LIMIT,
+                Mode.GLOSA_CORE_APP,
+                Mode.SUMO_GLOSA_LIMIT,
+            )
             or advisor is not None
         )
         obu = isinstance(adv, ApplicationLayerAdvisor)
