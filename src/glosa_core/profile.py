@@ -1,4 +1,4 @@
-"""A speed profile to follow, for automated vehicles (``docs/algorithms.md``, rows P1..P5).
+"""A speed profile to follow, for automated vehicles (``docs/algorithms.md``, rows G20..G20e).
 
 The band of :mod:`glosa_core.glosa` is for a driver: one speed to hold until the line.
 A car that slowed for a green then crosses the line slowly and speeds up after it. The
@@ -21,11 +21,11 @@ v_lim`` it can. It is piecewise-constant acceleration, at most three segments:
 Covering ``d`` in exactly ``T``, with ``r`` the rate of segment 1 and ``s = +1`` when
 slowing down, ``-1`` when speeding up::
 
-    d = u T + s (v - u)^2 / (2 r) + (w - u)^2 / (2 A)          (P1)
-    t_c = T - |v - u| / r - (w - u) / A >= 0                    (P2)
+    d = u T + s (v - u)^2 / (2 r) + (w - u)^2 / (2 A)          (D)
+    t_c = T - |v - u| / r - (w - u) / A >= 0                    (C)
 
 (each speed change adds or removes a triangle over the line ``u T``). The distance of
-(P1) grows with ``u`` wherever ``t_c >= 0`` (its derivative in ``u`` is ``t_c``) and with
+(D) grows with ``u`` wherever ``t_c >= 0`` (its derivative in ``u`` is ``t_c``) and with
 ``w``, so the highest ``w`` is found by bisection on ``w`` and the cruise speed for it in
 closed form. Pure: times are seconds from now, arguments in, result out.
 """
@@ -62,28 +62,28 @@ _BISECTIONS: Final = 100
 
 @enum.unique
 class ProfileReason(enum.Enum):
-    """What a :class:`SpeedProfile` is (rows P1..P5 of ``docs/algorithms.md``)."""
+    """What a :class:`SpeedProfile` is (rows G20..G20e of ``docs/algorithms.md``)."""
 
     ACCELERATE_TO_LINE = "accelerate-to-line"
-    """P1: reaches the line at the target time, speeding up to it (``line_speed_mps >
+    """G20: reaches the line at the target time, speeding up to it (``line_speed_mps >
     cruise_speed_mps``)."""
     HOLD_TO_LINE = "hold-to-line"
-    """P2: reaches the line at the target time holding its cruise speed (no room to
+    """G20b: reaches the line at the target time holding its cruise speed (no room to
     speed up before the line: the cruise speed is the limit or the minimum advisory
     speed, or the target is the fastest arrival)."""
     LIMIT_ARRIVES_LATER = "limit-arrives-later"
-    """P3: the target time is earlier than the fastest arrival: change to the limit and
+    """G20c: the target time is earlier than the fastest arrival: change to the limit and
     hold it; arrives later than asked (``arrival_s > target_arrival_s``)."""
     SLOWEST_ARRIVES_EARLIER = "slowest-arrives-earlier"
-    """P4: even the minimum advisory speed reaches the line before the target time:
+    """G20d: even the minimum advisory speed reaches the line before the target time:
     change to it and hold it; arrives earlier than asked."""
     ADVISED_SPEED_HELD = "advised-speed-held"
-    """P5 (:func:`profile_for_advice` only): no exact profile for the advice's arrival
+    """G20e (:func:`profile_for_advice` only): no exact profile for the advice's arrival
     time: the advised speed, changed to and held, as the band advises it."""
 
     @property
     def is_exact(self) -> bool:
-        """True when the profile reaches the line at the target time (P1, P2)."""
+        """True when the profile reaches the line at the target time (G20, G20b)."""
         return self in (ProfileReason.ACCELERATE_TO_LINE, ProfileReason.HOLD_TO_LINE)
 
 
@@ -157,7 +157,7 @@ class SpeedProfile:
         ``w``, the target speed: the speed at the stop line, m/s, ``<= v_lim``.
     accelerate_from_m : float
         Distance to the line where the final speeding-up from ``u`` to ``w`` at ``A``
-        starts, m (0 when there is none: P2..P5).
+        starts, m (0 when there is none: G20b..G20e).
     target_arrival_s : float
         The arrival time asked for, s from now.
     arrival_s : float
@@ -263,13 +263,13 @@ def _hold(
 
 
 def _cruise_time(v: float, u: float, w: float, t: float, a: float, b: float) -> float:
-    # (P2): the time left for the cruise.
+    # (C): the time left for the cruise.
     first = (v - u) / b if u <= v else (u - v) / a
     return t - first - (w - u) / a
 
 
 def _distance(v: float, u: float, w: float, t: float, a: float, b: float) -> float:
-    # (P1): the distance covered in t by change to u, cruise, speed up to w.
+    # (D): the distance covered in t by change to u, cruise, speed up to w.
     first = (v - u) * (v - u) / (2.0 * b) if u <= v else -(u - v) * (u - v) / (2.0 * a)
     return u * t + first + (w - u) * (w - u) / (2.0 * a)
 
@@ -285,10 +285,10 @@ def _lowest_cruise(v: float, w: float, t: float, a: float, b: float, v_min: floa
 
 
 def _cruise_for(d: float, v: float, w: float, t: float, a: float, b: float, lo: float) -> float:
-    # The cruise speed u in [lo, w] whose distance (P1) is d (it grows with u there).
+    # The cruise speed u in [lo, w] whose distance (D) is d (it grows with u there).
     if lo < v and (v >= w or _distance(v, v, w, t, a, b) >= d):
         # Slowing down to u <= v: u^2 (a + b) / (2ab) + u (t - v/b - w/a)
-        # + v^2/(2b) + w^2/(2a) - d = 0, the larger root (where (P1) grows), in the form
+        # + v^2/(2b) + w^2/(2a) - d = 0, the larger root (where (D) grows), in the form
         # without cancellation (the product of the roots is qc / qa).
         qa = (a + b) / (2.0 * a * b)
         qb = t - v / b - w / a
@@ -299,7 +299,7 @@ def _cruise_for(d: float, v: float, w: float, t: float, a: float, b: float, lo: 
         else:
             u = -2.0 * qc / (qb + disc) if qb + disc > 0.0 else 0.0
         return min(max(u, lo), min(v, w))
-    # Speeding up to u > v: the squares cancel, (P1) is
+    # Speeding up to u > v: the squares cancel, (D) is
     # u (t - (w - v) / a) + (w^2 - v^2) / (2a), linear in u.
     lo = max(lo, v)
     den = t - (w - v) / a
@@ -412,8 +412,8 @@ def speed_profile(
     Returns
     -------
     SpeedProfile
-        P1 or P2 when the line can be reached at ``arrival_s``; else P3 (too early: the
-        limit, arriving later) or P4 (too late: the minimum advisory speed, arriving
+        G20 or G20b when the line can be reached at ``arrival_s``; else G20c (too early: the
+        limit, arriving later) or G20d (too late: the minimum advisory speed, arriving
         earlier). The times of an exact profile are within
         :data:`PROFILE_TIME_TOLERANCE_S`, its end within
         :data:`PROFILE_DISTANCE_TOLERANCE_M` of the line.
@@ -456,9 +456,9 @@ def profile_for_advice(
 
     The target time is the arrival time of ``advised_speed_mps`` from ``speed_mps``: with
     the speed change at ``A``/``B`` (``options.use_acceleration``), else at constant
-    speed. Where no exact profile exists (P3, P4: only with the constant-speed band, or
+    speed. Where no exact profile exists (G20c, G20d: only with the constant-speed band, or
     other options than the advice's), the advised speed changed to and held
-    (P5, ``ADVISED_SPEED_HELD``). ``None`` without a band. Arguments as for
+    (G20e, ``ADVISED_SPEED_HELD``). ``None`` without a band. Arguments as for
     :func:`speed_profile`, and the same ``options`` as the advice's.
 
     Examples
