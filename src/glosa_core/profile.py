@@ -449,6 +449,7 @@ def profile_for_advice(
     *,
     speed_limit_mps: float,
     options: GlosaOptions | None = None,
+    profile_options: GlosaOptions | None = None,
 ) -> SpeedProfile | None:
     """The profile for a :class:`~glosa_core.glosa.SpeedAdvice`: it reaches the line
     when the advised speed would (the earliest arrival in the arrival window, rows
@@ -457,9 +458,11 @@ def profile_for_advice(
     The target time is the arrival time of ``advised_speed_mps`` from ``speed_mps``: with
     the speed change at ``A``/``B`` (``options.use_acceleration``), else at constant
     speed. Where no exact profile exists (G20c, G20d: only with the constant-speed band, or
-    other options than the advice's), the advised speed changed to and held
-    (G20e, ``ADVISED_SPEED_HELD``). ``None`` without a band. Arguments as for
-    :func:`speed_profile`, and the same ``options`` as the advice's.
+    other rates than the advice's), the advised speed changed to and held at the advice's
+    rates (G20e, ``ADVISED_SPEED_HELD``). ``None`` without a band. Arguments as for
+    :func:`speed_profile`; ``options`` the advice's (they give the arrival time);
+    ``profile_options`` the profile's rates and minimum speed where they differ (say a
+    gentler deceleration an automated vehicle holds; default ``options``).
 
     Examples
     --------
@@ -478,6 +481,7 @@ def profile_for_advice(
     v = check_nonnegative("speed_mps", speed_mps)
     v_lim = check_positive("speed_limit_mps", speed_limit_mps)
     opt = GlosaOptions.road() if options is None else _check_options(options)
+    own = opt if profile_options is None else _check_options(profile_options)
     target = advice.advised_speed_mps
     if target is None:
         return None
@@ -485,7 +489,7 @@ def profile_for_advice(
     t = arrival_time_s(d, v, target, a, b) if opt.use_acceleration else d / target
     if t == math.inf:
         return None
-    profile = _profile(d, v, t, v_lim, a, b, opt.min_advisory_speed_mps)
+    profile = _profile(d, v, t, v_lim, own.accel_mps2, own.decel_mps2, own.min_advisory_speed_mps)
     if profile.reason.is_exact:
         return profile
     return _hold(d, v, target, a, b, t, ProfileReason.ADVISED_SPEED_HELD)

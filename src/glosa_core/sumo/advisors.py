@@ -29,6 +29,7 @@ SUMO's own GLOSA device is not an advisor here: SUMO applies it inside the simul
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 from dataclasses import dataclass, field
 from typing import Final, Protocol, final
@@ -38,7 +39,7 @@ from glosa_core.app import AppConfig, AppState, Fix, PreparedMap, ReceivedSpat, 
 from glosa_core.errors import InvalidInputError
 from glosa_core.follow import NOT_OBSERVED, FollowMemory, follow_update, planning_limit_mps
 from glosa_core.glosa import GlosaOptions, SpeedAdvice, glosa_advice
-from glosa_core.profile import profile_for_advice, profile_speed_at_time
+from glosa_core.profile import SpeedProfile, profile_for_advice, profile_speed_at_time
 from glosa_core.signal import SignalColor
 from glosa_core.sumo.spat_adapter import DecodedEvent, SignalTiming
 
@@ -331,6 +332,11 @@ class GlosaCoreAdvisor:
     step_s : float
         The loop's step, s: with :attr:`BandTarget.PROFILE` the target is the profile's
         speed this far ahead (the loop's rate limits are the profile's rates).
+    profile_decels_mps2 : tuple of float
+        With :attr:`BandTarget.PROFILE`: decelerations of the profile to try first, in
+        order (gentlest first: less braking); where none meets the advice's arrival time,
+        the options' own, and where that cannot either, the advised speed. Default
+        ``()``: the options' deceleration only.
 
     Examples
     --------
@@ -355,6 +361,7 @@ class GlosaCoreAdvisor:
     name: str = "glosa_core"
     follow_check: bool = True
     step_s: float = 0.5
+    profile_decels_mps2: tuple[float, ...] = ()
     follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
     """Per vehicle: its follow memory and the lower band edge shown at the last step."""
 
@@ -362,10 +369,39 @@ class GlosaCoreAdvisor:
         check_positive("range_m", self.range_m)
         check_nonnegative("margin_s", self.margin_s)
         check_positive("step_s", self.step_s)
+        if not isinstance(self.profile_decels_mps2, tuple):
+            raise InvalidInputError(
+                "profile_decels_mps2", "a tuple of floats", self.profile_decels_mps2
+            )
+        for i, b in enumerate(self.profile_decels_mps2):
+            check_positive(f"profile_decels_mps2[{i}]", b)
         if not isinstance(self.options, GlosaOptions):
             raise InvalidInputError("options", "a GlosaOptions", self.options)
         if not isinstance(self.target, BandTarget):
             raise InvalidInputError("target", "a BandTarget", self.target)
+
+    def _profile(
+        self, advice: SpeedAdvice, obs: VehicleObservation, limit_mps: float
+    ) -> SpeedProfile | None:
+        # The exact profile for the advice's arrival time with the gentlest deceleration
+        # that meets it (profile_decels_mps2 in order, then the options' own); None: no
+        # exact profile, drive the band's advised speed.
+        tries: list[GlosaOptions | None] = [
+            dataclasses.replace(self.options, decel_mps2=b) for b in self.profile_decels_mps2
+        ]
+        tries.append(None)
+        for rates in tries:
+            profile = profile_for_advice(
+                advice,
+                obs.distance_m,
+                obs.speed_mps,
+                speed_limit_mps=limit_mps,
+                options=self.options,
+                profile_options=rates,
+            )
+            if profile is not None and profile.reason.is_exact:
+                return profile
+        return None
 
     def advise(self, observation: VehicleObservation) -> float | None:
         """The target speed of the band, m/s, or ``None`` without a band or out of range."""
@@ -391,13 +427,7 @@ class GlosaCoreAdvisor:
         target = advice.advised_speed_mps
         if self.target is BandTarget.PROFILE:
             v_lim = observation.speed_limit_mps if limit is None else limit
-            profile = profile_for_advice(
-                advice,
-                observation.distance_m,
-                observation.speed_mps,
-                speed_limit_mps=min(v_lim, observation.speed_limit_mps),
-                options=self.options,
-            )
+            profile = self._profile(advice, observation, min(v_lim, observation.speed_limit_mps))
             if profile is not None:
                 # A profile cruises below the band to cross faster: that is following.
                 shown_min = min(shown_min, profile.cruise_speed_mps)
