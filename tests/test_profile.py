@@ -360,3 +360,31 @@ def test_property_only_invalid_input_error_escapes(
     except InvalidInputError:
         return
     assert isinstance(p, SpeedProfile)
+
+
+def test_profile_options_change_the_rates_not_the_arrival_time() -> None:
+    # The arrival time is the advice's (its own rates); the profile brakes at 0.3 m/s².
+    opt = GlosaOptions.road()
+    gentle = GlosaOptions(decel_mps2=0.3)
+    a = glosa_advice(
+        SignalColor.RED,
+        400.0,
+        13.9,
+        speed_limit_mps=13.9,
+        min_end_s=30.0,
+        max_end_s=30.0,
+        green_s=30.0,
+        options=opt,
+    )
+    p = profile_for_advice(a, 400.0, 13.9, speed_limit_mps=13.9, options=opt)
+    q = profile_for_advice(
+        a, 400.0, 13.9, speed_limit_mps=13.9, options=opt, profile_options=gentle
+    )
+    assert p is not None
+    assert q is not None
+    assert q.reason is ProfileReason.ACCELERATE_TO_LINE
+    assert q.target_arrival_s == p.target_arrival_s == pytest.approx(31.0)
+    assert q.segments[0].accel_mps2 == -0.3
+    assert p.segments[0].accel_mps2 == -1.5
+    # Braking later and more gently, it must cruise slower to lose the same time.
+    assert q.cruise_speed_mps < p.cruise_speed_mps

@@ -105,6 +105,7 @@ __all__ = [
     "APPLY_DECEL_MPS2",
     "DEFAULT_START_UNIX_S",
     "HALT_SPEED_MPS",
+    "PROFILE_DECELS_MPS2",
     "SPEEDING_TOLERANCE_MPS",
     "Mode",
     "RunConfig",
@@ -133,6 +134,9 @@ SPEEDING_TOLERANCE_MPS: Final = 0.01  # numerical slack only: 0.036 km/h
 _MG_PER_G: Final = 1000.0
 _UNDER_ADVICE_S: Final = 2.0  # a crossing this soon after an advised target is the advice's
 _SPEED_MODE_IGNORE_RED: Final = 7  # safe speed, max accel and decel; no junction checks
+# The profile mode brakes as gently as the arrival time allows (chosen from the loop,
+# docs/sumo.md "Speed profile for automated vehicles"); then the options' own 1.5 m/s².
+PROFILE_DECELS_MPS2: Final = (0.3, 0.5, 1.0)
 
 
 @enum.unique
@@ -315,6 +319,7 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
             target=BandTarget.PROFILE,
             name=Mode.GLOSA_CORE_PROFILE.value,
             step_s=config.step_length_s,
+            profile_decels_mps2=PROFILE_DECELS_MPS2,
         )
     return None
 
