@@ -52,6 +52,7 @@ __all__ = [
     "GlosaCoreAdvisor",
     "NoAdvice",
     "ObuInputs",
+    "ProfileLineSpeed",
     "SpeedLimitAdvisor",
     "VehicleObservation",
     "glosa_core_advice",
@@ -75,6 +76,20 @@ class BandTarget(enum.Enum):
     """The speed profile for automated vehicles (:func:`glosa_core.profile.profile_for_advice`):
     arrive when the band's maximum would, crossing the line at the highest speed it can;
     the target is the profile's speed one step ahead, replanned every step."""
+
+
+@enum.unique
+class ProfileLineSpeed(enum.Enum):
+    """How fast the profile (:attr:`BandTarget.PROFILE`) may cross the stop line."""
+
+    LIMIT = "limit"
+    """The highest speed it can reach, up to the limit."""
+    ADVISED_WITH_QUEUE = "advised-with-queue"
+    """No faster than the band's advised speed while the roadside reports a queue (the
+    car must not close on the discharging queue), else up to the limit."""
+    ADVISED = "advised"
+    """Never faster than the band's advised speed: the profile only brakes more gently
+    than the band's car, and makes the time up before the line."""
 
 
 @final
@@ -337,6 +352,9 @@ class GlosaCoreAdvisor:
         order (gentlest first: less braking); where none meets the advice's arrival time,
         the options' own, and where that cannot either, the advised speed. Default
         ``()``: the options' deceleration only.
+    profile_line_speed : ProfileLineSpeed
+        With :attr:`BandTarget.PROFILE`: how fast the profile may cross the line (default
+        :attr:`ProfileLineSpeed.LIMIT`).
 
     Examples
     --------
@@ -362,6 +380,7 @@ class GlosaCoreAdvisor:
     follow_check: bool = True
     step_s: float = 0.5
     profile_decels_mps2: tuple[float, ...] = ()
+    profile_line_speed: ProfileLineSpeed = ProfileLineSpeed.LIMIT
     follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
     """Per vehicle: its follow memory and the lower band edge shown at the last step."""
 
@@ -375,6 +394,10 @@ class GlosaCoreAdvisor:
             )
         for i, b in enumerate(self.profile_decels_mps2):
             check_positive(f"profile_decels_mps2[{i}]", b)
+        if not isinstance(self.profile_line_speed, ProfileLineSpeed):
+            raise InvalidInputError(
+                "profile_line_speed", "a ProfileLineSpeed", self.profile_line_speed
+            )
         if not isinstance(self.options, GlosaOptions):
             raise InvalidInputError("options", "a GlosaOptions", self.options)
         if not isinstance(self.target, BandTarget):
@@ -426,8 +449,18 @@ class GlosaCoreAdvisor:
         shown_min = advice.min_speed_mps
         target = advice.advised_speed_mps
         if self.target is BandTarget.PROFILE:
-            v_lim = observation.speed_limit_mps if limit is None else limit
-            profile = self._profile(advice, observation, min(v_lim, observation.speed_limit_mps))
+            v_lim = min(
+                observation.speed_limit_mps if limit is None else limit, observation.speed_limit_mps
+            )
+            timing = observation.timing
+            queue = None if timing is None else timing.queue_length_m
+            cap = self.profile_line_speed
+            if cap is ProfileLineSpeed.ADVISED or (
+                cap is ProfileLineSpeed.ADVISED_WITH_QUEUE and queue is not None and queue > 0.0
+            ):
+                assert target is not None  # a band has its advised speed
+                v_lim = min(v_lim, target)
+            profile = self._profile(advice, observation, v_lim)
             if profile is not None:
                 # A profile cruises below the band to cross faster: that is following.
                 shown_min = min(shown_min, profile.cruise_speed_mps)

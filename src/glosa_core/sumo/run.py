@@ -73,6 +73,7 @@ from glosa_core.sumo.advisors import (
     GlosaCoreAdvisor,
     NoAdvice,
     ObuInputs,
+    ProfileLineSpeed,
     SpeedLimitAdvisor,
     VehicleObservation,
 )
@@ -106,6 +107,7 @@ __all__ = [
     "DEFAULT_START_UNIX_S",
     "HALT_SPEED_MPS",
     "PROFILE_DECELS_MPS2",
+    "PROFILE_LINE_SPEED",
     "SPEEDING_TOLERANCE_MPS",
     "Mode",
     "RunConfig",
@@ -134,9 +136,11 @@ SPEEDING_TOLERANCE_MPS: Final = 0.01  # numerical slack only: 0.036 km/h
 _MG_PER_G: Final = 1000.0
 _UNDER_ADVICE_S: Final = 2.0  # a crossing this soon after an advised target is the advice's
 _SPEED_MODE_IGNORE_RED: Final = 7  # safe speed, max accel and decel; no junction checks
-# The profile mode brakes as gently as the arrival time allows (chosen from the loop,
-# docs/sumo.md "Speed profile for automated vehicles"); then the options' own 1.5 m/s².
-PROFILE_DECELS_MPS2: Final = (0.3, 0.5, 1.0)
+# The profile brakes at 0.3 m/s² where that meets the arrival time, else at the options'
+# 1.5 m/s², and crosses no faster than the band while a queue is reported (chosen from
+# the loop: docs/sumo.md, "Speed profile for automated vehicles").
+PROFILE_DECELS_MPS2: Final = (0.3,)
+PROFILE_LINE_SPEED: Final = ProfileLineSpeed.ADVISED_WITH_QUEUE
 
 
 @enum.unique
@@ -310,6 +314,8 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
             options=config.glosa_options,
             target=config.band_target,
             step_s=config.step_length_s,
+            profile_decels_mps2=PROFILE_DECELS_MPS2,
+            profile_line_speed=PROFILE_LINE_SPEED,
         )
     if mode is Mode.GLOSA_CORE_PROFILE:
         return GlosaCoreAdvisor(
@@ -320,6 +326,7 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
             name=Mode.GLOSA_CORE_PROFILE.value,
             step_s=config.step_length_s,
             profile_decels_mps2=PROFILE_DECELS_MPS2,
+            profile_line_speed=PROFILE_LINE_SPEED,
         )
     return None
 
