@@ -1,0 +1,108 @@
+"""Variants of the speed profile in the SUMO loop (docs/sumo.md, "Speed profile for
+automated vehicles"): SUMO's device held to the limit, glosa_core's band, and the profile
+with several decelerations and line-speed caps, on the same scenarios and seeds.
+
+    PYTHONPATH=src python benchmarks/sumo_profile_variants.py \\
+        --scenario fixed fixed40 actuated queue900 --seeds 1 2 --vehicles 60
+
+Prints one row per run and the means per scenario and variant (fuel g/car, within the
+advice range and after the line, stops, yellow crossings, red violations, cars above the
+limit, travel time). Needs the ``sumo`` extra.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import tempfile
+from pathlib import Path
+
+from glosa_core.sumo.advisors import Advisor, BandTarget, GlosaCoreAdvisor, ProfileLineSpeed
+from glosa_core.sumo.cli import _scenarios
+from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
+from glosa_core.sumo.scenario import write_scenario
+
+_L, _Q = ProfileLineSpeed.LIMIT, ProfileLineSpeed.ADVISED_WITH_QUEUE
+
+
+def _profile(name: str, decels: tuple[float, ...], cap: ProfileLineSpeed) -> GlosaCoreAdvisor:
+    return GlosaCoreAdvisor(
+        target=BandTarget.PROFILE, profile_decels_mps2=decels, profile_line_speed=cap, name=name
+    )
+
+
+def _variants() -> list[tuple[str, Mode, Advisor | None]]:
+    # (name, mode, advisor; None: the mode's own)
+    return [
+        ("device@limit", Mode.SUMO_GLOSA_LIMIT, None),
+        ("band", Mode.GLOSA_CORE, None),
+        ("profile b1.5 limit", Mode.GLOSA_CORE, _profile("profile b1.5 limit", (), _L)),
+        ("profile b0.2 limit", Mode.GLOSA_CORE, _profile("profile b0.2 limit", (0.2,), _L)),
+        ("profile b0.3 limit", Mode.GLOSA_CORE, _profile("profile b0.3 limit", (0.3,), _L)),
+        ("profile b0.5 limit", Mode.GLOSA_CORE, _profile("profile b0.5 limit", (0.5,), _L)),
+        ("profile b0.3 queue", Mode.GLOSA_CORE, _profile("profile b0.3 queue", (0.3,), _Q)),
+        (
+            "profile b0.3 advised",
+            Mode.GLOSA_CORE,
+            _profile("profile b0.3 advised", (0.3,), ProfileLineSpeed.ADVISED),
+        ),
+    ]
+
+
+def _row(name: str, m: RunMetrics) -> str:
+    return (
+        f"{m.scenario:9} {name:22} {m.seed:>4} {m.fuel_per_car_g:7.2f} "
+        f"{m.fuel_in_range_per_car_g or 0.0:7.2f} {m.fuel_after_line_per_car_g or 0.0:7.2f} "
+        f"{m.stops_total:5} {m.advised_yellow_crossings:3}/{m.yellow_crossings:<3} "
+        f"{m.red_light_violations:3} {m.cars_above_limit:4} {m.mean_travel_time_s:7.1f}"
+    )
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--scenario", nargs="+", default=["fixed", "fixed40", "actuated", "queue900"])
+    p.add_argument("--seeds", nargs="+", type=int, default=[1, 2])
+    p.add_argument("--vehicles", type=int, default=60)
+    p.add_argument("--only", nargs="*", default=None, help="variant names to run")
+    args = p.parse_args()
+    variants = [v for v in _variants() if args.only is None or v[0] in args.only]
+    header = (
+        "scenario  variant                seed    fuel   range   after stops yel(adv/all) "
+        "red >lim travel"
+    )
+    print(header)
+    rows: dict[tuple[str, str], list[RunMetrics]] = {}
+    config = RunConfig()
+    with tempfile.TemporaryDirectory(prefix="glosa-profile-") as tmp:
+        for scenario in _scenarios(args.scenario, args.vehicles):
+            for seed in args.seeds:
+                files = write_scenario(scenario, seed, Path(tmp))
+                for name, mode, advisor in variants:
+                    m = run_mode(files, mode, config, advisor=advisor).metrics
+                    rows.setdefault((m.scenario, name), []).append(m)
+                    print(_row(name, m), flush=True)
+    print()
+    print("means " + header)
+    for (_, name), ms in rows.items():
+        # Fuel and travel time: means over the seeds; counts: sums; "seed": the runs.
+        mean = dataclasses.replace(
+            ms[0],
+            seed=len(ms),
+            fuel_per_car_g=statistics.fmean(x.fuel_per_car_g for x in ms),
+            fuel_in_range_per_car_g=statistics.fmean(x.fuel_in_range_per_car_g or 0.0 for x in ms),
+            fuel_after_line_per_car_g=statistics.fmean(
+                x.fuel_after_line_per_car_g or 0.0 for x in ms
+            ),
+            stops_total=sum(x.stops_total for x in ms),
+            advised_yellow_crossings=sum(x.advised_yellow_crossings for x in ms),
+            yellow_crossings=sum(x.yellow_crossings for x in ms),
+            red_light_violations=sum(x.red_light_violations for x in ms),
+            cars_above_limit=sum(x.cars_above_limit for x in ms),
+            mean_travel_time_s=statistics.fmean(x.mean_travel_time_s for x in ms),
+        )
+        print("      " + _row(name, mean))
+
+
+if __name__ == "__main__":
+    main()
