@@ -464,7 +464,10 @@ class GlosaCoreAdvisor:
             if profile is not None:
                 # A profile cruises below the band to cross faster: that is following.
                 shown_min = min(shown_min, profile.cruise_speed_mps)
-                target = profile_speed_at_time(profile, self.step_s)
+                # Never above the limit, even for a car that drives faster (it slows).
+                target = min(
+                    profile_speed_at_time(profile, self.step_s), observation.speed_limit_mps
+                )
         if self.follow_check and observation.time_s is not None:
             self.follow[vid] = (memory, shown_min)
         if self.target is BandTarget.CLOSEST_TO_CURRENT:
