@@ -37,10 +37,23 @@ def _variants() -> list[tuple[str, Mode, Advisor | None]]:
     return [
         ("device@limit", Mode.SUMO_GLOSA_LIMIT, None),
         ("band", Mode.GLOSA_CORE, None),
+        (
+            "profile b0.3 band-queue",
+            Mode.GLOSA_CORE,
+            _profile("profile b0.3 band-queue", (0.3,), ProfileLineSpeed.BAND_WITH_QUEUE),
+        ),
         ("profile b1.5 limit", Mode.GLOSA_CORE, _profile("profile b1.5 limit", (), _L)),
-        ("profile b0.2 limit", Mode.GLOSA_CORE, _profile("profile b0.2 limit", (0.2,), _L)),
+        (
+            "profile b0.2-1.0 limit",
+            Mode.GLOSA_CORE,
+            _profile("profile b0.2-1.0 limit", (0.2, 0.3, 0.5, 1.0), _L),
+        ),
         ("profile b0.3 limit", Mode.GLOSA_CORE, _profile("profile b0.3 limit", (0.3,), _L)),
-        ("profile b0.5 limit", Mode.GLOSA_CORE, _profile("profile b0.5 limit", (0.5,), _L)),
+        (
+            "profile b0.3-1.0 limit",
+            Mode.GLOSA_CORE,
+            _profile("profile b0.3-1.0 limit", (0.3, 0.5, 1.0), _L),
+        ),
         ("profile b0.3 queue", Mode.GLOSA_CORE, _profile("profile b0.3 queue", (0.3,), _Q)),
         (
             "profile b0.3 advised",

@@ -90,6 +90,9 @@ class ProfileLineSpeed(enum.Enum):
     ADVISED = "advised"
     """Never faster than the band's advised speed: the profile only brakes more gently
     than the band's car, and makes the time up before the line."""
+    BAND_WITH_QUEUE = "band-with-queue"
+    """No profile while the roadside reports a queue: the band's advised speed (as
+    :attr:`BandTarget.HIGHEST`), else up to the limit."""
 
 
 @final
@@ -455,12 +458,14 @@ class GlosaCoreAdvisor:
             timing = observation.timing
             queue = None if timing is None else timing.queue_length_m
             cap = self.profile_line_speed
+            queued = queue is not None and queue > 0.0
             if cap is ProfileLineSpeed.ADVISED or (
-                cap is ProfileLineSpeed.ADVISED_WITH_QUEUE and queue is not None and queue > 0.0
+                cap is ProfileLineSpeed.ADVISED_WITH_QUEUE and queued
             ):
                 assert target is not None  # a band has its advised speed
                 v_lim = min(v_lim, target)
-            profile = self._profile(advice, observation, v_lim)
+            banded = cap is ProfileLineSpeed.BAND_WITH_QUEUE and queued
+            profile = None if banded else self._profile(advice, observation, v_lim)
             if profile is not None:
                 # A profile cruises below the band to cross faster: that is following.
                 shown_min = min(shown_min, profile.cruise_speed_mps)
