@@ -12,6 +12,7 @@ from glosa_core.signal import MovementPhaseState, signal_color
 from glosa_core.sumo.advisors import (
     BandTarget,
     GlosaCoreAdvisor,
+    ProfileLineSpeed,
     VehicleObservation,
     glosa_core_advice,
 )
@@ -86,3 +87,46 @@ def test_the_profile_mode_and_its_advisor() -> None:
         GlosaCoreAdvisor(profile_decels_mps2=(0.3, -1.0))
     with pytest.raises(InvalidInputError, match="step_s"):
         GlosaCoreAdvisor(step_s=0.0)
+
+
+def _queued(d: float, v: float, red_s: float, queue_m: float) -> VehicleObservation:
+    timing = SignalTiming(
+        signal_group=1, events=(_ev(R, red_s), _ev(G, red_s + 30.0)), queue_length_m=queue_m
+    )
+    return VehicleObservation(
+        vehicle_id="v", distance_m=d, speed_mps=v, speed_limit_mps=LIMIT, timing=timing
+    )
+
+
+def test_the_line_speed_caps_with_a_queue() -> None:
+    obs = _queued(400.0, LIMIT, 30.0, 15.0)  # two cars queued
+    advice = glosa_core_advice(obs)
+    assert advice is not None
+    assert advice.advised_speed_mps is not None
+    band = GlosaCoreAdvisor(target=BandTarget.HIGHEST).advise(obs)
+    assert band == advice.advised_speed_mps
+    banded = GlosaCoreAdvisor(
+        target=BandTarget.PROFILE, profile_line_speed=ProfileLineSpeed.BAND_WITH_QUEUE
+    )
+    assert banded.advise(obs) == band
+    # Capped at the band's speed, the profile still brakes at its own (gentle) rate.
+    capped = GlosaCoreAdvisor(
+        target=BandTarget.PROFILE,
+        profile_decels_mps2=(0.3,),
+        profile_line_speed=ProfileLineSpeed.ADVISED_WITH_QUEUE,
+    )
+    assert capped.advise(obs) == pytest.approx(LIMIT - 0.3 * 0.5)
+    capped_profile = profile_for_advice(
+        advice,
+        400.0,
+        LIMIT,
+        speed_limit_mps=advice.advised_speed_mps,
+        options=GlosaOptions.road(),
+        profile_options=GlosaOptions(decel_mps2=0.3),
+    )
+    assert capped_profile is not None
+    assert capped_profile.line_speed_mps <= advice.advised_speed_mps
+    # Without a queue the cap does not apply: the same profile as LIMIT.
+    free = _red(400.0, LIMIT, 30.0)
+    limit = GlosaCoreAdvisor(target=BandTarget.PROFILE, profile_decels_mps2=(0.3,))
+    assert capped.advise(free) == limit.advise(free)
