@@ -465,6 +465,7 @@ def test_all_modes_run_and_metrics_come_from_tripinfo(short_runs: dict[str, obje
         "glosa_core",
         "speed-limit",
         "glosa_core-app",
+        "glosa_core-profile",
     }
     for result in short_runs.values():
         assert isinstance(result, RunResult)
