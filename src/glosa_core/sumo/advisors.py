@@ -29,6 +29,7 @@ SUMO's own GLOSA device is not an advisor here: SUMO applies it inside the simul
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 from dataclasses import dataclass, field
 from typing import Final, Protocol, final
@@ -38,6 +39,7 @@ from glosa_core.app import AppConfig, AppState, Fix, PreparedMap, ReceivedSpat, 
 from glosa_core.errors import InvalidInputError
 from glosa_core.follow import NOT_OBSERVED, FollowMemory, follow_update, planning_limit_mps
 from glosa_core.glosa import GlosaOptions, SpeedAdvice, glosa_advice
+from glosa_core.profile import SpeedProfile, profile_for_advice, profile_speed_at_time
 from glosa_core.signal import SignalColor
 from glosa_core.sumo.spat_adapter import DecodedEvent, SignalTiming
 
@@ -50,6 +52,7 @@ __all__ = [
     "GlosaCoreAdvisor",
     "NoAdvice",
     "ObuInputs",
+    "ProfileLineSpeed",
     "SpeedLimitAdvisor",
     "VehicleObservation",
     "glosa_core_advice",
@@ -69,6 +72,27 @@ class BandTarget(enum.Enum):
     """The band speed closest to the current speed: the smallest change."""
     HIGHEST = "highest"
     """The band's maximum (never above the limit): the earliest arrival in green."""
+    PROFILE = "profile"
+    """The speed profile for automated vehicles (:func:`glosa_core.profile.profile_for_advice`):
+    arrive when the band's maximum would, crossing the line at the highest speed it can;
+    the target is the profile's speed one step ahead, replanned every step."""
+
+
+@enum.unique
+class ProfileLineSpeed(enum.Enum):
+    """How fast the profile (:attr:`BandTarget.PROFILE`) may cross the stop line."""
+
+    LIMIT = "limit"
+    """The highest speed it can reach, up to the limit."""
+    ADVISED_WITH_QUEUE = "advised-with-queue"
+    """No faster than the band's advised speed while the roadside reports a queue (the
+    car must not close on the discharging queue), else up to the limit."""
+    ADVISED = "advised"
+    """Never faster than the band's advised speed: the profile only brakes more gently
+    than the band's car, and makes the time up before the line."""
+    BAND_WITH_QUEUE = "band-with-queue"
+    """No profile while the roadside reports a queue: the band's advised speed (as
+    :attr:`BandTarget.HIGHEST`), else up to the limit."""
 
 
 @final
@@ -322,7 +346,18 @@ class GlosaCoreAdvisor:
         Watch whether each driver follows (needs the observation's ``time_s``).
     target : BandTarget
         Which speed of the band (default :attr:`BandTarget.HIGHEST`; ``docs/sumo.md``
-        compares the two).
+        compares them), or :attr:`BandTarget.PROFILE`, the speed profile.
+    step_s : float
+        The loop's step, s: with :attr:`BandTarget.PROFILE` the target is the profile's
+        speed this far ahead (the loop's rate limits are the profile's rates).
+    profile_decels_mps2 : tuple of float
+        With :attr:`BandTarget.PROFILE`: decelerations of the profile to try first, in
+        order (gentlest first: less braking); where none meets the advice's arrival time,
+        the options' own, and where that cannot either, the advised speed. Default
+        ``()``: the options' deceleration only.
+    profile_line_speed : ProfileLineSpeed
+        With :attr:`BandTarget.PROFILE`: how fast the profile may cross the line (default
+        :attr:`ProfileLineSpeed.LIMIT`).
 
     Examples
     --------
@@ -336,6 +371,8 @@ class GlosaCoreAdvisor:
     13.9
     >>> 11.0 < GlosaCoreAdvisor(target=BandTarget.CLOSEST_TO_CURRENT).advise(obs) < 13.9
     True
+    >>> GlosaCoreAdvisor(target=BandTarget.PROFILE).advise(obs)  # 0.5 s at 1 m/s^2
+    11.5
     """
 
     range_m: float = DEFAULT_RANGE_M
@@ -344,16 +381,53 @@ class GlosaCoreAdvisor:
     target: BandTarget = BandTarget.HIGHEST
     name: str = "glosa_core"
     follow_check: bool = True
+    step_s: float = 0.5
+    profile_decels_mps2: tuple[float, ...] = ()
+    profile_line_speed: ProfileLineSpeed = ProfileLineSpeed.LIMIT
     follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
     """Per vehicle: its follow memory and the lower band edge shown at the last step."""
 
     def __post_init__(self) -> None:
         check_positive("range_m", self.range_m)
         check_nonnegative("margin_s", self.margin_s)
+        check_positive("step_s", self.step_s)
+        if not isinstance(self.profile_decels_mps2, tuple):
+            raise InvalidInputError(
+                "profile_decels_mps2", "a tuple of floats", self.profile_decels_mps2
+            )
+        for i, b in enumerate(self.profile_decels_mps2):
+            check_positive(f"profile_decels_mps2[{i}]", b)
+        if not isinstance(self.profile_line_speed, ProfileLineSpeed):
+            raise InvalidInputError(
+                "profile_line_speed", "a ProfileLineSpeed", self.profile_line_speed
+            )
         if not isinstance(self.options, GlosaOptions):
             raise InvalidInputError("options", "a GlosaOptions", self.options)
         if not isinstance(self.target, BandTarget):
             raise InvalidInputError("target", "a BandTarget", self.target)
+
+    def _profile(
+        self, advice: SpeedAdvice, obs: VehicleObservation, limit_mps: float
+    ) -> SpeedProfile | None:
+        # The exact profile for the advice's arrival time with the gentlest deceleration
+        # that meets it (profile_decels_mps2 in order, then the options' own); None: no
+        # exact profile, drive the band's advised speed.
+        tries: list[GlosaOptions | None] = [
+            dataclasses.replace(self.options, decel_mps2=b) for b in self.profile_decels_mps2
+        ]
+        tries.append(None)
+        for rates in tries:
+            profile = profile_for_advice(
+                advice,
+                obs.distance_m,
+                obs.speed_mps,
+                speed_limit_mps=limit_mps,
+                options=self.options,
+                profile_options=rates,
+            )
+            if profile is not None and profile.reason.is_exact:
+                return profile
+        return None
 
     def advise(self, observation: VehicleObservation) -> float | None:
         """The target speed of the band, m/s, or ``None`` without a band or out of range."""
@@ -375,11 +449,35 @@ class GlosaCoreAdvisor:
             if self.follow_check and observation.time_s is not None:
                 self.follow[vid] = (memory, None)
             return None
+        shown_min = advice.min_speed_mps
+        target = advice.advised_speed_mps
+        if self.target is BandTarget.PROFILE:
+            v_lim = min(
+                observation.speed_limit_mps if limit is None else limit, observation.speed_limit_mps
+            )
+            timing = observation.timing
+            queue = None if timing is None else timing.queue_length_m
+            cap = self.profile_line_speed
+            queued = queue is not None and queue > 0.0
+            if cap is ProfileLineSpeed.ADVISED or (
+                cap is ProfileLineSpeed.ADVISED_WITH_QUEUE and queued
+            ):
+                assert target is not None  # a band has its advised speed
+                v_lim = min(v_lim, target)
+            banded = cap is ProfileLineSpeed.BAND_WITH_QUEUE and queued
+            profile = None if banded else self._profile(advice, observation, v_lim)
+            if profile is not None:
+                # A profile cruises below the band to cross faster: that is following.
+                shown_min = min(shown_min, profile.cruise_speed_mps)
+                # Never above the limit, even for a car that drives faster (it slows).
+                target = min(
+                    profile_speed_at_time(profile, self.step_s), observation.speed_limit_mps
+                )
         if self.follow_check and observation.time_s is not None:
-            self.follow[vid] = (memory, advice.min_speed_mps)
-        if self.target is BandTarget.HIGHEST:
-            return advice.advised_speed_mps
-        return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
+            self.follow[vid] = (memory, shown_min)
+        if self.target is BandTarget.CLOSEST_TO_CURRENT:
+            return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
+        return target
 
     def new_approach(self, vehicle_id: str) -> None:
         """The vehicle has reached the next intersection's approach (a corridor): its

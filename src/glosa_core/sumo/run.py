@@ -80,6 +80,7 @@ from glosa_core.sumo.advisors import (
     GlosaCoreAdvisor,
     NoAdvice,
     ObuInputs,
+    ProfileLineSpeed,
     SpeedLimitAdvisor,
     VehicleObservation,
 )
@@ -98,6 +99,8 @@ __all__ = [
     "APPLY_DECEL_MPS2",
     "DEFAULT_START_UNIX_S",
     "HALT_SPEED_MPS",
+    "PROFILE_DECELS_MPS2",
+    "PROFILE_LINE_SPEED",
     "SPEEDING_TOLERANCE_MPS",
     "Mode",
     "RunConfig",
@@ -119,6 +122,11 @@ SPEEDING_TOLERANCE_MPS: Final = 0.01  # numerical slack only: 0.036 km/h
 _MG_PER_G: Final = 1000.0
 _UNDER_ADVICE_S: Final = 2.0  # a crossing this soon after an advised target is the advice's
 _SPEED_MODE_IGNORE_RED: Final = 7  # safe speed, max accel and decel; no junction checks
+# The profile brakes at 0.3 m/s² where that meets the arrival time, else at the options'
+# 1.5 m/s², and crosses no faster than the band while a queue is reported (chosen from
+# the loop: docs/sumo.md, "Speed profile for automated vehicles").
+PROFILE_DECELS_MPS2: Final = (0.3,)
+PROFILE_LINE_SPEED: Final = ProfileLineSpeed.ADVISED_WITH_QUEUE
 
 
 @enum.unique
@@ -133,6 +141,8 @@ class Mode(enum.Enum):
     GLOSA_CORE = "glosa_core"
     SPEED_LIMIT = "speed-limit"
     GLOSA_CORE_APP = "glosa_core-app"
+    GLOSA_CORE_PROFILE = "glosa_core-profile"
+    """glosa_core's advisor driving the speed profile (:attr:`BandTarget.PROFILE`)."""
 
 
 @final
@@ -304,6 +314,20 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
             margin_s=config.margin_s,
             options=config.glosa_options,
             target=config.band_target,
+            step_s=config.step_length_s,
+            profile_decels_mps2=PROFILE_DECELS_MPS2,
+            profile_line_speed=PROFILE_LINE_SPEED,
+        )
+    if mode is Mode.GLOSA_CORE_PROFILE:
+        return GlosaCoreAdvisor(
+            range_m=config.range_m,
+            margin_s=config.margin_s,
+            options=config.glosa_options,
+            target=BandTarget.PROFILE,
+            name=Mode.GLOSA_CORE_PROFILE.value,
+            step_s=config.step_length_s,
+            profile_decels_mps2=PROFILE_DECELS_MPS2,
+            profile_line_speed=PROFILE_LINE_SPEED,
         )
     return None
 
@@ -542,7 +566,14 @@ def run_mode(
         map_limit = sites[0].geometry.vehicle_max_speed_mps()
         limit_mps = lane_limit_mps if map_limit is None else map_limit
         advised = (
-            mode in (Mode.GLOSA_CORE, Mode.SPEED_LIMIT, Mode.GLOSA_CORE_APP, Mode.SUMO_GLOSA_LIMIT)
+            mode
+            in (
+                Mode.GLOSA_CORE,
+                Mode.GLOSA_CORE_PROFILE,
+                Mode.SPEED_LIMIT,
+                Mode.GLOSA_CORE_APP,
+                Mode.SUMO_GLOSA_LIMIT,
+            )
             or advisor is not None
         )
         obu = isinstance(adv, ApplicationLayerAdvisor)
