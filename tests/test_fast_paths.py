@@ -30,13 +30,21 @@ from glosa_core.spat import (
     TimeChangeDetails,
 )
 from glosa_core.timemark import (
+    _hour_ns,
+    _ns,
     _seconds_until_checked_now,
     _year_of,
     _year_start_unix,
     message_time_unix,
     seconds_until,
 )
-from glosa_core.timing import _event_end, _later_min_end, _movement_timing, movement_timing
+from glosa_core.timing import (
+    _event_end,
+    _later_min_end,
+    _MarkBase,
+    _movement_timing,
+    movement_timing,
+)
 
 _MAX_MARK: Final = 36111
 _EDITIONS: Final = tuple(J2735Edition)
@@ -75,9 +83,9 @@ def test_seconds_until_fast_path_equals_seconds_until(
     mark: int, now: float, tol: float, edition: J2735Edition
 ) -> None:
     """Same value, or the same error for a mark invalid in the edition."""
-    assert _outcome(lambda: _seconds_until_checked_now(mark, now, edition, tol)) == _outcome(
-        lambda: seconds_until(mark, now, edition=edition, past_tolerance_s=tol)
-    )
+    assert _outcome(
+        lambda: _seconds_until_checked_now(mark, now, edition, _ns(tol), _hour_ns(now))
+    ) == _outcome(lambda: seconds_until(mark, now, edition=edition, past_tolerance_s=tol))
 
 
 def _outcome(call: Callable[[], float | None]) -> tuple[str, float | None]:
@@ -231,14 +239,14 @@ def test_later_event_min_end_equals_full_event_decode(
 ) -> None:
     """For a later event, decoding minEndTime and only checking maxEndTime and likelyTime
     gives _event_end's minEndTime, or fails exactly when _event_end fails."""
-    msg_unix = 1.7e9 + hour_s
+    base = _MarkBase(1.7e9 + hour_s, edition, tol)
     for event in events:
 
         def full(event: MovementEvent = event) -> float | None:
-            return _event_end(event, msg_unix, hour_s, edition, tol)[0]
+            return _event_end(event, base)[0]
 
         def later(event: MovementEvent = event) -> float | None:
-            return _later_min_end(event, msg_unix, hour_s, edition, tol)
+            return _later_min_end(event, base)
 
         assert _outcome_kind(later) == _outcome_kind(full)
 

@@ -485,12 +485,9 @@ def glosa_band(
 # ---------------------------------------------------------------------------------------
 
 
-@final
-@dataclass(frozen=True, slots=True, kw_only=True)
-class _Window:
-    start_s: float
-    end_s: float
-    reason: AdviceReason
+# A green window to try: (start_s, end_s, reason), seconds from now (private; a plain
+# tuple, built several times per fix on the application's path).
+_Window = tuple[float, float, AdviceReason]
 
 
 def _candidate_windows(
@@ -510,56 +507,26 @@ def _candidate_windows(
         first = (
             AdviceReason.BAND_FOR_ALL_SWITCH_TIMES if robust else AdviceReason.BAND_FOR_MIN_END_TIME
         )
-        out = [_Window(start_s=0.0, end_s=min_end, reason=first)]
+        out = [(0.0, min_end, first)]
         if robust and likely_end is not None:
-            out.append(
-                _Window(start_s=0.0, end_s=likely_end, reason=AdviceReason.BAND_FOR_LIKELY_TIME)
-            )
+            out.append((0.0, likely_end, AdviceReason.BAND_FOR_LIKELY_TIME))
         if next_green is not None and next_green >= min_end:
             # This green cannot be made: the following one, its start taken as exact.
             g = math.inf if green is None else green
-            out.append(
-                _Window(
-                    start_s=next_green,
-                    end_s=next_green + g,
-                    reason=AdviceReason.BAND_FOR_FOLLOWING_GREEN,
-                )
-            )
+            out.append((next_green, next_green + g, AdviceReason.BAND_FOR_FOLLOWING_GREEN))
         return out
     g = math.inf if green is None else green
     if next_green is not None:
-        return [
-            _Window(
-                start_s=next_green,
-                end_s=next_green + g,
-                reason=AdviceReason.BAND_FOR_NEXT_GREEN_TIME,
-            )
-        ]
+        return [(next_green, next_green + g, AdviceReason.BAND_FOR_NEXT_GREEN_TIME)]
     offset = red if color is SignalColor.YELLOW and red is not None else 0.0
     if not robust:
-        return [
-            _Window(
-                start_s=min_end + offset,
-                end_s=min_end + offset + g,
-                reason=AdviceReason.BAND_FOR_MIN_END_TIME,
-            )
-        ]
+        return [(min_end + offset, min_end + offset + g, AdviceReason.BAND_FOR_MIN_END_TIME)]
     out = []
     if max_end is not None:
-        out.append(
-            _Window(
-                start_s=max_end + offset,
-                end_s=min_end + offset + g,
-                reason=AdviceReason.BAND_FOR_ALL_SWITCH_TIMES,
-            )
-        )
+        out.append((max_end + offset, min_end + offset + g, AdviceReason.BAND_FOR_ALL_SWITCH_TIMES))
     if likely_end is not None:
         out.append(
-            _Window(
-                start_s=likely_end + offset,
-                end_s=likely_end + offset + g,
-                reason=AdviceReason.BAND_FOR_LIKELY_TIME,
-            )
+            (likely_end + offset, likely_end + offset + g, AdviceReason.BAND_FOR_LIKELY_TIME)
         )
     return out
 
@@ -792,28 +759,19 @@ def _check_greens(name: str, greens: object) -> tuple[tuple[float, float], ...]:
     return tuple(out)
 
 
-_NOT_THIS_GREEN: Final = frozenset(
-    {
-        AdviceReason.BAND_FOR_FOLLOWING_GREEN,
-        AdviceReason.BAND_FOR_LATER_GREEN,
-        AdviceReason.BAND_FOR_PREDICTED_GREEN,
-    }
-)
-
-
 def _arrival_window(
-    w: _Window, current_green: bool, queue: int | None, opt: GlosaOptions
+    start_s: float, end_s: float, current_green: bool, queue: int | None, opt: GlosaOptions
 ) -> tuple[float, float]:
-    # Rows G16, G17: the part of green window w in which the vehicle is to arrive. A
-    # green that is already showing needs no start margin, and its queue
+    # Rows G16, G17: the part of the green window [start_s, end_s] in which the vehicle is
+    # to arrive. A green that is already showing needs no start margin, and its queue
     # is already discharging (no start-up lost time).
-    start = w.start_s
+    start = start_s
     if not current_green:
         start += opt.arrival_margin_start_s
     if queue is not None and queue > 0:
         lost = 0.0 if current_green else opt.startup_lost_time_s
-        start = w.start_s + max(start - w.start_s, lost + queue * opt.saturation_headway_s)
-    end = w.end_s - opt.arrival_margin_end_s
+        start = start_s + max(start - start_s, lost + queue * opt.saturation_headway_s)
+    end = end_s - opt.arrival_margin_end_s
     return start, end
 
 
@@ -863,29 +821,33 @@ def _advice(
         return _no_band(nr, problem, earliest, warning)
     assert t_min is not None  # problem is None
     windows = _candidate_windows(c, t_min, t_max, t_likely, t_next, t_red, t_green, opt.timing)
-    windows.extend(
-        _Window(start_s=a, end_s=b, reason=AdviceReason.BAND_FOR_LATER_GREEN) for a, b in later
-    )
-    windows.extend(
-        _Window(start_s=a, end_s=b, reason=AdviceReason.BAND_FOR_PREDICTED_GREEN)
-        for a, b in predicted
-    )
-    for w in windows:
-        next_one = w.reason not in _NOT_THIS_GREEN  # the green showing or the next one
-        current = c is SignalColor.GREEN and next_one
+    for a, b in later:
+        windows.append((a, b, AdviceReason.BAND_FOR_LATER_GREEN))
+    for a, b in predicted:
+        windows.append((a, b, AdviceReason.BAND_FOR_PREDICTED_GREEN))
+    green_now = c is SignalColor.GREEN
+    for start_s, end_s, reason in windows:
+        # The green showing or the next one: not a following, later or predicted green
+        # (tested by identity: a plain Enum hashes in Python code).
+        next_one = (
+            reason is not AdviceReason.BAND_FOR_FOLLOWING_GREEN
+            and reason is not AdviceReason.BAND_FOR_LATER_GREEN
+            and reason is not AdviceReason.BAND_FOR_PREDICTED_GREEN
+        )
+        current = green_now and next_one
         # The queue there now has discharged before any green after the next one.
-        t_a, t_b = _arrival_window(w, current, queue if next_one else None, opt)
+        t_a, t_b = _arrival_window(start_s, end_s, current, queue if next_one else None, opt)
         band = None if t_b < t_a or t_b <= 0.0 else _band(d, v, t_a, t_b, v_limit, opt)
         if band is not None:
             return SpeedAdvice(
                 state=state,
-                reason=w.reason,
+                reason=reason,
                 min_speed_mps=band.min_speed_mps,
                 max_speed_mps=band.max_speed_mps,
-                time_to_green_s=None if current else w.start_s,
-                window_start_s=w.start_s,
-                window_end_s=w.end_s,
-                likely_confidence=conf if w.reason is AdviceReason.BAND_FOR_LIKELY_TIME else None,
+                time_to_green_s=None if current else start_s,
+                window_start_s=start_s,
+                window_end_s=end_s,
+                likely_confidence=conf if reason is AdviceReason.BAND_FOR_LIKELY_TIME else None,
                 rlvw_warning=warning,
                 advised_speed_mps=band.max_speed_mps,
             )

@@ -31,9 +31,9 @@ from glosa_core._check import check_finite, check_int, check_range
 from glosa_core.edition import J2735Edition
 from glosa_core.errors import InvalidInputError
 from glosa_core.signal import SignalColor, signal_color
-from glosa_core.spat import IntersectionState
-from glosa_core.timemark import DEFAULT_PAST_TOLERANCE_S, seconds_of_hour
-from glosa_core.timing import _abs_time, _later_min_end
+from glosa_core.spat import IntersectionState, MovementEvent
+from glosa_core.timemark import DEFAULT_PAST_TOLERANCE_S
+from glosa_core.timing import _abs_time, _later_min_end, _MarkBase
 
 __all__ = [
     "DEFAULT_PREDICTED_GREENS",
@@ -104,20 +104,22 @@ def _later_green_windows(
     movement = intersection.movement(signal_group)
     if movement is None:
         return ()
-    hour = seconds_of_hour(msg_unix)
     events = movement.events
+    if _green_onsets(events) < 2:
+        return ()  # the first onset is the next green: no later one (no mark decoded)
+    base = _MarkBase(msg_unix, edition, tol)
     out: list[Window] = []
     try:
         previous_green = signal_color(events[0].state) is SignalColor.GREEN
-        previous_end = _later_min_end(events[0], msg_unix, hour, edition, tol)
+        previous_end = _later_min_end(events[0], base)
         onsets = 0
         for event in events[1:]:
-            mn = _later_min_end(event, msg_unix, hour, edition, tol)
+            mn = _later_min_end(event, base)
             green = signal_color(event.state) is SignalColor.GREEN
             if green and not previous_green:
                 start = previous_end
                 if event.timing is not None and event.timing.start_ds is not None:
-                    start = _abs_time(event.timing.start_ds, msg_unix, hour, edition, tol)
+                    start = _abs_time(event.timing.start_ds, base)
                 onsets += 1
                 if start is None:
                     break
@@ -128,6 +130,20 @@ def _later_green_windows(
     except ValueError:  # InvalidInputError: a mark not valid in this edition
         return ()
     return tuple(out)
+
+
+def _green_onsets(events: tuple[MovementEvent, ...]) -> int:
+    """How many of the later events start a green (a green after a non-green), by colour
+    alone: :func:`_later_green_windows` gives a window only from the second onset on, so
+    with fewer it returns ``()`` whatever the marks."""
+    onsets = 0
+    previous_green = signal_color(events[0].state) is SignalColor.GREEN
+    for event in events[1:]:
+        green = signal_color(event.state) is SignalColor.GREEN
+        if green and not previous_green:
+            onsets += 1
+        previous_green = green
+    return onsets
 
 
 @final

@@ -255,40 +255,43 @@ def seconds_until(
     >>> seconds_until(44, 64.4, edition=ed)  # exactly 60 s past: within the tolerance
     -60.0
     """
-    t = time_mark_seconds(mark_ds, edition=edition)
+    time_mark_seconds(mark_ds, edition=edition)  # the mark's checks first, as always
     now = _check_now(now_s)
     tol = check_range("past_tolerance_s", past_tolerance_s, 0.0, 1800.0)
-    return _until(t, now, tol)
+    return _seconds_until_checked_now(mark_ds, now, edition, _ns(tol), _hour_ns(now))
 
 
-def _until(t: float | None, now: float, tol: float) -> float | None:
-    # seconds_until after its checks: t from time_mark_seconds, now in [0, 3601).
-    if t is None or t == math.inf:
-        return t
-    delta = _ns(t - now)
-    if t >= HOUR_S:  # 2023 leap-second mark: the end of the current hour
-        return _s(delta)
-    hour = _LEAP_HOUR_NS if now >= HOUR_S else _HOUR_NS
-    return _s(_wrap(delta, _ns(tol), hour))
+def _hour_ns(now_s: float) -> int:
+    # The length of the hour now lies in, ns: 3601 s inside a positive leap second.
+    return _LEAP_HOUR_NS if now_s >= HOUR_S else _HOUR_NS
 
 
 def _seconds_until_checked_now(
-    mark_ds: int, now_s: float, edition: J2735Edition, past_tolerance_s: float
+    mark_ds: int, now_s: float, edition: J2735Edition, tol_ns: int, hour_ns: int
 ) -> float | None:
-    """:func:`seconds_until` for a caller that has already checked ``now_s`` (in
-    ``[0, 3601)``) and ``past_tolerance_s`` (in ``[0, 1800]``) once for many
-    marks (private; :mod:`glosa_core.timing`). The mark and the edition are still
-    checked: an ordinary mark 0..35999 of a valid edition directly, anything else through
-    :func:`time_mark_seconds`, so an invalid one raises the same error."""
+    """:func:`seconds_until`'s one implementation, for a caller that has checked ``now_s``
+    (in ``[0, 3601)``) and the tolerance (in ``[0, 1800]`` s), once for many marks on the
+    application's path, and passes them as ``tol_ns = _ns(tolerance)`` and ``hour_ns =
+    _hour_ns(now_s)`` (private; :func:`seconds_until` and :mod:`glosa_core.timing`). The
+    mark and the edition are still checked: an ordinary mark 0..35999 of a valid edition
+    directly, anything else through :func:`time_mark_seconds`, so an invalid one raises
+    the same error. One call per mark: the conversions to and from integer nanoseconds
+    (:func:`_ns`, :func:`_s`) are written out."""
     if (
         type(mark_ds) is int
         and 0 <= mark_ds <= _MARK_HOUR_END
         and isinstance(edition, J2735Edition)
     ):
-        t: float | None = mark_ds / 10.0
+        t = mark_ds / 10.0
     else:
-        t = time_mark_seconds(mark_ds, edition=edition)
-    return _until(t, now_s, past_tolerance_s)
+        decoded = time_mark_seconds(mark_ds, edition=edition)
+        if decoded is None or decoded == math.inf:
+            return decoded
+        t = decoded
+    delta = round((t - now_s) * 1e9)  # _ns(t - now_s)
+    if t >= HOUR_S:  # 2023 leap-second mark: the end of the current hour
+        return delta / 1e9  # _s(delta)
+    return _wrap(delta, tol_ns, hour_ns) / 1e9
 
 
 def seconds_since(
@@ -348,8 +351,7 @@ def seconds_since(
     if t >= HOUR_S:  # a 2023 leap second: this hour's, or else the previous hour's
         return _s(delta if delta >= -tol_ns else delta + _LEAP_HOUR_NS)
     # Inside this hour's leap second the hour is 3601 s long (the same rule as seconds_until).
-    hour = _LEAP_HOUR_NS if now >= HOUR_S else _HOUR_NS
-    return _s(_wrap(delta, tol_ns, hour))
+    return _s(_wrap(delta, tol_ns, _hour_ns(now)))
 
 
 def encode_time_mark(seconds_from_now: float, now_s: float, *, edition: J2735Edition) -> int:

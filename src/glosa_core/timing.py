@@ -30,6 +30,8 @@ from glosa_core.signal import MovementPhaseState, SignalColor, signal_color
 from glosa_core.spat import IntersectionState, IntersectionStatus, MovementEvent
 from glosa_core.timemark import (
     DEFAULT_PAST_TOLERANCE_S,
+    _hour_ns,
+    _ns,
     _seconds_until_checked_now,
     message_time_unix,
     seconds_of_hour,
@@ -180,45 +182,62 @@ def intersection_status_issue(status: IntersectionStatus) -> TimingIssue:
     return TimingIssue.NONE
 
 
-def _abs_time(
-    mark: int | None, msg_unix: float, msg_hour_s: float, edition: J2735Edition, tol: float
-) -> float | None:
+class _MarkBase:
+    """What the TimeMarks of one message are decoded against (private; a struct in a C
+    port): the message's UNIX time, its seconds in the hour, the edition, the past
+    tolerance in integer ns and the length of the message's hour in ns (3601 s inside a
+    positive leap second). Built once per decoded movement: the tolerance's conversion and
+    the hour's length are not redone for every mark."""
+
+    __slots__ = ("edition", "hour_ns", "hour_s", "msg_unix", "tol_ns")
+
+    def __init__(self, msg_unix: float, edition: J2735Edition, tol: float) -> None:
+        self.msg_unix = msg_unix
+        self.hour_s = seconds_of_hour(msg_unix)
+        self.edition = edition
+        self.tol_ns = _ns(tol)
+        self.hour_ns = _hour_ns(self.hour_s)
+
+
+def _abs_time(mark: int | None, base: _MarkBase) -> float | None:
     if mark is None:
         return None
-    # msg_hour_s, edition and tol were checked once by movement_timing; the mark is checked.
-    rem = _seconds_until_checked_now(mark, msg_hour_s, edition, tol)
+    # The base's hour, edition and tolerance were checked once by movement_timing; the
+    # mark is checked.
+    rem = _seconds_until_checked_now(mark, base.hour_s, base.edition, base.tol_ns, base.hour_ns)
     if rem is None:
         return None
-    return msg_unix + rem
+    return base.msg_unix + rem
 
 
 def _event_end(
-    event: MovementEvent, msg_unix: float, msg_hour_s: float, edition: J2735Edition, tol: float
+    event: MovementEvent, base: _MarkBase
 ) -> tuple[float | None, float | None, float | None]:
     """(min, max, likely) end of an event, absolute."""
     if event.timing is None:
         return (None, None, None)
     t = event.timing
     return (
-        _abs_time(t.min_end_ds, msg_unix, msg_hour_s, edition, tol),
-        _abs_time(t.max_end_ds, msg_unix, msg_hour_s, edition, tol),
-        _abs_time(t.likely_ds, msg_unix, msg_hour_s, edition, tol),
+        _abs_time(t.min_end_ds, base),
+        _abs_time(t.max_end_ds, base),
+        _abs_time(t.likely_ds, base),
     )
 
 
-def _later_min_end(
-    event: MovementEvent, msg_unix: float, msg_hour_s: float, edition: J2735Edition, tol: float
-) -> float | None:
+def _later_min_end(event: MovementEvent, base: _MarkBase) -> float | None:
     """The absolute minEndTime of a later event, as ``_event_end(...)[0]``; its maxEndTime
     and likelyTime are not used, so they are only checked: a mark outside 0..35999 is
     decoded (raising, as in ``_event_end``, if the edition does not allow it)."""
     if event.timing is None:
         return None
     t = event.timing
-    mn = _abs_time(t.min_end_ds, msg_unix, msg_hour_s, edition, tol)
-    for mark in (t.max_end_ds, t.likely_ds):
-        if mark is not None and not (type(mark) is int and 0 <= mark <= _MARK_HOUR_END):
-            _abs_time(mark, msg_unix, msg_hour_s, edition, tol)
+    mn = _abs_time(t.min_end_ds, base)
+    mark = t.max_end_ds
+    if mark is not None and not (type(mark) is int and 0 <= mark <= _MARK_HOUR_END):
+        _abs_time(mark, base)
+    mark = t.likely_ds
+    if mark is not None and not (type(mark) is int and 0 <= mark <= _MARK_HOUR_END):
+        _abs_time(mark, base)
     return mn
 
 
@@ -381,15 +400,13 @@ def _movement_timing_core(
         return None
     source = "message" if msg is not None else "receive"
     msg_unix = receive if msg is None else msg
-    msg_hour_s = seconds_of_hour(msg_unix)
+    base = _MarkBase(msg_unix, edition, tol)
     current = movement.current
     color = signal_color(current.state)
     issue = intersection_status_issue(intersection.status)
     try:
-        mn, mx, likely = _event_end(current, msg_unix, msg_hour_s, edition, tol)
-        green_start, green_end = _next_green(
-            movement.events, current, color, mn, msg_unix, msg_hour_s, edition, tol
-        )
+        mn, mx, likely = _event_end(current, base)
+        green_start, green_end = _next_green(movement.events, current, color, mn, base)
     except ValueError:  # InvalidInputError: a mark not valid in this edition
         mn = mx = likely = green_start = green_end = None
         issue = TimingIssue.INVALID_TIME_MARK if issue is TimingIssue.NONE else issue
@@ -444,10 +461,7 @@ def _next_green(
     current: MovementEvent,
     color: SignalColor,
     current_min_end: float | None,
-    msg_unix: float,
-    msg_hour_s: float,
-    edition: J2735Edition,
-    tol: float,
+    base: _MarkBase,
 ) -> tuple[float | None, float | None]:
     """(start, end) of the next green after the current event, absolute; None if unknown
     (for a current green: the following green, where later events predict one).
@@ -457,28 +471,28 @@ def _next_green(
         # The following green: the first predicted green after a predicted non-green.
         after_green = False
         for event in events[1:]:
-            mn = _later_min_end(event, msg_unix, msg_hour_s, edition, tol)
+            mn = _later_min_end(event, base)
             if signal_color(event.state) is not SignalColor.GREEN:
                 after_green = True
             elif after_green:
                 start = previous_end
                 if event.timing is not None and event.timing.start_ds is not None:
-                    start = _abs_time(event.timing.start_ds, msg_unix, msg_hour_s, edition, tol)
+                    start = _abs_time(event.timing.start_ds, base)
                 return (start, mn)
             previous_end = mn
         return (None, None)
     for event in events[1:]:
-        mn = _later_min_end(event, msg_unix, msg_hour_s, edition, tol)
+        mn = _later_min_end(event, base)
         if signal_color(event.state) is SignalColor.GREEN:
             start = previous_end
             if event.timing is not None and event.timing.start_ds is not None:
-                start = _abs_time(event.timing.start_ds, msg_unix, msg_hour_s, edition, tol)
+                start = _abs_time(event.timing.start_ds, base)
             return (start, mn)
         previous_end = mn
     if color is SignalColor.RED:
         return (previous_end if len(events) == 1 else None, None)
     if current.timing is not None and current.timing.next_ds is not None:
-        return (_abs_time(current.timing.next_ds, msg_unix, msg_hour_s, edition, tol), None)
+        return (_abs_time(current.timing.next_ds, base), None)
     return (None, None)
 
 
