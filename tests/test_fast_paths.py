@@ -20,8 +20,9 @@ from glosa_core._check import check_range
 from glosa_core.edition import J2735Edition
 from glosa_core.errors import InvalidInputError
 from glosa_core.glosa import GlosaOptions, _advice, glosa_advice
+from glosa_core.greens import later_green_windows
 from glosa_core.mapdata import IntersectionReferenceId
-from glosa_core.signal import MovementPhaseState, SignalColor
+from glosa_core.signal import MovementPhaseState, SignalColor, signal_color
 from glosa_core.spat import (
     IntersectionState,
     IntersectionStatus,
@@ -36,6 +37,7 @@ from glosa_core.timemark import (
     _year_of,
     _year_start_unix,
     message_time_unix,
+    seconds_of_hour,
     seconds_until,
 )
 from glosa_core.timing import (
@@ -124,8 +126,8 @@ _state = st.sampled_from(tuple(MovementPhaseState))
 
 
 @st.composite
-def _events(draw: st.DrawFn) -> tuple[MovementEvent, ...]:
-    n = draw(st.integers(1, 4))
+def _events(draw: st.DrawFn, max_events: int = 4) -> tuple[MovementEvent, ...]:
+    n = draw(st.integers(1, max_events))
     out: list[MovementEvent] = []
     for _ in range(n):
         timing = None
@@ -256,3 +258,74 @@ def _outcome_kind(call: Callable[[], float | None]) -> tuple[bool, float | None]
         return (True, call())
     except InvalidInputError:
         return (False, None)
+
+
+def _later_greens_decoding_every_event(
+    events: tuple[MovementEvent, ...], msg_unix: float, edition: J2735Edition, tol: float
+) -> tuple[tuple[float, float], ...]:
+    """later_green_windows as first written: every event's marks decoded in order (with
+    the public seconds_until), a window from the second green onset on; () where a mark
+    decoded is invalid in the edition."""
+    now = seconds_of_hour(msg_unix)
+
+    def at(mark: int | None) -> float | None:
+        if mark is None:
+            return None
+        rem = seconds_until(mark, now, edition=edition, past_tolerance_s=tol)
+        return None if rem is None else msg_unix + rem
+
+    def min_end(event: MovementEvent) -> float | None:
+        if event.timing is None:
+            return None
+        at(event.timing.max_end_ds)  # decoded for its check only
+        at(event.timing.likely_ds)
+        return at(event.timing.min_end_ds)
+
+    out: list[tuple[float, float]] = []
+    try:
+        previous_green = signal_color(events[0].state) is SignalColor.GREEN
+        previous_end = min_end(events[0])
+        onsets = 0
+        for event in events[1:]:
+            mn = min_end(event)
+            green = signal_color(event.state) is SignalColor.GREEN
+            if green and not previous_green:
+                start = previous_end
+                if event.timing is not None and event.timing.start_ds is not None:
+                    start = at(event.timing.start_ds)
+                onsets += 1
+                if start is None:
+                    break
+                if onsets > 1:
+                    out.append((start, math.inf if mn is None else max(mn, start)))
+            previous_green = green
+            previous_end = mn
+    except InvalidInputError:
+        return ()
+    return tuple(out)
+
+
+@settings(max_examples=500, deadline=None)
+@given(
+    events=_events(max_events=7),
+    hour_s=st.floats(0.0, 3599.999),
+    tol=st.floats(0.0, 1800.0),
+    edition=st.sampled_from(_EDITIONS),
+)
+def test_later_green_windows_equal_decoding_every_event(
+    events: tuple[MovementEvent, ...], hour_s: float, tol: float, edition: J2735Edition
+) -> None:
+    """later_green_windows, which decodes no mark where the colours alone give fewer than
+    two green onsets, returns what decoding every event in order gives: the same windows,
+    and () for an invalid mark wherever the full decode reaches it."""
+    ist = IntersectionState(
+        id=IntersectionReferenceId(id=1),
+        revision=0,
+        status=IntersectionStatus(0),
+        states=(MovementState(signal_group=3, events=events),),
+    )
+    msg_unix = 1767225600.0 + hour_s  # an hour's top plus hour_s
+    got = later_green_windows(
+        ist, 3, message_unix_s=msg_unix, edition=edition, past_tolerance_s=tol
+    )
+    assert got == _later_greens_decoding_every_event(events, msg_unix, edition, tol)
