@@ -388,8 +388,9 @@ class SpeedAdvice:
 
 def _band(
     d: float, v0: float, t_a: float, t_b: float, v_limit: float, opt: GlosaOptions
-) -> SpeedBand | None:
-    # Checked arguments: d > 0, v0 >= 0, t_a >= 0, t_b >= 0 (either may be inf).
+) -> tuple[float, float] | None:
+    # Checked arguments: d > 0, v0 >= 0, t_a >= 0, t_b >= 0 (either may be inf). The band
+    # as (min, max) speed: glosa_band wraps it into a SpeedBand, the advice copies it.
     v_min = opt.min_advisory_speed_mps
     if t_b < t_a or t_b == 0.0 or t_a == math.inf or v_limit < v_min:
         return None
@@ -417,7 +418,9 @@ def _band(
         lo = max(lo, v_min)
     if lo > hi:
         return None
-    return SpeedBand(min_speed_mps=lo, max_speed_mps=hi)
+    if not (lo > 0.0 and hi < math.inf):  # (NaN too) SpeedBand's invariant, as it raises it
+        raise InvalidInputError("min_speed_mps, max_speed_mps", "0 < min <= max < inf", (lo, hi))
+    return (lo, hi)
 
 
 def _check_window(t_a: object, t_b: object) -> tuple[float, float]:
@@ -477,7 +480,8 @@ def glosa_band(
     v0 = check_nonnegative("speed_mps", speed_mps)
     t_a, t_b = _check_window(window_start_s, window_end_s)
     v_limit = check_positive("speed_limit_mps", speed_limit_mps)
-    return _band(d, v0, t_a, t_b, v_limit, _check_options(options))
+    band = _band(d, v0, t_a, t_b, v_limit, _check_options(options))
+    return None if band is None else SpeedBand(min_speed_mps=band[0], max_speed_mps=band[1])
 
 
 # ---------------------------------------------------------------------------------------
@@ -842,14 +846,14 @@ def _advice(
             return SpeedAdvice(
                 state=state,
                 reason=reason,
-                min_speed_mps=band.min_speed_mps,
-                max_speed_mps=band.max_speed_mps,
+                min_speed_mps=band[0],
+                max_speed_mps=band[1],
                 time_to_green_s=None if current else start_s,
                 window_start_s=start_s,
                 window_end_s=end_s,
                 likely_confidence=conf if reason is AdviceReason.BAND_FOR_LIKELY_TIME else None,
                 rlvw_warning=warning,
-                advised_speed_mps=band.max_speed_mps,
+                advised_speed_mps=band[1],
             )
     if state is ApproachState.SPEED_ADVISORY:
         state = nr

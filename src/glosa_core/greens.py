@@ -309,9 +309,11 @@ def _advice_greens(
     # the fix ``at``: announced greens that have not started, then predictions after the
     # last green known. (Private: arguments already checked by the layer.)
     announced = _later_green_windows(intersection, signal_group, msg_unix, edition, tol)
-    later = tuple((s - at, e - at) for s, e in announced if s >= at)
+    later: tuple[Window, ...] = ()
+    if announced:  # (most often none: no generator built then)
+        later = tuple((s - at, e - at) for s, e in announced if s >= at)
     known = next_green_start if not later else later[-1][0] + at
     predicted = _predict_green_windows(memory, color, at, min_end, known, DEFAULT_PREDICTED_GREENS)
-    if later:
+    if later and predicted:
         predicted = tuple(p for p in predicted if p[0] > later[-1][0])
     return later, predicted
