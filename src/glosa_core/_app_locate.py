@@ -58,12 +58,12 @@ def _locate(
             continue  # outside the reach box: no matcher can match
         # to_enu_fast without its checks (the Fix has checked latitude, longitude and
         # elevation) and without building an EnuPoint: only east and north are used.
-        east, north, up = prepared.compiled.frame._east_north_up_fast(fix.lat_deg, fix.lon_deg)
+        compiled = prepared.compiled
+        east, north, up = compiled.frame._east_north_up_fast(lat, lon)
         if _beyond_match_range(east, north, up):
             continue  # no lane of this MAP (the far side of the Earth included)
         # match_lane without re-checking its arguments (the Fix and the AppConfig are
         # validated, the position is finite) and without building a LaneMatch.
-        compiled = prepared.compiled
         core = _match_lane_core(
             compiled,
             east,
@@ -196,7 +196,7 @@ def _newest_per_intersection(
     """The fresh MAPs, one per intersection: the newest received (a new revision replaces
     the old one as soon as it arrives)."""
     fresh = [m for m in maps if now - m.receive_unix_s <= max_age_s]  # finite: not stale
-    if len({m._key for m in fresh}) == len(fresh):
+    if len(fresh) <= 1 or len({m._key for m in fresh}) == len(fresh):
         return fresh  # one MAP per intersection already (the common case)
     newest: dict[tuple[int | None, int], PreparedMap] = {}
     for m in fresh:

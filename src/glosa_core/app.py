@@ -262,8 +262,8 @@ def _approach(
             timing = _movement_timing_core(
                 ist,
                 group,
-                float(now),
-                float(receive),
+                now,
+                receive,
                 _timing_message_time(ist, received, message_t),
                 config.edition,
                 float(config.past_tolerance_s),
@@ -301,7 +301,7 @@ def _approach(
         advice = _advice(
             timing.color,
             distance,
-            float(speed),
+            speed,
             float(_speed_limit(prepared, config)),
             remaining_min,
             remaining_max,
@@ -320,7 +320,7 @@ def _approach(
             advice.rlvw_warning,
             timing.color,
             distance,
-            float(speed),
+            speed,
             remaining_min,
             float(yellow),
             now,
