@@ -286,8 +286,8 @@ def _approach(
             timing = _movement_timing_core(
                 ist,
                 group,
-                float(now),
-                float(receive),
+                now,
+                receive,
                 _timing_message_time(ist, received, message_t),
                 config.edition,
                 float(config.past_tolerance_s),
@@ -334,7 +334,7 @@ def _approach(
         advice = _advice(
             timing.color,
             distance,
-            float(speed),
+            speed,
             float(limit),
             remaining_min,
             remaining_max,
@@ -354,7 +354,7 @@ def _approach(
             advice.rlvw_warning,
             timing.color,
             distance,
-            float(speed),
+            speed,
             remaining_min,
             float(yellow),
             now,
