@@ -36,7 +36,7 @@ from glosa_core.analysis.cli import BUCKETS_PER_WORKER, analyze
 from glosa_core.analysis.corpus import CorpusParams, write_corpus
 from glosa_core.app import AppConfig
 from glosa_core.logs import LogReader
-from glosa_core.replay_log import LogReplaySummary, _write_parquet, in_time_order, replay_records
+from glosa_core.replay_log import LogReplaySummary, in_time_order, replay_records, write_parquet
 
 SORT = [("vehicle_id", "ascending"), ("time_unix_s", "ascending"), ("line", "ascending")]
 
@@ -108,7 +108,7 @@ def main() -> None:
         reader = LogReader()
         summary = LogReplaySummary(counts=reader.counts)
         t, c = time.perf_counter(), time.process_time()
-        fixes = _write_parquet(
+        fixes = write_parquet(
             replay_records(
                 in_time_order([reader.read(p) for p in logs]), config=AppConfig(), summary=summary
             ),

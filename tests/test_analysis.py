@@ -17,15 +17,14 @@ distributed = pytest.importorskip("distributed")
 
 from glosa_core.analysis.cli import AnalysisResult, analyze  # noqa: E402
 from glosa_core.analysis.corpus import CorpusParams, CorpusWritten, write_corpus  # noqa: E402
-from glosa_core.analysis.partition import bucket_of  # noqa: E402
 from glosa_core.app import AppConfig  # noqa: E402
 from glosa_core.cli import main  # noqa: E402
 from glosa_core.logs import LogReader  # noqa: E402
 from glosa_core.replay_log import (  # noqa: E402
     LogReplaySummary,
-    _write_parquet,
     in_time_order,
     replay_records,
+    write_parquet,
 )
 from tests._log_util import MAP_ID, SPAT_ID, write_synthetic_log  # noqa: E402
 
@@ -55,7 +54,7 @@ def serial(corpus: CorpusWritten, tmp_path_factory: pytest.TempPathFactory) -> A
         config=AppConfig(),
         summary=LogReplaySummary(counts=reader.counts),
     )
-    _write_parquet(rows, str(path))
+    write_parquet(rows, str(path))
     return pq.read_table(path).sort_by(SORT)
 
 
@@ -83,12 +82,15 @@ def test_fix_table_starts_with_vehicle_and_time(in_process: AnalysisResult) -> N
     assert {"reason", "lane_id", "warning", "time_to_green_s"} <= set(names)
 
 
-def test_each_bucket_holds_only_its_vehicles(in_process: AnalysisResult) -> None:
+def test_each_bucket_holds_only_its_planned_vehicles(in_process: AnalysisResult) -> None:
+    seen: set[str] = set()
     for path in in_process.parquet_paths:
         bucket = int(Path(path).stem.removeprefix("part-"))
         vehicles = set(pq.read_table(path, columns=["vehicle_id"]).column(0).to_pylist())
         assert vehicles
-        assert {bucket_of(v, 3) for v in vehicles} == {bucket}
+        assert vehicles <= in_process.plans[bucket].vehicles
+        assert not vehicles & seen  # a vehicle in one bucket only
+        seen |= vehicles
 
 
 def test_summary_counts_equal_the_serial_replays(
@@ -198,7 +200,7 @@ def test_the_issue_17_log_with_an_alias_equals_replay_log(tmp_path: Path) -> Non
         config=AppConfig(),
         aliases={SPAT_ID: MAP_ID},
     )
-    _write_parquet(rows, str(serial_path))
+    write_parquet(rows, str(serial_path))
     result = analyze(logs, tmp_path / "out", aliases={SPAT_ID: MAP_ID}, buckets=2)
     assert _table(result).equals(pq.read_table(serial_path).sort_by(SORT))
     assert result.summary.counts.skipped_by_reason == reader.counts.skipped_by_reason

@@ -23,10 +23,18 @@ import json
 import statistics
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Final, TextIO
+from typing import Final, TextIO, final
 
-from glosa_core.app import AppConfig, AppState, PreparedMap, ReceivedSpat, evaluate, prepare_map
-from glosa_core.bsm import BasicSafetyMessage, fix_from_bsm
+from glosa_core.app import (
+    AppConfig,
+    AppState,
+    Fix,
+    PreparedMap,
+    ReceivedSpat,
+    evaluate,
+    prepare_map,
+)
+from glosa_core.bsm import fix_from_bsm
 from glosa_core.errors import GlosaError
 from glosa_core.geometry import compile_intersection
 from glosa_core.logs import LogCounts, LogProblem, LogReader, LogRecord
@@ -38,13 +46,16 @@ from glosa_core.timemark import message_time_unix
 __all__ = [
     "PROGRESS_EVERY_RECORDS",
     "REORDER_WINDOW",
+    "FixRecord",
     "LogReplayInputError",
     "LogReplaySummary",
     "add_log_arguments",
     "in_time_order",
+    "note_spat",
     "parse_alias",
     "replay_records",
     "run_log_replay",
+    "write_parquet",
 ]
 
 REORDER_WINDOW: Final = 10_000  # records of one file held to restore receive-time order
@@ -57,6 +68,19 @@ _Key = tuple[int | None, int]
 
 class LogReplayInputError(GlosaError, ValueError):
     """An argument of ``replay --log`` cannot be used (the message names the flag)."""
+
+
+@final
+@dataclass(frozen=True, slots=True)
+class FixRecord:
+    """A BSM record already made into its fix (:func:`~glosa_core.bsm.fix_from_bsm` of the
+    message and its receive time; ``None``: no position or speed): all the replay needs of
+    a BSM, so a partitioned replay can spill BSMs as plain values."""
+
+    source: str
+    line: int
+    vehicle_id: str
+    fix: Fix | None
 
 
 @dataclass(slots=True)
@@ -175,6 +199,21 @@ def in_time_order(
     return heapq.merge(*ordered, key=lambda r: r.receive_unix_s)
 
 
+def note_spat(summary: LogReplaySummary, message: Spat, receive_unix_s: float) -> None:
+    """What the summary says of one SPaT: its intersection ids (as received) and, for each
+    intersection state with a valid timeStamp, its age (receive - message time, s)."""
+    for s in message.intersections:
+        summary.spat_ids.add(s.id.id)
+        try:
+            t = message_time_unix(
+                moy=s.moy, timestamp_ms=s.timestamp_ms, receive_unix_s=receive_unix_s
+            )
+        except GlosaError:
+            t = None
+        if t is not None:
+            summary.spat_ages_s.append(round(receive_unix_s - t, 6))
+
+
 def _alias_spat(spat: Spat, aliases: Mapping[int, int]) -> Spat:
     if not any(s.id.id in aliases for s in spat.intersections):
         return spat
@@ -225,27 +264,16 @@ class _Replayer:
             self._maps[key] = PreparedMap(geometry=g, compiled=compiled, receive_unix_s=receive)
 
     def _spat(self, message: Spat, receive: float) -> None:
-        for s in message.intersections:
-            self.summary.spat_ids.add(s.id.id)
-            try:
-                t = message_time_unix(
-                    moy=s.moy, timestamp_ms=s.timestamp_ms, receive_unix_s=receive
-                )
-            except GlosaError:
-                t = None
-            if t is not None:
-                self.summary.spat_ages_s.append(round(receive - t, 6))
+        note_spat(self.summary, message, receive)
         spat = _alias_spat(message, self.aliases)
         received = ReceivedSpat(spat=spat, receive_unix_s=receive)
         for s in spat.intersections:
             self._spats[(s.id.region, s.id.id)] = received
 
-    def _bsm(self, record: LogRecord, bsm: BasicSafetyMessage) -> Row | None:
-        fix = fix_from_bsm(bsm, record.receive_unix_s)
+    def _fix(self, vehicle: str, fix: Fix | None, source: str, line: int) -> Row | None:
         if fix is None:
             self.summary.bsm_without_fix += 1
             return None
-        vehicle = bsm.vehicle_id
         last_time, state = self._states.get(vehicle, (float("-inf"), AppState()))
         if fix.time_unix_s < last_time:
             self.summary.out_of_order_fixes += 1
@@ -263,8 +291,8 @@ class _Replayer:
         row: Row = {
             "vehicle_id": vehicle,
             "time_unix_s": round(fix.time_unix_s, 3),
-            "log_file": record.source,
-            "line": record.line,
+            "log_file": source,
+            "line": line,
             "time_utc": utc_iso(fix.time_unix_s),
             "lat_deg": fix.lat_deg,
             "lon_deg": fix.lon_deg,
@@ -273,7 +301,9 @@ class _Replayer:
         row.update(evaluation_row(evaluation))
         return row
 
-    def step(self, record: LogRecord) -> Row | None:
+    def step(self, record: LogRecord | FixRecord) -> Row | None:
+        if isinstance(record, FixRecord):
+            return self._fix(record.vehicle_id, record.fix, record.source, record.line)
         message = record.message
         if isinstance(message, MapData):
             self._map(message, record.receive_unix_s)
@@ -281,11 +311,12 @@ class _Replayer:
         if isinstance(message, Spat):
             self._spat(message, record.receive_unix_s)
             return None
-        return self._bsm(record, message)
+        fix = fix_from_bsm(message, record.receive_unix_s)
+        return self._fix(message.vehicle_id, fix, record.source, record.line)
 
 
 def replay_records(
-    records: Iterable[LogRecord],
+    records: Iterable[LogRecord | FixRecord],
     *,
     config: AppConfig,
     aliases: Mapping[int, int] | None = None,
@@ -294,6 +325,9 @@ def replay_records(
     progress: TextIO | None = None,
 ) -> Iterator[Row]:
     """One row per evaluated fix, as the records (in time order) are consumed.
+
+    A BSM may come as its :class:`LogRecord` or already made into a :class:`FixRecord`
+    (the same row either way).
 
     ``summary`` (if given) accumulates what was seen; ``progress`` gets a progress line
     every :data:`PROGRESS_EVERY_RECORDS` records.
@@ -354,7 +388,7 @@ _INT_COLUMNS: Final = frozenset(
 )
 
 
-def _write_parquet(rows: Iterable[Row], path: str) -> int:
+def write_parquet(rows: Iterable[Row], path: str) -> int:
     """Rows to a Parquet file in batches (pyarrow, the ``parquet`` extra); the row count."""
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -437,7 +471,7 @@ def run_log_replay(args: argparse.Namespace, *, out: TextIO, err: TextIO) -> int
             progress=err if err.isatty() else None,
         )
         if args.format == "parquet":
-            _write_parquet(rows, args.out)
+            write_parquet(rows, args.out)
         else:
             target = open(args.out, "w", encoding="utf-8", newline="") if args.out else None  # noqa: SIM115
             try:

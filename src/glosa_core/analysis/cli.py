@@ -30,10 +30,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Final, TextIO, final
 
 from glosa_core.analysis.partition import (
+    BucketPlan,
     BucketResult,
     FileSplit,
     ReplayOptions,
     merge_counts,
+    merged_spat_ages,
+    plan_buckets,
+    remove_spills,
     replay_bucket,
     split_file,
 )
@@ -53,7 +57,7 @@ __all__ = [
     "analyze_main",
 ]
 
-BUCKETS_PER_WORKER: Final = 1  # vehicle buckets per worker (each re-reads the MAP/SPaT stream)
+BUCKETS_PER_WORKER: Final = 1  # vehicle buckets per worker (each replays every MAP)
 
 
 @final
@@ -66,18 +70,24 @@ class AnalysisResult:
     parquet_paths: tuple[str, ...]
     late_after_window: int
     rows: int
+    plans: tuple[BucketPlan, ...]
+    spat_records_replayed: tuple[int, ...]  # the SPaT records each bucket replayed
 
 
-def _combine(splits: Sequence[FileSplit], buckets: Sequence[BucketResult]) -> AnalysisResult:
-    # What the MAP/SPaT stream says on its own is the same in every bucket (each sees it all).
+def _combine(
+    splits: Sequence[FileSplit], plans: Sequence[BucketPlan], buckets: Sequence[BucketResult]
+) -> AnalysisResult:
+    # What the MAP stream says is the same in every bucket (each replays every MAP); what
+    # the SPaT stream says was noted by the splits (a bucket replays only some SPaTs).
     c = min(buckets, key=lambda b: b.bucket).summary
+    ordered = sorted(splits, key=lambda s: s.index)
     summary = LogReplaySummary(
-        counts=merge_counts([s.counts for s in sorted(splits, key=lambda s: s.index)]),
+        counts=merge_counts([s.counts for s in ordered]),
         unusable_maps=c.unusable_maps,
         map_ids=set(c.map_ids),
-        spat_ids=set(c.spat_ids),
+        spat_ids=set().union(*(s.spat_ids for s in ordered)),
         aliases=dict(c.aliases),
-        spat_ages_s=list(c.spat_ages_s),
+        spat_ages_s=merged_spat_ages(ordered),
     )
     accumulator = SummaryAccumulator()
     for b in sorted(buckets, key=lambda b: b.bucket):
@@ -94,6 +104,10 @@ def _combine(splits: Sequence[FileSplit], buckets: Sequence[BucketResult]) -> An
         parquet_paths=tuple(b.parquet_path for b in buckets if b.parquet_path is not None),
         late_after_window=sum(s.late_after_window for s in splits),
         rows=sum(b.rows for b in buckets),
+        plans=tuple(plans),
+        spat_records_replayed=tuple(
+            b.spat_records for b in sorted(buckets, key=lambda b: b.bucket)
+        ),
     )
 
 
@@ -133,33 +147,41 @@ def analyze(
     try:
         if client is None:
             splits = [split_file(i, p, options) for i, p in enumerate(sources)]
-            results = [replay_bucket(b, splits, options) for b in range(buckets)]
+            plans = plan_buckets(splits, buckets)
+            spills = [s.spills for s in splits]
+            results = [replay_bucket(plan, spills, options) for plan in plans]
         else:
-            results, splits = _on_dask(client, sources, options, progress)
+            splits, plans, results = _on_dask(client, sources, options, progress)
+        remove_spills(s.spills for s in splits)
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    return _combine(splits, results)
+    return _combine(splits, plans, results)
 
 
 def _on_dask(
     client: Client, sources: Sequence[str], options: ReplayOptions, progress: TextIO | None
-) -> tuple[list[BucketResult], list[FileSplit]]:
+) -> tuple[list[FileSplit], list[BucketPlan], list[BucketResult]]:
+    from distributed import progress as dask_progress
+
+    def wait(futures: list[object]) -> None:
+        if progress is not None:
+            with contextlib.redirect_stdout(progress):
+                dask_progress(futures)  # type: ignore[no-untyped-call]
+
     split_futures = [
         client.submit(split_file, i, p, options, pure=False, key=f"split-{i}")
         for i, p in enumerate(sources)
     ]
-    bucket_futures = [
-        client.submit(replay_bucket, b, split_futures, options, pure=False)
-        for b in range(options.buckets)
-    ]
-    if progress is not None:
-        from distributed import progress as dask_progress
-
-        with contextlib.redirect_stdout(progress):
-            dask_progress([*split_futures, *bucket_futures])  # type: ignore[no-untyped-call]
-    results: list[BucketResult] = client.gather(bucket_futures)  # type: ignore[no-untyped-call]
+    wait(split_futures)
     splits: list[FileSplit] = client.gather(split_futures)  # type: ignore[no-untyped-call]
-    return results, splits
+    plans = plan_buckets(splits, options.buckets)
+    spills = [s.spills for s in splits]
+    bucket_futures = [
+        client.submit(replay_bucket, plan, spills, options, pure=False) for plan in plans
+    ]
+    wait(bucket_futures)
+    results: list[BucketResult] = client.gather(bucket_futures)  # type: ignore[no-untyped-call]
+    return splits, plans, results
 
 
 def _document(logs: Sequence[str], result: AnalysisResult) -> dict[str, object]:

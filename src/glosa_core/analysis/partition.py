@@ -1,74 +1,102 @@
 """The partitions of an analysis and the tasks that run them (I/O: spill files, Parquet).
 
-Two kinds of task, the same whether they run in this process or on Dask workers:
+Three steps, the same whether the tasks run in this process or on Dask workers:
 
-1. :func:`split_file`, one per log file: the file read by
+1. :func:`split_file`, one task per log file: the file read by
    :class:`~glosa_core.logs.LogReader` and put in receive-time order exactly as the serial
    replay does (:func:`~glosa_core.replay_log.in_time_order` of that one file); each
-   record gets the key ``(receive_unix_s, file_index, position)``. MAP and SPaT records
-   go to one spill file, BSM records to one spill file per vehicle bucket
-   (``crc32(vehicle_id) mod buckets``).
-2. :func:`replay_bucket`, one per bucket: every MAP/SPaT spill and the bucket's BSM
-   spills merged by key and run through :func:`~glosa_core.replay_log.replay_records`,
-   the one implementation of the log replay. Its rows go to ``fixes/part-NNNNN.parquet``
-   and into the per-approach counters (the green onsets the time-to-green error needs
-   are collected from the same stream as it passes). What the MAP/SPaT stream says on
-   its own (intersections, SPaT ages, MAPs that do not compile) is the same in every
-   bucket's summary; the caller takes it from bucket 0.
+   record gets the key ``(receive_unix_s, file_index, position)``. MAP records go to the
+   file's MAP spill, SPaT records to the spill of their intersections' group
+   (``intersection id mod SPAT_GROUPS``, after ``--intersection-alias``), BSMs, already
+   made into fixes (:class:`~glosa_core.replay_log.FixRecord`, plain values), to the
+   file's BSM spill. On the way it notes what the planning needs (each vehicle's
+   bounding box of fix positions and fix count; the reach box of every MAP revision that
+   compiles; which intersections share a SPaT message; the file's first SPaT) and what
+   the summary says of the SPaT stream (ids and ages, :func:`~glosa_core.replay_log.note_spat`).
+2. :func:`plan_buckets`, in the caller: vehicles go to buckets by the intersections they
+   come near (sorted by them, cut into buckets of about equal fixes), and each bucket
+   gets the SPaTs of the intersections its vehicles can use (:class:`BucketPlan`).
+3. :func:`replay_bucket`, one task per bucket: every MAP spill, the SPaT spills of its
+   intersections and its vehicles' fixes merged by key and run through
+   :func:`~glosa_core.replay_log.replay_records`, the one implementation of the log
+   replay. Its rows go to ``fixes/part-NNNNN.parquet`` and into the per-approach
+   counters (the green onsets the time-to-green error needs are collected from the same
+   stream as it passes).
+
+Why a bucket's rows equal the serial replay's rows of its vehicles: vehicles are
+independent (each has its own ``AppState``; the held MAPs and SPaTs do not depend on
+BSMs), every bucket replays every MAP (so the MAPs held, their freshness, ``no-map`` and
+``map-stale`` are the serial replay's), and a fix only ever reads the SPaTs of the
+intersection it matched (``_find_spat`` and ``_held_conflict`` look them up by its id),
+which is one whose reach box holds the fix (``_locate``): the bucket's vehicles' boxes
+overlap it. Two more things a row can depend on are kept: whether any SPaT is held at
+all (``spat-not-received-yet`` against ``no-spat-for-intersection``: every bucket replays
+the stream's first SPaT), and the held SPaT messages that carry several intersections (a
+message replaced under one intersection stops being held for the others: intersections
+that share a message are taken together, :func:`plan_buckets`).
 
 The key order is the serial replay's order (``heapq.merge`` by receive time, earlier
 files first for equal times) whenever each file's records are in order after its
 reorder window (:data:`~glosa_core.replay_log.REORDER_WINDOW`); :class:`FileSplit` counts
-the records that are not (``late_after_window``). Vehicles are independent (each has its
-own ``AppState``; the held MAPs and SPaTs do not depend on BSMs), so a bucket's rows equal
-the serial replay's rows of its vehicles. Memory per task: the reorder window, one batch
-of each spill, the bucket's vehicle states and the held messages; never a whole file.
+the records that are not (``late_after_window``). Memory per task: the reorder window,
+one batch of each spill, the bucket's vehicle states and the held messages; never a
+whole file.
 """
 
 from __future__ import annotations
 
+import array
 import copyreg
 import dataclasses
 import heapq
+import math
 import os
 import pickle
-import zlib
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from operator import itemgetter
 from pathlib import Path
 from typing import Any, BinaryIO, Final, final
 
 from glosa_core.analysis.summary import SummaryAccumulator
-from glosa_core.app import AppConfig
-from glosa_core.bsm import BasicSafetyMessage
+from glosa_core.app import AppConfig, Fix, PreparedMap
+from glosa_core.bsm import BasicSafetyMessage, fix_from_bsm
+from glosa_core.errors import GlosaError
+from glosa_core.geometry import compile_intersection
 from glosa_core.logs import MAX_PROBLEMS_KEPT, LogCounts, LogReader, LogRecord
-from glosa_core.mapdata import MapData
-from glosa_core.replay_log import LogReplaySummary, _write_parquet, in_time_order, replay_records
+from glosa_core.mapdata import IntersectionGeometry, MapData
+from glosa_core.replay_log import (
+    FixRecord,
+    LogReplaySummary,
+    in_time_order,
+    note_spat,
+    replay_records,
+    write_parquet,
+)
+from glosa_core.spat import Spat
 
 __all__ = [
+    "SPAT_GROUPS",
     "SPILL_BATCH_RECORDS",
+    "BucketPlan",
     "BucketResult",
+    "FileSpills",
     "FileSplit",
     "ReplayOptions",
-    "bucket_of",
     "merge_counts",
+    "plan_buckets",
     "replay_bucket",
     "split_file",
 ]
 
 SPILL_BATCH_RECORDS: Final = 500  # records pickled together (a merge holds one per spill)
+SPAT_GROUPS: Final = 64  # SPaT spills per file: intersection id mod SPAT_GROUPS
 
 _Key = tuple[float, int, int]
-_Entry = tuple[_Key, LogRecord]
-
-
-def bucket_of(vehicle_id: str, buckets: int) -> int:
-    """The bucket of a vehicle: ``crc32(vehicle_id) mod buckets`` (stable across processes).
-
-    >>> bucket_of("0A0B0C0D", 8), bucket_of("0A0B0C0D", 8) == bucket_of("0A0B0C0D", 8)
-    (7, True)
-    """
-    return zlib.crc32(vehicle_id.encode("utf-8")) % buckets
+_Item = LogRecord | FixRecord
+Box = tuple[float, float, float, float]  # lat_lo, lat_hi, lon_lo, lon_hi (degrees)
+# A vehicle's extent: lat_lo, lat_hi, lon_lo, lon_hi of its fixes (None: no fix), fixes.
+Extent = tuple[Box | None, int]
 
 
 @final
@@ -87,16 +115,50 @@ class ReplayOptions:
 
 @final
 @dataclass(frozen=True, slots=True, kw_only=True)
+class FileSpills:
+    """Where :func:`split_file` spilled one file: what a bucket task reads."""
+
+    index: int
+    source: str
+    map_path: str
+    spat_paths: Mapping[int, str]  # SPaT group -> spill (groups with a SPaT only)
+    bsm_path: str
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
 class FileSplit:
-    """What :func:`split_file` read from one file and where it spilled it."""
+    """What :func:`split_file` read from one file, where it spilled it, and what the
+    planning and the summary need of it."""
 
     index: int
     source: str
     counts: LogCounts
-    control_path: str
-    bucket_paths: tuple[str, ...]
+    spills: FileSpills
     bsm_records: int
     late_after_window: int
+    vehicles: Mapping[str, Extent]  # every vehicle with a BSM in the file
+    reach_boxes: Mapping[int, frozenset[Box]]  # MAP intersection id -> its revisions' boxes
+    shared_spats: frozenset[tuple[int, ...]]  # intersection ids that share a SPaT message
+    first_spat: tuple[_Key, LogRecord] | None  # the file's first SPaT with an intersection
+    spat_ids: frozenset[int]  # as received (before aliases), as LogReplaySummary.spat_ids
+    # The SPaT ages (LogReplaySummary.spat_ages_s) in the file's order, and the receive
+    # time of the SPaT each came in (to merge the files' ages in the serial order).
+    spat_ages_s: array.array[float]
+    spat_age_receive_s: array.array[float]
+
+
+@final
+@dataclass(frozen=True, slots=True, kw_only=True)
+class BucketPlan:
+    """One bucket: its vehicles, the (aliased) intersection ids whose SPaTs it replays,
+    and the stream's first SPaT (replayed by every bucket)."""
+
+    bucket: int
+    vehicles: frozenset[str]
+    spat_intersections: frozenset[int]
+    first_spat: tuple[_Key, LogRecord] | None
+    fixes: int  # the fixes of its vehicles (the balance of the cut)
 
 
 @final
@@ -109,6 +171,7 @@ class BucketResult:
     accumulator: SummaryAccumulator
     parquet_path: str | None
     rows: int
+    spat_records: int  # SPaT records it replayed (of all the files' SPaTs)
 
 
 _FIELDS: dict[type, tuple[str, ...]] = {}
@@ -143,17 +206,18 @@ class _Pickler(pickle.Pickler):
 
 
 class _Spill:
-    """A pickle stream of batches of entries (append only)."""
+    """A pickle stream of batches of tuples (append only)."""
 
-    __slots__ = ("_batch", "_handle", "_pickler", "count")
+    __slots__ = ("_batch", "_handle", "_pickler", "count", "path")
 
     def __init__(self, path: str) -> None:
+        self.path = path
         self._handle: BinaryIO = open(path, "wb")  # noqa: SIM115
         self._pickler = _Pickler(self._handle, protocol=pickle.HIGHEST_PROTOCOL)
-        self._batch: list[_Entry] = []
+        self._batch: list[tuple[Any, ...]] = []
         self.count = 0
 
-    def add(self, entry: _Entry) -> None:
+    def add(self, entry: tuple[Any, ...]) -> None:
         self._batch.append(entry)
         self.count += 1
         if len(self._batch) >= SPILL_BATCH_RECORDS:
@@ -170,89 +234,360 @@ class _Spill:
         self._handle.close()
 
 
-def _read_spill(path: str) -> Iterator[_Entry]:
+def _read_spill(path: str) -> Iterator[Any]:
     with open(path, "rb") as handle:
         while True:
             try:
-                batch: list[_Entry] = pickle.load(handle)  # our own spill files only
+                batch: list[Any] = pickle.load(handle)  # our own spill files only
             except EOFError:
                 return
             yield from batch
 
 
+def _spat_ids(message: Spat, aliases: Mapping[int, int]) -> tuple[int, ...]:
+    """The intersection ids a SPaT is held under (aliases applied), sorted, distinct."""
+    return tuple(sorted({aliases.get(s.id.id, s.id.id) for s in message.intersections}))
+
+
+def _reach_box(geometry: IntersectionGeometry) -> Box | None:
+    """The box ``_locate`` tests a fix against for this MAP revision (``PreparedMap``'s
+    own, so the rule is the one ``evaluate`` uses); ``None`` if it does not compile
+    (the replay never holds it)."""
+    try:
+        compiled = compile_intersection(geometry)
+    except GlosaError:
+        return None
+    return PreparedMap(geometry=geometry, compiled=compiled, receive_unix_s=0.0)._box
+
+
+class _Extent:
+    """The bounding box of a vehicle's fix positions, and its fixes (while splitting)."""
+
+    __slots__ = ("fixes", "lat_hi", "lat_lo", "lon_hi", "lon_lo", "vehicle")
+
+    def __init__(self, vehicle: str) -> None:
+        self.vehicle = vehicle
+        self.fixes = 0
+        self.lat_lo = self.lon_lo = math.inf
+        self.lat_hi = self.lon_hi = -math.inf
+
+    def add(self, lat: float, lon: float) -> None:
+        self.fixes += 1
+        self.lat_lo = min(self.lat_lo, lat)
+        self.lat_hi = max(self.lat_hi, lat)
+        self.lon_lo = min(self.lon_lo, lon)
+        self.lon_hi = max(self.lon_hi, lon)
+
+    def frozen(self) -> Extent:
+        box = (self.lat_lo, self.lat_hi, self.lon_lo, self.lon_hi) if self.fixes else None
+        return (box, self.fixes)
+
+
+class _Splitter:
+    """The state of one :func:`split_file` task (see the module docstring)."""
+
+    def __init__(self, index: int, options: ReplayOptions) -> None:
+        self.index = index
+        self.options = options
+        stem = os.path.join(options.work_dir, f"{index:05d}")
+        self.stem = stem
+        self.maps = _Spill(f"{stem}.map.pkl")
+        self.bsms = _Spill(f"{stem}.bsm.pkl")
+        self.spats: dict[int, _Spill] = {}
+        self.last_map: dict[object, MapData] = {}
+        self.boxes: dict[int, set[Box]] = {}
+        self.seen_geometry: set[IntersectionGeometry] = set()
+        self.vehicles: dict[str, _Extent] = {}
+        self.shared: set[tuple[int, ...]] = set()
+        self.first_spat: tuple[_Key, LogRecord] | None = None
+        self.stats = LogReplaySummary()
+        self.age_receive = array.array("d")
+
+    def add(self, key: _Key, record: LogRecord) -> None:
+        message = record.message
+        if isinstance(message, BasicSafetyMessage):
+            self._bsm(key, record, message)
+        elif isinstance(message, MapData):
+            self._map(key, record, message)
+        else:
+            self._spat(key, record, message)
+
+    def _bsm(self, key: _Key, record: LogRecord, bsm: BasicSafetyMessage) -> None:
+        fix = fix_from_bsm(bsm, record.receive_unix_s)
+        vehicle = bsm.vehicle_id
+        extent = self.vehicles.get(vehicle)
+        if extent is None:
+            extent = self.vehicles[vehicle] = _Extent(vehicle)
+        vehicle = extent.vehicle  # one string object per vehicle: pickled once per batch
+        if fix is None:
+            self.bsms.add((*key, vehicle, record.line, None))
+            return
+        extent.add(fix.lat_deg, fix.lon_deg)
+        values = (
+            fix.time_unix_s,
+            fix.lat_deg,
+            fix.lon_deg,
+            fix.speed_mps,
+            fix.heading_deg,
+            fix.elevation_m,
+        )
+        self.bsms.add((*key, vehicle, record.line, values))
+
+    def _map(self, key: _Key, record: LogRecord, message: MapData) -> None:
+        # A MAP repeats (1 Hz): the same object again pickles as a reference.
+        same = self.last_map.get(message.intersections)
+        if same is not None:
+            record = dataclasses.replace(record, message=same)
+        else:
+            self.last_map.clear()
+            self.last_map[message.intersections] = message
+            for g in message.intersections:
+                if g not in self.seen_geometry:
+                    self.seen_geometry.add(g)
+                    box = _reach_box(g)
+                    if box is not None:
+                        self.boxes.setdefault(g.id.id, set()).add(box)
+        self.maps.add((key, record))
+
+    def _spat(self, key: _Key, record: LogRecord, message: Spat) -> None:
+        before = len(self.stats.spat_ages_s)
+        note_spat(self.stats, message, record.receive_unix_s)
+        self.age_receive.extend([record.receive_unix_s] * (len(self.stats.spat_ages_s) - before))
+        ids = _spat_ids(message, self.options.aliases)
+        if not ids:
+            return  # held under no intersection: no row reads it
+        if self.first_spat is None:
+            self.first_spat = (key, record)
+        if len(ids) > 1:
+            self.shared.add(ids)
+        entry = (key, ids, record)
+        for group in sorted({i % SPAT_GROUPS for i in ids}):
+            spill = self.spats.get(group)
+            if spill is None:
+                spill = self.spats[group] = _Spill(f"{self.stem}.spat{group:02d}.pkl")
+            spill.add(entry)
+
+    def close(self) -> None:
+        self.maps.close()
+        self.bsms.close()
+        for s in self.spats.values():
+            s.close()
+
+
 def split_file(index: int, source: str, options: ReplayOptions) -> FileSplit:
     """Task 1: read one log file and spill its records (see the module docstring)."""
     reader = LogReader(script_start_unix_s=options.script_start_unix_s)
-    stem = os.path.join(options.work_dir, f"{index:05d}")
-    control = _Spill(f"{stem}.ctl.pkl")
-    paths = tuple(f"{stem}.b{b:04d}.pkl" for b in range(options.buckets))
-    spills = [_Spill(p) for p in paths]
+    splitter = _Splitter(index, options)
     late = 0
     latest = float("-inf")
-    last_map: dict[object, MapData] = {}
     try:
         for seq, record in enumerate(in_time_order([reader.read(source)])):
             t = record.receive_unix_s
             if t < latest:
                 late += 1
             latest = max(latest, t)
-            entry = ((t, index, seq), record)
-            message = record.message
-            if isinstance(message, BasicSafetyMessage):
-                spills[bucket_of(message.vehicle_id, options.buckets)].add(entry)
-                continue
-            if isinstance(message, MapData):
-                # A MAP repeats (1 Hz): the same object again pickles as a reference.
-                same = last_map.get(message.intersections)
-                if same is not None:
-                    entry = (entry[0], dataclasses.replace(record, message=same))
-                else:
-                    last_map.clear()
-                    last_map[message.intersections] = message
-            control.add(entry)
+            splitter.add((t, index, seq), record)
     finally:
-        control.close()
-        for s in spills:
-            s.close()
+        splitter.close()
+    vehicles = {v: e.frozen() for v, e in splitter.vehicles.items()}
     return FileSplit(
         index=index,
         source=source,
         counts=reader.counts,
-        control_path=f"{stem}.ctl.pkl",
-        bucket_paths=paths,
-        bsm_records=sum(s.count for s in spills),
+        spills=FileSpills(
+            index=index,
+            source=source,
+            map_path=splitter.maps.path,
+            spat_paths={g: s.path for g, s in sorted(splitter.spats.items())},
+            bsm_path=splitter.bsms.path,
+        ),
+        bsm_records=splitter.bsms.count,
         late_after_window=late,
+        vehicles=vehicles,
+        reach_boxes={i: frozenset(b) for i, b in sorted(splitter.boxes.items())},
+        shared_spats=frozenset(splitter.shared),
+        first_spat=splitter.first_spat,
+        spat_ids=frozenset(splitter.stats.spat_ids),
+        spat_ages_s=array.array("d", splitter.stats.spat_ages_s),
+        spat_age_receive_s=splitter.age_receive,
     )
 
 
-def _merged(paths: Sequence[str]) -> Iterator[LogRecord]:
-    streams = [_read_spill(p) for p in paths]
-    for _key, record in heapq.merge(*streams, key=lambda e: e[0]):
-        yield record
+def _overlaps(a: Box, b: Box) -> bool:
+    return a[0] <= b[1] and b[0] <= a[1] and a[2] <= b[3] and b[2] <= a[3]
 
 
-def replay_bucket(bucket: int, splits: Sequence[FileSplit], options: ReplayOptions) -> BucketResult:
+def _union(a: Box | None, b: Box | None) -> Box | None:
+    if a is None or b is None:
+        return b if a is None else a
+    return (min(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), max(a[3], b[3]))
+
+
+def _near(extent: Box | None, boxes: Mapping[int, frozenset[Box]]) -> tuple[int, ...]:
+    """The MAP intersections a vehicle with this extent can match: a reach box of one of
+    their revisions overlaps it (a superset of those it does match)."""
+    if extent is None:
+        return ()
+    return tuple(i for i, bs in boxes.items() if any(_overlaps(extent, b) for b in bs))
+
+
+def _linked(shared: Iterable[tuple[int, ...]]) -> dict[int, frozenset[int]]:
+    """Each intersection id that shares a SPaT message with another -> all the ids
+    linked to it that way (transitively)."""
+    parent: dict[int, int] = {}
+
+    def root(i: int) -> int:
+        while parent.setdefault(i, i) != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for ids in shared:
+        for other in ids[1:]:
+            a, b = root(ids[0]), root(other)
+            if a != b:
+                parent[max(a, b)] = min(a, b)
+    members: dict[int, set[int]] = {}
+    for i in list(parent):
+        members.setdefault(root(i), set()).add(i)
+    return {i: frozenset(members[root(i)]) for i in parent}
+
+
+def plan_buckets(splits: Sequence[FileSplit], buckets: int) -> list[BucketPlan]:
+    """The buckets of an analysis (see the module docstring).
+
+    Vehicles are sorted by the intersections whose reach boxes their fixes' extent
+    overlaps (then by id) and cut into ``buckets`` runs of about equal fixes, so a
+    bucket's vehicles share intersections; each bucket then replays the SPaTs of those
+    intersections (and of any intersection that shares a SPaT message with them).
+    Deterministic: the same splits give the same plan.
+    """
+    ordered = sorted(splits, key=lambda s: s.index)
+    boxes: dict[int, set[Box]] = {}
+    for s in ordered:
+        for i, bs in s.reach_boxes.items():
+            boxes.setdefault(i, set()).update(bs)
+    frozen = {i: frozenset(bs) for i, bs in sorted(boxes.items())}
+    extents: dict[str, Extent] = {}
+    for s in ordered:
+        for v, (box, n) in s.vehicles.items():
+            old_box, old_n = extents.get(v, (None, 0))
+            extents[v] = (_union(old_box, box), old_n + n)
+    near = {v: _near(box, frozen) for v, (box, _n) in extents.items()}
+    order = sorted(extents, key=lambda v: (near[v], v))
+    total = sum(n for _box, n in extents.values())
+    chosen: list[list[str]] = [[] for _ in range(buckets)]
+    seen = 0
+    for i, v in enumerate(order):
+        n = extents[v][1]
+        if total:
+            b = min(buckets - 1, int((seen + n / 2) * buckets / total))
+        else:
+            b = i * buckets // len(order)
+        seen += n
+        chosen[b].append(v)
+    linked = _linked(t for s in ordered for t in s.shared_spats)
+    firsts = [s.first_spat for s in ordered if s.first_spat is not None]
+    first = min(firsts, key=itemgetter(0)) if firsts else None
+    plans = []
+    for b, vehicles in enumerate(chosen):
+        ids: set[int] = set()
+        for v in vehicles:
+            ids.update(near[v])
+        for i in list(ids):
+            ids |= linked.get(i, frozenset())
+        plans.append(
+            BucketPlan(
+                bucket=b,
+                vehicles=frozenset(vehicles),
+                spat_intersections=frozenset(ids),
+                first_spat=first,
+                fixes=sum(extents[v][1] for v in vehicles),
+            )
+        )
+    return plans
+
+
+def _control(path: str) -> Iterator[tuple[_Key, _Item]]:
+    return _read_spill(path)  # (key, MAP record) entries
+
+
+def _spats(path: str, wanted: frozenset[int]) -> Iterator[tuple[_Key, _Item]]:
+    for key, ids, record in _read_spill(path):
+        if not wanted.isdisjoint(ids):
+            yield key, record
+
+
+def _fixes(spills: FileSpills, vehicles: frozenset[str]) -> Iterator[tuple[_Key, _Item]]:
+    source = spills.source
+    for t, index, seq, vehicle, line, values in _read_spill(spills.bsm_path):
+        if vehicle not in vehicles:
+            continue
+        fix = None
+        if values is not None:
+            time, lat, lon, speed, heading, elevation = values
+            fix = Fix(
+                time_unix_s=time,
+                lat_deg=lat,
+                lon_deg=lon,
+                speed_mps=speed,
+                heading_deg=heading,
+                elevation_m=elevation,
+            )
+        yield (t, index, seq), FixRecord(source, line, vehicle, fix)
+
+
+def _merged(streams: Sequence[Iterator[tuple[_Key, _Item]]], counter: list[int]) -> Iterator[_Item]:
+    """The streams merged by key; a record in several streams (a SPaT of intersections in
+    several groups, the first SPaT) passes once. ``counter[0]`` counts the SPaTs."""
+    last: _Key | None = None
+    for key, item in heapq.merge(*streams, key=itemgetter(0)):
+        if key == last:
+            continue
+        last = key
+        if isinstance(item, LogRecord) and isinstance(item.message, Spat):
+            counter[0] += 1
+        yield item
+
+
+def replay_bucket(
+    plan: BucketPlan, spills: Sequence[FileSpills], options: ReplayOptions
+) -> BucketResult:
     """Task 3: the replay of one bucket's vehicles, to Parquet and counters (the green
     onsets for the time-to-green error are collected from the same merged stream)."""
-    ordered = sorted(splits, key=lambda s: s.index)
-    paths = [s.control_path for s in ordered] + [s.bucket_paths[bucket] for s in ordered]
+    ordered = sorted(spills, key=lambda s: s.index)
+    wanted = plan.spat_intersections
+    groups = {i % SPAT_GROUPS for i in wanted}
+    streams: list[Iterator[tuple[_Key, _Item]]] = [_control(s.map_path) for s in ordered]
+    for s in ordered:
+        streams.extend(_spats(p, wanted) for g, p in s.spat_paths.items() if g in groups)
+    if plan.first_spat is not None:
+        streams.append(iter([plan.first_spat]))
+    streams.extend(_fixes(s, plan.vehicles) for s in ordered)
     summary = LogReplaySummary()
     accumulator = SummaryAccumulator()
-    records = accumulator.watch(_merged(paths), options.aliases)
+    spat_records = [0]
+    records = accumulator.watch(_merged(streams, spat_records), options.aliases)
     rows = replay_records(records, config=options.config, aliases=options.aliases, summary=summary)
-    path = os.path.join(options.fixes_dir, f"part-{bucket:05d}.parquet")
-    n = _write_parquet(accumulator.tap(rows), path)
+    path = os.path.join(options.fixes_dir, f"part-{plan.bucket:05d}.parquet")
+    n = write_parquet(accumulator.tap(rows), path)
     accumulator.finish()
-    accumulator.changes = {}  # not needed by the caller: the control pass has them
-    for p in paths[len(ordered) :]:
-        Path(p).unlink(missing_ok=True)  # a bucket's BSM spills are read once
+    accumulator.changes = {}  # not needed by the caller
     return BucketResult(
-        bucket=bucket,
+        bucket=plan.bucket,
         summary=summary,
         accumulator=accumulator,
         parquet_path=path if n else None,
         rows=n,
+        spat_records=spat_records[0],
     )
+
+
+def remove_spills(spills: Iterable[FileSpills]) -> None:
+    """Delete the spill files (each bucket reads them; removed when all are done)."""
+    for s in spills:
+        for p in (s.map_path, s.bsm_path, *s.spat_paths.values()):
+            Path(p).unlink(missing_ok=True)
 
 
 def merge_counts(counts: Sequence[LogCounts]) -> LogCounts:
@@ -270,3 +605,11 @@ def merge_counts(counts: Sequence[LogCounts]) -> LogCounts:
         room = MAX_PROBLEMS_KEPT - len(total.problems)
         total.problems.extend(c.problems[: max(room, 0)])
     return total
+
+
+def merged_spat_ages(splits: Sequence[FileSplit]) -> list[float]:
+    """The files' SPaT ages in the serial replay's order (merged by receive time, earlier
+    files first at equal times)."""
+    ordered = sorted(splits, key=lambda s: s.index)
+    streams = [zip(s.spat_age_receive_s, s.spat_ages_s, strict=True) for s in ordered]
+    return [age for _t, age in heapq.merge(*streams, key=itemgetter(0))]

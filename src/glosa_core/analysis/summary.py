@@ -27,6 +27,7 @@ from glosa_core.app import Reason
 from glosa_core.errors import GlosaError
 from glosa_core.glosa import ApproachState
 from glosa_core.logs import LogRecord
+from glosa_core.replay_log import FixRecord
 from glosa_core.signal import SignalColor, signal_color
 from glosa_core.sim.output import Row
 from glosa_core.spat import Spat
@@ -103,8 +104,10 @@ class GreenTracker:
         self._on_onset = on_onset
         self.changes: GreenChanges = {}
 
-    def add(self, record: LogRecord) -> None:
+    def add(self, record: LogRecord | FixRecord) -> None:
         """Look at one record (anything but a SPaT is ignored)."""
+        if isinstance(record, FixRecord):
+            return
         message = record.message
         if not isinstance(message, Spat):
             return
@@ -124,7 +127,7 @@ class GreenTracker:
                         self._on_onset(key, onset)
                 self._last[key] = (t, green)
 
-    def tap(self, records: Iterable[LogRecord]) -> Iterator[LogRecord]:
+    def tap(self, records: Iterable[LogRecord | FixRecord]) -> Iterator[LogRecord | FixRecord]:
         """The records, looked at as they pass."""
         for record in records:
             self.add(record)
@@ -220,8 +223,8 @@ class SummaryAccumulator:
     _pending: dict[tuple[int, int], list[_Pending]] = field(default_factory=dict)
 
     def watch(
-        self, records: Iterable[LogRecord], aliases: Mapping[int, int]
-    ) -> Iterator[LogRecord]:
+        self, records: Iterable[LogRecord | FixRecord], aliases: Mapping[int, int]
+    ) -> Iterator[LogRecord | FixRecord]:
         """The records (in time order), their SPaTs' green onsets collected as they pass."""
         tracker = GreenTracker(aliases, on_onset=self._onset)
         tracker.changes = self.changes
