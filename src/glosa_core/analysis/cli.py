@@ -163,7 +163,7 @@ def _on_dask(
 ) -> tuple[list[FileSplit], list[BucketPlan], list[BucketResult]]:
     from distributed import progress as dask_progress
 
-    def wait(futures: list[object]) -> None:
+    def wait(futures: Sequence[object]) -> None:
         if progress is not None:
             with contextlib.redirect_stdout(progress):
                 dask_progress(futures)  # type: ignore[no-untyped-call]
