@@ -150,6 +150,12 @@ def main() -> None:
             first_table = table if first_table is None else first_table
         rows.append((f"analyze, {n} worker(s), load {load:.1f}", wall, cpu, busiest, peak, same))
         print(f"{n} worker(s): {fixes} fixes in {wall:.1f} s (CPU {cpu:.1f} s)", flush=True)
+        spats = result.summary.counts.read_by_kind.get("SPAT", 0)
+        print(
+            f"  SPaT records replayed per bucket: {list(result.spat_records_replayed)}"
+            f" of {spats}; fixes per bucket: {[p.fixes for p in result.plans]}",
+            flush=True,
+        )
 
     print()
     print(f"{fixes} fixes; figures of one run each; load average now {os.getloadavg()}")
