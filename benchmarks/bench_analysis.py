@@ -125,7 +125,7 @@ def main() -> None:
     for n in [int(w) for w in args.workers.split(",")]:
         with (
             LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0"
             ) as cluster,
             Client(cluster) as client,
         ):

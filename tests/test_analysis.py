@@ -113,7 +113,7 @@ def test_summary_counts_equal_the_serial_replays(
 def local_client(request: pytest.FixtureRequest) -> Iterator[object]:
     workers: int = request.param
     cluster = distributed.LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=False, dashboard_address=None
+        n_workers=workers, threads_per_worker=1, processes=False, dashboard_address=":0"
     )
     client = distributed.Client(cluster)
     try:

@@ -348,7 +348,7 @@ def _start(args: argparse.Namespace, stack: contextlib.ExitStack) -> tuple[Clien
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     cluster = stack.enter_context(
         LocalCluster(  # type: ignore[no-untyped-call]
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
         )
     )
     return stack.enter_context(Client(cluster)), workers  # type: ignore[no-untyped-call]
