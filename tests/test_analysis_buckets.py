@@ -145,10 +145,10 @@ def test_plan_groups_vehicles_by_the_reach_boxes_their_fixes_overlap() -> None:
 def test_plan_merges_a_vehicles_extent_over_files_and_takes_shared_spats_together() -> None:
     """A vehicle seen in two files near intersections 1 and 3: its bucket replays both,
     and intersection 4, which shares SPaT messages with 3 (a message replaced under 4
-    stops being held under 3); intersection 2's SPaTs stay out."""
+    stops being held under 3); intersection 2, outside the merged extent, stays out."""
     boxes = {
         1: frozenset({(0.0, 1.0, 0.0, 1.0)}),
-        2: frozenset({(5.0, 6.0, 5.0, 6.0)}),
+        2: frozenset({(5.0, 6.0, 50.0, 51.0)}),  # outside the extent's box (0.5..10.6)
         3: frozenset({(10.0, 11.0, 10.0, 11.0)}),
         4: frozenset({(20.0, 21.0, 20.0, 21.0)}),
     }
