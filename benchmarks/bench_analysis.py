@@ -36,7 +36,7 @@ from glosa_core.analysis.cli import BUCKETS_PER_WORKER, analyze
 from glosa_core.analysis.corpus import CorpusParams, write_corpus
 from glosa_core.app import AppConfig
 from glosa_core.logs import LogReader
-from glosa_core.replay_log import LogReplaySummary, _write_parquet, in_time_order, replay_records
+from glosa_core.replay_log import LogReplaySummary, in_time_order, replay_records, write_parquet
 
 SORT = [("vehicle_id", "ascending"), ("time_unix_s", "ascending"), ("line", "ascending")]
 
@@ -108,7 +108,7 @@ def main() -> None:
         reader = LogReader()
         summary = LogReplaySummary(counts=reader.counts)
         t, c = time.perf_counter(), time.process_time()
-        fixes = _write_parquet(
+        fixes = write_parquet(
             replay_records(
                 in_time_order([reader.read(p) for p in logs]), config=AppConfig(), summary=summary
             ),
@@ -125,7 +125,7 @@ def main() -> None:
     for n in [int(w) for w in args.workers.split(",")]:
         with (
             LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0"
             ) as cluster,
             Client(cluster) as client,
         ):
@@ -150,6 +150,12 @@ def main() -> None:
             first_table = table if first_table is None else first_table
         rows.append((f"analyze, {n} worker(s), load {load:.1f}", wall, cpu, busiest, peak, same))
         print(f"{n} worker(s): {fixes} fixes in {wall:.1f} s (CPU {cpu:.1f} s)", flush=True)
+        spats = result.summary.counts.read_by_kind.get("SPAT", 0)
+        print(
+            f"  SPaT records replayed per bucket: {list(result.spat_records_replayed)}"
+            f" of {spats}; fixes per bucket: {[p.fixes for p in result.plans]}",
+            flush=True,
+        )
 
     print()
     print(f"{fixes} fixes; figures of one run each; load average now {os.getloadavg()}")
