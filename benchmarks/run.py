@@ -586,6 +586,16 @@ def _cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
+def _reference_loop_us() -> float:
+    """The machine's speed at plain Python: best of 5 of ``sum(range(1000))``, µs. Figures
+    from machines that differ in it differ by about the same factor (the pure build's)."""
+    import timeit
+
+    timer = timeit.Timer("sum(range(1000))")
+    loops, _ = timer.autorange()
+    return min(timer.repeat(5, loops)) / loops * 1e6
+
+
 def _table(rows: Sequence[Row]) -> None:
     print(f"| {'stage (one call)':<46} | {'median us':>9} | {'p90 us':>9} |")
     print(f"|{'-' * 48}|{'-' * 11}|{'-' * 11}|")
@@ -652,6 +662,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"numpy {np.__version__}, pyproj {pyproj.__version__} (PROJ {pyproj.proj_version_str}), "
         f"pymap3d {pymap3d.__version__ if hasattr(pymap3d, '__version__') else '?'}"
     )
+    print(f"- reference loop sum(range(1000)): {_reference_loop_us():.1f} us (machine speed)")
     print(f"- mode: {'quick' if quick else 'full'}; seed {scenes.SEED}")
     a12110 = scenes.approach("12110 (28 lanes)", scenes.map_12110(), 2, n_fixes, scenes.SEED)
     _growth(a12110, quick, bool(args.no_families))
