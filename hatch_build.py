@@ -32,6 +32,7 @@ COMPILED_MODULES = (
     "_app_trust",
     "_check",
     "_kinematics",
+    "_map_index",
     "app",
     "frame",
     "geometry",

@@ -17,17 +17,19 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from glosa_core import geometry
+from glosa_core import _map_index
+from glosa_core._map_index import (
+    _NODE_CELLS_PER_NODE,
+    _first_equal_row,
+    _segment_entry_budget,
+    _segment_grid_cell_budget,
+)
 from glosa_core.app import prepare_map
 from glosa_core.geometry import (
-    _NODE_CELLS_PER_NODE,
     CompiledIntersection,
     LaneFilter,
     _array_slots,
-    _first_equal_row,
     _lane_in,
-    _segment_entry_budget,
-    _segment_grid_cell_budget,
     compile_intersection,
 )
 from glosa_core.lanematch import (
@@ -216,7 +218,7 @@ def test_index_equals_brute_force_on_random_map_families(seed: int) -> None:
 @pytest.mark.parametrize("name", list(FAMILIES))
 def test_index_size_is_bounded_by_a_function_of_the_segments(name: str) -> None:
     """The segment index stores at most 64 * segments + 65536 candidate entries in a grid
-    of at most 64 * segments + 65536 cells (geometry._segment_entry_budget and
+    of at most 64 * segments + 65536 cells (_map_index._segment_entry_budget and
     _segment_grid_cell_budget), whatever the MAP's extent; the node grid holds each
     distinct node once, in at most 3 * 4 * nodes + 1 cells; the array twin's slots are at
     most the entries times the most segments of one lane in a cell."""
@@ -327,6 +329,6 @@ def test_first_equal_row_never_shares_unequal_rows_on_fingerprint_collisions(
     falls back to no sharing). In the compiled build the module constant cannot be
     patched, and the property is checked with the real fingerprint."""
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(geometry, "_ROW_HASH_SEG", 0)
+        mp.setattr(_map_index, "_ROW_HASH_SEG", 0)
         rep = _first_equal_row(*_runs_of(rows)).tolist()
     assert all(rows[r] == row and r <= i for i, (r, row) in enumerate(zip(rep, rows, strict=True)))

@@ -43,8 +43,9 @@ import numpy as np
 import numpy.typing as npt
 
 from glosa_core._check import check_nonnegative, check_positive, check_range
+from glosa_core._map_index import _SegmentRow
 from glosa_core.errors import InvalidInputError
-from glosa_core.geometry import CompiledIntersection, LaneFilter, _array_slots, _SegmentRow
+from glosa_core.geometry import CompiledIntersection, LaneFilter, _array_slots
 from glosa_core.mapdata import AllowedManeuvers, Lane
 
 __all__ = [
