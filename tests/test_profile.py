@@ -24,7 +24,6 @@ from glosa_core.profile import (
     speed_profile,
 )
 from glosa_core.signal import SignalColor
-from tests._build import raises_wrong_type
 
 UNIT = GlosaOptions(accel_mps2=1.0, decel_mps2=1.0, min_advisory_speed_mps=1.0)
 TOL = 1e-9
@@ -196,11 +195,13 @@ def test_bad_arguments_name_the_field(call: object, name: str) -> None:
 
 
 def test_wrong_types_name_the_field() -> None:
-    with raises_wrong_type("options"):
+    """``glosa_core.profile`` stays pure Python in the compiled build too, so its own checks
+    give ``InvalidInputError`` in both builds."""
+    with pytest.raises(InvalidInputError, match="options"):
         speed_profile(10.0, 1.0, 5.0, speed_limit_mps=9.0, options="road")  # type: ignore[arg-type]
-    with raises_wrong_type("advice"):
+    with pytest.raises(InvalidInputError, match="advice"):
         profile_for_advice("advice", 10.0, 1.0, speed_limit_mps=9.0)  # type: ignore[arg-type]
-    with raises_wrong_type("profile"):
+    with pytest.raises(InvalidInputError, match="profile"):
         profile_speed_at_time("profile", 1.0)  # type: ignore[arg-type]
 
 
