@@ -286,12 +286,13 @@ class SpeedBand:
     max_speed_mps: float
 
     def __post_init__(self) -> None:
-        if not (0.0 < self.min_speed_mps <= self.max_speed_mps < math.inf):
-            raise InvalidInputError(
-                "min_speed_mps, max_speed_mps",
-                "0 < min <= max < inf",
-                (self.min_speed_mps, self.max_speed_mps),
-            )
+        _check_band(self.min_speed_mps, self.max_speed_mps)
+
+
+def _check_band(lo: float, hi: float) -> None:
+    """SpeedBand's invariant (``_band`` checks it on the tuple it returns)."""
+    if not (0.0 < lo <= hi < math.inf):
+        raise InvalidInputError("min_speed_mps, max_speed_mps", "0 < min <= max < inf", (lo, hi))
 
 
 @final
@@ -418,8 +419,7 @@ def _band(
         lo = max(lo, v_min)
     if lo > hi:
         return None
-    if not (lo > 0.0 and hi < math.inf):  # (NaN too) SpeedBand's invariant, as it raises it
-        raise InvalidInputError("min_speed_mps, max_speed_mps", "0 < min <= max < inf", (lo, hi))
+    _check_band(lo, hi)  # SpeedBand's invariant (NaN too)
     return (lo, hi)
 
 

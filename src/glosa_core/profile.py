@@ -40,7 +40,7 @@ from typing import Final, final
 from glosa_core._check import check_finite, check_nonnegative, check_positive
 from glosa_core._kinematics import arrival_time_s, target_speed_for_arrival_mps
 from glosa_core.errors import InvalidInputError
-from glosa_core.glosa import GlosaOptions, SpeedAdvice
+from glosa_core.glosa import GlosaOptions, SpeedAdvice, _check_options
 
 __all__ = [
     "PROFILE_DISTANCE_TOLERANCE_M",
@@ -377,12 +377,6 @@ def _build(d: float, v: float, u: float, w: float, t: float, a: float, b: float)
 # ---------------------------------------------------------------------------------------
 # Public, checked
 # ---------------------------------------------------------------------------------------
-
-
-def _check_options(options: object) -> GlosaOptions:
-    if not isinstance(options, GlosaOptions):
-        raise InvalidInputError("options", "a GlosaOptions", options)
-    return options
 
 
 def speed_profile(
