@@ -180,7 +180,6 @@ def _naive_times(a: scenes.Approach) -> list[int]:
 def _budget(a: scenes.Approach, rounds: int) -> list[Row]:
     """The parts of one evaluate, each timed alone on the values the chain passes it
     (private entry points: this is a profile, not API)."""
-    import dataclasses
 
     from glosa_core import app as app_mod
     from glosa_core.geometry import LaneFilter
@@ -293,19 +292,19 @@ def _budget(a: scenes.Approach, rounds: int) -> list[Row]:
     )
     ev0, st0, tm0 = evs[-1], states[-1], states[-1].timing_memory
     assert tm0 is not None
-    fields_ev = {f.name: getattr(ev0, f.name) for f in dataclasses.fields(ev0)}
-    fields_st = {f.name: getattr(st0, f.name) for f in dataclasses.fields(st0)}
-    fields_tm = {f.name: getattr(tm0, f.name) for f in dataclasses.fields(tm0)}
+    fields_ev = ev0._asdict()
+    fields_st = st0._asdict()
+    fields_tm = tm0._asdict()
     rows.append(
         _per_call(
-            "  construct the Evaluation (21 fields)",
+            f"  construct the Evaluation ({len(fields_ev)} fields)",
             [lambda: Evaluation(**fields_ev)] * 500,
             rounds,
         )
     )
     rows.append(
         _per_call(
-            "  construct the next AppState (13 fields)",
+            f"  construct the next AppState ({len(fields_st)} fields)",
             [lambda: AppState(**fields_st)] * 500,
             rounds,
         )

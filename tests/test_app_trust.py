@@ -520,6 +520,6 @@ def test_distrust_holds_for_every_movement_of_the_intersection() -> None:
     ]
     _, state = _feed(seq)
     assert state.signal_group is not None
-    other = replace(state, signal_group=state.signal_group + 1, timing_memory=None)
+    other = state._replace(signal_group=state.signal_group + 1, timing_memory=None)
     evs, _ = _feed([(T0 + 1.0, spat(T0 + 1.0, (RED, 5.0, 5.0)))], other)
     _refused(evs[0], Reason.UNTRUSTED_AFTER_CONTRADICTION)

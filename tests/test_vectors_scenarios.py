@@ -152,8 +152,8 @@ def test_base_config_values_are_the_documented_defaults_where_not_overridden() -
 
 def test_porting_guide_names_every_app_state_field() -> None:
     guide = (_REPO / "docs" / "porting.md").read_text(encoding="utf-8")
-    for f in dataclasses.fields(AppState):
-        assert re.search(rf"^\| `{f.name}` \|", guide, flags=re.MULTILINE), f.name
+    for name in AppState._fields:
+        assert re.search(rf"^\| `{name}` \|", guide, flags=re.MULTILINE), name
 
 
 def test_lane_cases_acquire_hold_switch_and_drop() -> None:
@@ -327,7 +327,7 @@ def _ignoring(reason: Reason) -> Step:
     ) -> tuple[Evaluation, AppState]:
         ev, new = evaluate(fix, maps, spats, state, config)
         if ev.reason is reason:
-            fresh = dataclasses.replace(state, timing_memory=None, untrusted_until_unix_s=None)
+            fresh = state._replace(timing_memory=None, untrusted_until_unix_s=None)
             return evaluate(fix, maps, spats, fresh, config)
         return ev, new
 

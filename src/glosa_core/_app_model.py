@@ -15,7 +15,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field
-from typing import Final, final
+from typing import Final, NamedTuple, final
 
 from glosa_core._check import check_finite, check_nonnegative, check_range, check_unix_time
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
@@ -357,8 +357,7 @@ class AppConfig:
 
 
 @final
-@dataclass(frozen=True, slots=True, kw_only=True)
-class AppState:
+class AppState(NamedTuple):
     """What :func:`evaluate` carries from one fix to the next (start with ``AppState()``).
 
     One approach at a time: the held intersection and lane, the lane-switch candidate,
@@ -410,8 +409,7 @@ class AppState:
 
 
 @final
-@dataclass(frozen=True, slots=True, kw_only=True)
-class Evaluation:
+class Evaluation(NamedTuple):
     """Everything the paper's Figure 3 (RLVW) and Figure 5 (GLOSA) displays show, and why.
 
     Not-applicable fields are ``None`` (the displays print -1). ``distance_m`` is the

@@ -22,7 +22,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
-from typing import Final, final
+from typing import Final, NamedTuple, final
 
 from glosa_core._check import check_finite, check_range
 from glosa_core.edition import J2735Edition
@@ -497,8 +497,7 @@ def _next_green(
 
 
 @final
-@dataclass(frozen=True, slots=True, kw_only=True)
-class TimingMemory:
+class TimingMemory(NamedTuple):
     """What the consistency check remembers of a movement's previous message."""
 
     state: MovementPhaseState
