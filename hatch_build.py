@@ -34,6 +34,7 @@ COMPILED_MODULES = (
     "_kinematics",
     "_map_index",
     "app",
+    "follow",
     "frame",
     "geometry",
     "glosa",

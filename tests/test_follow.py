@@ -7,6 +7,7 @@ import pytest
 
 from glosa_core.errors import InvalidInputError
 from glosa_core.follow import NOT_OBSERVED, FollowMemory, follow_update, planning_limit_mps
+from tests._build import raises_wrong_type
 
 
 def _drive(speeds: list[float], band_min: float | None, dt: float = 0.5) -> FollowMemory:
@@ -42,5 +43,5 @@ def test_row_g19_the_cap_follows_the_driver_up_and_never_exceeds_the_limit() -> 
 def test_follow_update_checks_its_arguments() -> None:
     with pytest.raises(InvalidInputError, match="speed_mps"):
         follow_update(NOT_OBSERVED, 0.0, -1.0, 10.0)
-    with pytest.raises(InvalidInputError, match="memory"):
+    with raises_wrong_type("memory"):
         follow_update(None, 0.0, 1.0, 10.0)  # type: ignore[arg-type]

@@ -246,8 +246,22 @@ def test_property_on_red_state_is_rlvw_exactly_when_rlvw_warning(case: Case) -> 
 def test_property_state_and_fields_are_consistent(case: Case) -> None:
     """A band exactly in SPEED_ADVISORY (and possibly RLVW); RLVW only on red; confidence
     only for a likelyTime band; time to green on green only for a band that aims at the
-    following green (and then it is that window's start)."""
+    following green (and then it is that window's start). And SpeedAdvice's documented
+    invariant (a result record, not validated at construction): band, window and advised
+    speed all set or all None, ``0 < min <= advised <= max < inf``."""
     advice = case.advise()
+    band = (advice.min_speed_mps, advice.max_speed_mps, advice.advised_speed_mps)
+    window = (advice.window_start_s, advice.window_end_s)
+    if advice.has_band:
+        lo, hi, advised = band
+        assert lo is not None
+        assert hi is not None
+        assert advised is not None
+        assert 0.0 < lo <= advised <= hi < math.inf
+        assert None not in window
+    else:
+        assert band == (None, None, None)
+        assert window == (None, None)
     if advice.state is ApproachState.SPEED_ADVISORY:
         assert advice.has_band
     if advice.state in (ApproachState.WAITING_FOR_GREEN, ApproachState.NO_RECOMMENDATION):

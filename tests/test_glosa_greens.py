@@ -188,15 +188,8 @@ def test_row_g18_advised_speed_is_the_fastest_in_the_band_and_none_without_one()
     assert a.advised_speed_mps >= a.min_speed_mps
     b = _advice(R, 300.0, 14.0, min_end_s=5.0, green_s=5.0)
     assert b.advised_speed_mps is None
-    with pytest.raises(InvalidInputError, match="advised_speed_mps"):
-        SpeedAdvice(
-            state=ApproachState.NO_RECOMMENDATION,
-            reason=AdviceReason.NO_FEASIBLE_BAND,
-            min_speed_mps=None,
-            max_speed_mps=None,
-            time_to_green_s=None,
-            advised_speed_mps=5.0,
-        )
+    assert b.min_speed_mps is None
+    assert b.window_start_s is None
 
 
 # --- glosa_core.greens ----------------------------------------------------------------------

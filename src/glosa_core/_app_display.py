@@ -116,8 +116,10 @@ def _smooth_band(
         timing.state,
         advice.state,
         advice.reason,
-        None if timing.min_end_unix_s is None else round(timing.min_end_unix_s, 1),
-        None if timing.max_end_unix_s is None else round(timing.max_end_unix_s, 1),
+        # minEnd and maxEnd to 0.1 s, as integer tenths (round-half-even; no decimal
+        # rounding of a float).
+        None if timing.min_end_unix_s is None else round(timing.min_end_unix_s * 10.0),
+        None if timing.max_end_unix_s is None else round(timing.max_end_unix_s * 10.0),
     )
     if w.band is not None and w.band_cause == cause and w.last_fix_unix_s is not None:
         step = config.band_widen_rate_mps_per_s * max(0.0, fix.time_unix_s - w.last_fix_unix_s)

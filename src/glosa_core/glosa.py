@@ -36,7 +36,7 @@ import enum
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Final, final
+from typing import Final, NamedTuple, final
 
 from glosa_core._check import (
     check_finite,
@@ -296,8 +296,7 @@ def _check_band(lo: float, hi: float) -> None:
 
 
 @final
-@dataclass(frozen=True, slots=True, kw_only=True)
-class SpeedAdvice:
+class SpeedAdvice(NamedTuple):
     """Result of :func:`glosa_advice`. Not-applicable fields are ``None`` (the paper's
     display shows -1 for them).
 
@@ -324,6 +323,12 @@ class SpeedAdvice:
     advised_speed_mps : float or None
         The one speed to follow (row G18): the band's fastest speed, the earliest arrival
         after the window start plus the margin and the queue; ``None`` without a band.
+
+    Invariant (every advice :func:`glosa_advice` and :func:`~glosa_core.app.evaluate`
+    return; a result record like ``Evaluation``, built by the library and not validated
+    again at construction, ``docs/conventions.md``): the band, the window and the
+    advised speed are all ``None`` or all set, with ``0 < min <= advised <= max < inf``;
+    the state is ``SPEED_ADVISORY`` exactly when there is a band, unless it is ``RLVW``.
     """
 
     state: ApproachState
@@ -336,39 +341,6 @@ class SpeedAdvice:
     likely_confidence: float | None = None
     rlvw_warning: bool = False
     advised_speed_mps: float | None = None
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.state, ApproachState):
-            raise InvalidInputError("state", "an ApproachState", self.state)
-        if not isinstance(self.reason, AdviceReason):
-            raise InvalidInputError("reason", "an AdviceReason", self.reason)
-        has_band = self.min_speed_mps is not None
-        if (
-            has_band != (self.max_speed_mps is not None)
-            or has_band != (self.window_start_s is not None)
-            or has_band != (self.window_end_s is not None)
-        ):
-            raise InvalidInputError(
-                "min_speed_mps, max_speed_mps, window_start_s", "all None or all set", self
-            )
-        if (
-            self.min_speed_mps is not None
-            and self.max_speed_mps is not None
-            and not (self.min_speed_mps <= self.max_speed_mps)
-        ):
-            raise InvalidInputError("min_speed_mps", "<= max_speed_mps", self.min_speed_mps)
-        if self.advised_speed_mps is not None and not (
-            self.min_speed_mps is not None
-            and self.max_speed_mps is not None
-            and self.min_speed_mps <= self.advised_speed_mps <= self.max_speed_mps
-        ):
-            raise InvalidInputError(
-                "advised_speed_mps", "inside [min_speed_mps, max_speed_mps]", self.advised_speed_mps
-            )
-        if (self.state is ApproachState.SPEED_ADVISORY) != has_band and (
-            self.state is not ApproachState.RLVW
-        ):
-            raise InvalidInputError("state", "SPEED_ADVISORY exactly when a band", self.state)
 
     @property
     def has_band(self) -> bool:
