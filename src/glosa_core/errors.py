@@ -71,7 +71,8 @@ def _repr(value: object, depth: int) -> str:
         if isinstance(value, Mapping):
             open_, close = "{", "}"
         elif isinstance(value, tuple):
-            open_, close = "(", ")"
+            # A record (a NamedTuple such as AppState) shows its class: Name(...).
+            open_, close = ("(" if type(value) is tuple else type(value).__name__ + "("), ")"
         elif isinstance(value, list):
             open_, close = "[", "]"
         elif isinstance(value, set):
@@ -85,7 +86,7 @@ def _repr(value: object, depth: int) -> str:
             items = [f"{_repr(k, depth + 1)}: {_repr(v, depth + 1)}" for k, v in pairs]
         else:
             items = [_repr(v, depth + 1) for v in islice(value, _MAX_REPR_ITEMS)]
-        if isinstance(value, tuple) and len(value) == 1:
+        if type(value) is tuple and len(value) == 1:
             return f"({items[0]},)"
         return _items_repr(items, len(value) > _MAX_REPR_ITEMS, open_, close)
     return repr(value)
