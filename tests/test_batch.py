@@ -160,7 +160,7 @@ def test_benchmark_script_runs_in_quick_mode() -> None:
         [sys.executable, str(_REPO / "benchmarks" / "run.py"), "--quick"],
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=600,  # a hang guard, not a timing: a loaded 2-core machine is slow
         check=False,
     )
     assert done.returncode == 0, done.stderr

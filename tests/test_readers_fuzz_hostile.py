@@ -67,7 +67,9 @@ from tests._readers_util import (
 )
 from tests._samples import samples_dir
 
-TIME_BOUND_S: Final = 2.0  # per document: a resource bound, not a benchmark
+# Per document: a resource bound in CPU seconds of this process (time.process_time), not a
+# benchmark and not wall time, which other work on a shared machine stretches.
+TIME_BOUND_S: Final = 2.0
 PEAK_BOUND_BYTES: Final = 64 * 1024 * 1024  # per document, traced by tracemalloc
 _N: Final = int(os.environ.get("GLOSA_FUZZ_EXAMPLES", "25"))
 _FUZZ: Final = settings(
@@ -81,12 +83,13 @@ Key = str | int
 
 def _check(call: Callable[[], object]) -> None:
     """Read one document: a GlosaError is fine, anything else escapes. The call is made
-    twice: timed (perf_counter) untraced, then under tracemalloc for its peak memory, so
-    that the tracing overhead (several times the read) is not counted as read time."""
-    start = time.perf_counter()
+    twice: timed (process_time: CPU seconds) untraced, then under tracemalloc for its peak
+    memory, so that the tracing overhead (several times the read) is not counted as read
+    time."""
+    start = time.process_time()
     with suppress(GlosaError):
         call()
-    elapsed = time.perf_counter() - start
+    elapsed = time.process_time() - start
     assert elapsed < TIME_BOUND_S, f"took {elapsed:.2f} s"
     tracemalloc.start()
     try:
@@ -271,10 +274,10 @@ def test_a_wrong_value_in_every_field_of_every_tree_form_is_only_a_glosa_error(
     for at in _locations(tree):
         for value in SHALLOW_HOSTILE:
             mutated = _replaced(tree, at, value)
-            start = time.perf_counter()
+            start = time.process_time()
             with suppress(GlosaError):
                 read_message(mutated)  # type: ignore[arg-type]
-            assert time.perf_counter() - start < TIME_BOUND_S, at
+            assert time.process_time() - start < TIME_BOUND_S, at
 
 
 @given(name=st.sampled_from(sorted(TREES)), data=st.data())
@@ -323,10 +326,10 @@ def test_a_wrong_text_in_every_xer_leaf_is_only_a_glosa_error(name: str) -> None
         if text[begin - 2] == "/" or begin <= 0:
             continue
         for leaf in _LEAF_TEXTS:
-            start = time.perf_counter()
+            start = time.process_time()
             with suppress(GlosaError):
                 read_message(text[:begin] + leaf + text[end:])
-            assert time.perf_counter() - start < TIME_BOUND_S
+            assert time.process_time() - start < TIME_BOUND_S
 
 
 # ---------------------------------------------------------------- nesting
@@ -550,10 +553,10 @@ def test_worst_case_documents_at_the_limits_stay_within_bounds(name: str) -> Non
     measured untraced and memory in a second, traced read (tracing slows these large
     reads several times over)."""
     doc = worst_case_documents(DEFAULT_MAX_INPUT_BYTES, DEFAULT_MAX_ELEMENTS)[name]
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(DecodeError) as info:  # none of them is a MAP or a SPaT
         read_message(doc)
-    assert time.perf_counter() - start < TIME_BOUND_S
+    assert time.process_time() - start < TIME_BOUND_S
     tracemalloc.start()
     try:
         with suppress(DecodeError):
