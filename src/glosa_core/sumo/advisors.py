@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import math
 from dataclasses import dataclass, field
 from typing import Final, Protocol, final
 
@@ -53,6 +54,7 @@ __all__ = [
     "NoAdvice",
     "ObuInputs",
     "ProfileLineSpeed",
+    "QueueSource",
     "SpeedLimitAdvisor",
     "VehicleObservation",
     "glosa_core_advice",
@@ -124,11 +126,20 @@ class VehicleObservation:
     obu: ObuInputs | None = None
     time_s: float | None = None
     """Simulation time of the step, s (for the follow check; ``None`` skips it)."""
+    vehicles_ahead: int | None = None
+    """Vehicles on the vehicle's approach lane between it and the stop line, moving or
+    not (from their CAMs, every car equipped, or a roadside's collective perception);
+    ``None``: unknown (the roadside's queueLength alone is used)."""
+    halting_ahead: int | None = None
+    """Of them, those halting (speed <= 0.1 m/s): the queue ahead of this vehicle."""
 
     def __post_init__(self) -> None:
         check_finite("distance_m", self.distance_m)
         check_nonnegative("speed_mps", self.speed_mps)
         check_positive("speed_limit_mps", self.speed_limit_mps)
+        for name, n in (("vehicles_ahead", self.vehicles_ahead), ("halting_ahead", self.halting_ahead)):
+            if n is not None and (not isinstance(n, int) or isinstance(n, bool) or n < 0):
+                raise InvalidInputError(name, "an int >= 0 or None", n)
 
 
 class Advisor(Protocol):
@@ -230,18 +241,45 @@ def _yellow_after(events: tuple[DecodedEvent, ...], i: int) -> float:
     return max(0.0, y.end_min_s - g)
 
 
+@enum.unique
+class QueueSource(enum.Enum):
+    """Where :func:`glosa_core_advice` takes the queue ahead from (GLOSA row G17)."""
+
+    ROADSIDE = "roadside"
+    """The roadside's queueLength (halting vehicles on the lane), for the first green
+    tried only."""
+    AHEAD = "ahead"
+    """The vehicles ahead of this one on the lane (:attr:`VehicleObservation.vehicles_ahead`):
+    on a green showing, those halting ahead; for a green still to come, all of them (each
+    must cross before this one), less those the greens before it discharge (start-up lost
+    time, then one per saturation headway); the roadside's queueLength where the counts
+    are unknown."""
+
+
+def _discharged(green_s: float, opt: GlosaOptions, lost: bool) -> int:
+    # Vehicles a green of green_s discharges (row G17's model: L, then one per h).
+    usable = green_s - (opt.startup_lost_time_s if lost else 0.0)
+    return max(0, math.floor(usable / opt.saturation_headway_s))
+
+
+def _queue_m(n: int, opt: GlosaOptions) -> float | None:
+    return n * opt.queued_vehicle_spacing_m if n > 0 else None
+
+
 def glosa_core_advice(
     obs: VehicleObservation,
     *,
     margin_s: float = DEFAULT_ARRIVAL_MARGIN_S,
     options: GlosaOptions | None = None,
     limit_mps: float | None = None,
+    queue_source: QueueSource = QueueSource.ROADSIDE,
 ) -> SpeedAdvice | None:
     """The :func:`~glosa_core.glosa.glosa_advice` result for one observation.
 
     ``limit_mps`` replaces the speed limit for planning (a driver who does not follow,
-    :func:`~glosa_core.follow.planning_limit_mps`). The queue the roadside reports
-    (:attr:`SignalTiming.queue_length_m`) delays the arrival at the first green tried.
+    :func:`~glosa_core.follow.planning_limit_mps`). The queue ahead (``queue_source``:
+    the roadside's :attr:`SignalTiming.queue_length_m`, for the first green tried, or the
+    vehicles ahead on the lane, :attr:`QueueSource.AHEAD`) delays the arrival (row G17).
 
     The greens announced in the timing are tried in order, each with the arrival margin
     (window start ``margin_s`` later, end ``margin_s`` earlier):
@@ -261,10 +299,14 @@ def glosa_core_advice(
     ...                                end_max_s=t, end_likely_s=t)
     >>> t = SignalTiming(signal_group=1, events=(ev(S.STOP_AND_REMAIN, 20.0),
     ...                  ev(S.PROTECTED_MOVEMENT_ALLOWED, 50.0)))
-    >>> a = glosa_core_advice(VehicleObservation(vehicle_id="v", distance_m=210.0,
-    ...     speed_mps=13.9, speed_limit_mps=13.9, timing=t))
+    >>> obs = VehicleObservation(vehicle_id="v", distance_m=210.0, speed_mps=13.9,
+    ...     speed_limit_mps=13.9, timing=t, vehicles_ahead=5, halting_ahead=3)
+    >>> a = glosa_core_advice(obs)
     >>> a.window_start_s, a.max_speed_mps < 210.0 / 21.0  # green at 20 s, margin 1 s
     (20.0, True)
+    >>> q = glosa_core_advice(obs, queue_source=QueueSource.AHEAD)  # 5 ahead: 2 + 5 x 2 s
+    >>> round(210.0 / q.max_speed_mps, 6) > 32.0
+    True
     """
     opt = GlosaOptions.road() if options is None else options
     timing = obs.timing
@@ -273,10 +315,19 @@ def glosa_core_advice(
     limit = obs.speed_limit_mps if limit_mps is None else min(limit_mps, obs.speed_limit_mps)
     events = timing.events
     last: SpeedAdvice | None = None
+    ahead = queue_source is QueueSource.AHEAD and obs.vehicles_ahead is not None
     queue = timing.queue_length_m  # only for the first green: gone before the next
+    left = 0  # AHEAD: vehicles still ahead at the start of the green tried
+    if ahead:
+        assert obs.vehicles_ahead is not None
+        left = obs.vehicles_ahead
+        if events[0].color is SignalColor.GREEN:
+            queue = _queue_m(obs.halting_ahead or 0, opt)
     for i, event in enumerate(events):
         if event.color is not SignalColor.GREEN:
             continue
+        if ahead and i > 0:
+            queue = _queue_m(left, opt)
         if i == 0:
             advice = _green_advice(events, obs, margin_s, opt, limit, queue)
         elif events[i - 1].color is SignalColor.RED:
@@ -289,6 +340,12 @@ def glosa_core_advice(
         if advice.has_band:
             return advice
         last = advice
+        if ahead:  # those this green discharges are not ahead at the next one
+            end = event.end_min_s
+            start = 0.0 if i == 0 else events[i - 1].end_min_s
+            if end is None or start is None:
+                return last
+            left = max(0, left - _discharged(end - start, opt, lost=i > 0))
     return last
 
 
@@ -384,6 +441,7 @@ class GlosaCoreAdvisor:
     step_s: float = 0.5
     profile_decels_mps2: tuple[float, ...] = ()
     profile_line_speed: ProfileLineSpeed = ProfileLineSpeed.LIMIT
+    queue_source: QueueSource = QueueSource.ROADSIDE
     follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
     """Per vehicle: its follow memory and the lower band edge shown at the last step."""
 
@@ -403,6 +461,8 @@ class GlosaCoreAdvisor:
             )
         if not isinstance(self.options, GlosaOptions):
             raise InvalidInputError("options", "a GlosaOptions", self.options)
+        if not isinstance(self.queue_source, QueueSource):
+            raise InvalidInputError("queue_source", "a QueueSource", self.queue_source)
         if not isinstance(self.target, BandTarget):
             raise InvalidInputError("target", "a BandTarget", self.target)
 
@@ -443,7 +503,11 @@ class GlosaCoreAdvisor:
         advice = None
         if limit is None or limit >= self.options.min_advisory_speed_mps:
             advice = glosa_core_advice(
-                observation, margin_s=self.margin_s, options=self.options, limit_mps=limit
+                observation,
+                margin_s=self.margin_s,
+                options=self.options,
+                limit_mps=limit,
+                queue_source=self.queue_source,
             )
         if advice is None or advice.min_speed_mps is None or advice.max_speed_mps is None:
             if self.follow_check and observation.time_s is not None:

@@ -468,6 +468,26 @@ def _apply(
     track.advised_steps += 1
 
 
+def _vehicles_ahead(sim: object, lane_id: str) -> dict[str, tuple[int, int]]:
+    # For each vehicle on the lane: how many are ahead of it (nearer the lane's end, the
+    # stop line), and how many of those halt (speed <= HALT_SPEED_MPS).
+    lane = sim.lane  # type: ignore[attr-defined]
+    vehicle = sim.vehicle  # type: ignore[attr-defined]
+    cars = sorted(
+        (
+            (float(vehicle.getLanePosition(v)), float(vehicle.getSpeed(v)) <= HALT_SPEED_MPS, v)
+            for v in lane.getLastStepVehicleIDs(lane_id)
+        ),
+        reverse=True,
+    )
+    out: dict[str, tuple[int, int]] = {}
+    halting = 0
+    for n, (_, halted, vid) in enumerate(cars):
+        out[str(vid)] = (n, halting)
+        halting += int(halted)
+    return out
+
+
 def _new_approach(adv: Advisor | None, vehicle_id: str) -> None:
     # The vehicle is on the next intersection's approach: an advisor that keeps memory
     # per approach (a ``new_approach(vehicle_id)`` method, as GlosaCoreAdvisor's) starts
@@ -642,6 +662,13 @@ def run_mode(
                     dataclasses.replace(p, receive_unix_s=cfg.start_unix_s + math.floor(now))
                     for p in prepared
                 )
+            # Per vehicle on an approach lane: the vehicles between it and the stop line,
+            # and of them those halting (what every car's CAM, or a roadside's perception,
+            # tells an equipped car).
+            ahead: dict[str, tuple[int, int]] = {}
+            if adv is not None:
+                for st in sites:
+                    ahead.update(_vehicles_ahead(sim, st.site.approach_lane))
             for vid in sim.vehicle.getIDList():
                 track = tracks.get(vid)
                 if track is None:
@@ -704,6 +731,8 @@ def run_mode(
                             timing=here.timing if d <= cfg.range_m else None,
                             obu=inputs,
                             time_s=now,
+                            vehicles_ahead=ahead[vid][0] if vid in ahead else None,
+                            halting_ahead=ahead[vid][1] if vid in ahead else None,
                         )
                         target = adv.advise(obs)
                 if target is not None and target > limit_mps + SPEEDING_TOLERANCE_MPS:
