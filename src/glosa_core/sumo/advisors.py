@@ -35,13 +35,14 @@ import math
 from dataclasses import dataclass, field
 from typing import Final, Protocol, final
 
+from glosa_core._kinematics import arrival_time_s
 from glosa_core._check import check_finite, check_nonnegative, check_positive
 from glosa_core.app import AppConfig, AppState, Fix, PreparedMap, ReceivedSpat, evaluate
 from glosa_core.errors import InvalidInputError
 from glosa_core.follow import NOT_OBSERVED, FollowMemory, follow_update, planning_limit_mps
 from glosa_core.glosa import GlosaOptions, SpeedAdvice, glosa_advice
 from glosa_core.profile import SpeedProfile, profile_for_advice, profile_speed_at_time
-from glosa_core.signal import SignalColor
+from glosa_core.signal import MovementPhaseState, SignalColor
 from glosa_core.sumo.spat_adapter import DecodedEvent, SignalTiming
 
 __all__ = [
@@ -132,6 +133,12 @@ class VehicleObservation:
     ``None``: unknown (the roadside's queueLength alone is used)."""
     halting_ahead: int | None = None
     """Of them, those halting (speed <= 0.1 m/s): the queue ahead of this vehicle."""
+    leader_id: str | None = None
+    """The vehicle directly ahead on the same approach lane, ``None``: none."""
+    leader_gap_m: float | None = None
+    leader_speed_mps: float | None = None
+    """The gap to the vehicle directly ahead (bumper to bumper) and its speed, as the
+    vehicle's own sensors measure them; ``None``: none within sensor range."""
 
     def __post_init__(self) -> None:
         check_finite("distance_m", self.distance_m)
@@ -256,6 +263,9 @@ class QueueSource(enum.Enum):
     are unknown."""
 
 
+_RED: Final = MovementPhaseState.STOP_AND_REMAIN
+
+
 def _discharged(green_s: float, opt: GlosaOptions, lost: bool) -> int:
     # Vehicles a green of green_s discharges (row G17's model: L, then one per h).
     usable = green_s - (opt.startup_lost_time_s if lost else 0.0)
@@ -273,8 +283,14 @@ def glosa_core_advice(
     options: GlosaOptions | None = None,
     limit_mps: float | None = None,
     queue_source: QueueSource = QueueSource.ROADSIDE,
+    not_before_s: float | None = None,
 ) -> SpeedAdvice | None:
     """The :func:`~glosa_core.glosa.glosa_advice` result for one observation.
+
+    ``not_before_s`` (s from now): the vehicle cannot cross before then (the vehicle
+    ahead crosses at about that time): a green that ends before it is not tried, one that
+    starts before it is tried as from then on (a red that ends then, the arrival margin
+    after it), without the queue ahead (the vehicle ahead's own plan has it).
 
     ``limit_mps`` replaces the speed limit for planning (a driver who does not follow,
     :func:`~glosa_core.follow.planning_limit_mps`). The queue ahead (``queue_source``:
@@ -328,21 +344,36 @@ def glosa_core_advice(
             continue
         if ahead and i > 0:
             queue = _queue_m(left, opt)
-        if i == 0:
+        start = 0.0 if i == 0 else events[i - 1].end_min_s
+        end = event.end_min_s
+        if i > 0 and events[i - 1].color is not SignalColor.RED:
+            return last
+        if not_before_s is not None and start is not None and start < not_before_s:
+            if end is not None and end - margin_s - opt.arrival_margin_end_s <= not_before_s:
+                advice = None  # over before the vehicle ahead has crossed
+            else:
+                t = not_before_s
+                red = events[i - 1] if i > 0 else None
+                wait = DecodedEvent(
+                    state=_RED,
+                    color=SignalColor.RED,
+                    end_min_s=t,
+                    end_max_s=t if red is None else max(t, red.end_max_s or t),
+                    end_likely_s=t if red is None else max(t, red.end_likely_s or t),
+                )
+                advice = _waiting_advice(wait, event, obs, margin_s, opt, limit, None)
+        elif i == 0:
             advice = _green_advice(events, obs, margin_s, opt, limit, queue)
-        elif events[i - 1].color is SignalColor.RED:
-            advice = _waiting_advice(events[i - 1], event, obs, margin_s, opt, limit, queue)
         else:
+            advice = _waiting_advice(events[i - 1], event, obs, margin_s, opt, limit, queue)
+        if advice is None and not_before_s is None:
             return last
-        queue = None
-        if advice is None:
-            return last
-        if advice.has_band:
-            return advice
-        last = advice
+        queue = None  # a green the vehicle ahead uses up (None): try the next one
+        if advice is not None:
+            if advice.has_band:
+                return advice
+            last = advice
         if ahead:  # those this green discharges are not ahead at the next one
-            end = event.end_min_s
-            start = 0.0 if i == 0 else events[i - 1].end_min_s
             if end is None or start is None:
                 return last
             left = max(0, left - _discharged(end - start, opt, lost=i > 0))
@@ -442,6 +473,15 @@ class GlosaCoreAdvisor:
     profile_decels_mps2: tuple[float, ...] = ()
     profile_line_speed: ProfileLineSpeed = ProfileLineSpeed.LIMIT
     queue_source: QueueSource = QueueSource.ROADSIDE
+    follow_leader: bool = False
+    leader_headway_s: float = 1.0
+    blocked_headway_s: float | None = None
+    """With it: a vehicle within this time gap of the one ahead, and not slower than it by
+    more than 1 m/s, is held back by traffic, not ignoring the advice: the follow check
+    does not count it as below the band."""
+    plans: dict[str, float] = field(default_factory=dict)
+    """Per vehicle (with ``follow_leader``): when it plans to cross the line, simulation
+    time, s (its advice's arrival time; gone without a band)."""
     follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
     """Per vehicle: its follow memory and the lower band edge shown at the last step."""
 
@@ -489,6 +529,13 @@ class GlosaCoreAdvisor:
                 return profile
         return None
 
+    def _blocked(self, obs: VehicleObservation) -> bool:
+        # Held back by the vehicle ahead (see blocked_headway_s).
+        h, gap, lead = self.blocked_headway_s, obs.leader_gap_m, obs.leader_speed_mps
+        if h is None or gap is None or lead is None:
+            return False
+        return gap <= max(h * obs.speed_mps, 10.0) and obs.speed_mps >= lead - 1.0
+
     def advise(self, observation: VehicleObservation) -> float | None:
         """The target speed of the band, m/s, or ``None`` without a band or out of range."""
         if observation.distance_m > self.range_m:
@@ -498,9 +545,17 @@ class GlosaCoreAdvisor:
         memory = NOT_OBSERVED
         if self.follow_check and observation.time_s is not None:
             memory, shown_min = self.follow.get(vid, (NOT_OBSERVED, None))
+            if self._blocked(observation):
+                shown_min = None
             memory = follow_update(memory, observation.time_s, observation.speed_mps, shown_min)
             limit = planning_limit_mps(memory, observation.speed_limit_mps)
         advice = None
+        not_before: float | None = None
+        now = observation.time_s
+        if self.follow_leader and observation.leader_id is not None and now is not None:
+            crosses = self.plans.get(observation.leader_id)
+            if crosses is not None and crosses + self.leader_headway_s > now:
+                not_before = crosses + self.leader_headway_s - now
         if limit is None or limit >= self.options.min_advisory_speed_mps:
             advice = glosa_core_advice(
                 observation,
@@ -508,11 +563,22 @@ class GlosaCoreAdvisor:
                 options=self.options,
                 limit_mps=limit,
                 queue_source=self.queue_source,
+                not_before_s=not_before,
             )
         if advice is None or advice.min_speed_mps is None or advice.max_speed_mps is None:
             if self.follow_check and observation.time_s is not None:
                 self.follow[vid] = (memory, None)
+            self.plans.pop(vid, None)
             return None
+        if self.follow_leader and now is not None and advice.advised_speed_mps is not None:
+            o = self.options
+            self.plans[vid] = now + arrival_time_s(
+                observation.distance_m,
+                observation.speed_mps,
+                advice.advised_speed_mps,
+                o.accel_mps2,
+                o.decel_mps2,
+            )
         shown_min = advice.min_speed_mps
         target = advice.advised_speed_mps
         if self.target is BandTarget.PROFILE:
@@ -553,6 +619,7 @@ class GlosaCoreAdvisor:
         False
         """
         self.follow.pop(vehicle_id, None)
+        self.plans.pop(vehicle_id, None)
 
 
 @final

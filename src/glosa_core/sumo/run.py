@@ -468,9 +468,10 @@ def _apply(
     track.advised_steps += 1
 
 
-def _vehicles_ahead(sim: object, lane_id: str) -> dict[str, tuple[int, int]]:
+def _vehicles_ahead(sim: object, lane_id: str) -> dict[str, tuple[int, int, str | None]]:
     # For each vehicle on the lane: how many are ahead of it (nearer the lane's end, the
-    # stop line), and how many of those halt (speed <= HALT_SPEED_MPS).
+    # stop line), how many of those halt (speed <= HALT_SPEED_MPS), and the one directly
+    # ahead.
     lane = sim.lane  # type: ignore[attr-defined]
     vehicle = sim.vehicle  # type: ignore[attr-defined]
     cars = sorted(
@@ -480,11 +481,13 @@ def _vehicles_ahead(sim: object, lane_id: str) -> dict[str, tuple[int, int]]:
         ),
         reverse=True,
     )
-    out: dict[str, tuple[int, int]] = {}
+    out: dict[str, tuple[int, int, str | None]] = {}
     halting = 0
+    leader: str | None = None
     for n, (_, halted, vid) in enumerate(cars):
-        out[str(vid)] = (n, halting)
+        out[str(vid)] = (n, halting, leader)
         halting += int(halted)
+        leader = str(vid)
     return out
 
 
@@ -665,7 +668,7 @@ def run_mode(
             # Per vehicle on an approach lane: the vehicles between it and the stop line,
             # and of them those halting (what every car's CAM, or a roadside's perception,
             # tells an equipped car).
-            ahead: dict[str, tuple[int, int]] = {}
+            ahead: dict[str, tuple[int, int, str | None]] = {}
             if adv is not None:
                 for st in sites:
                     ahead.update(_vehicles_ahead(sim, st.site.approach_lane))
@@ -723,6 +726,11 @@ def run_mode(
                                 maps=maps,
                                 spats=(received_spat,),
                             )
+                        found = sim.vehicle.getLeader(vid, 150.0)
+                        gap_m = lead_mps = None
+                        if found and found[0]:
+                            gap_m = max(0.0, float(found[1]))
+                            lead_mps = max(0.0, float(sim.vehicle.getSpeed(found[0])))
                         obs = VehicleObservation(
                             vehicle_id=vid,
                             distance_m=d,
@@ -733,6 +741,9 @@ def run_mode(
                             time_s=now,
                             vehicles_ahead=ahead[vid][0] if vid in ahead else None,
                             halting_ahead=ahead[vid][1] if vid in ahead else None,
+                            leader_id=ahead[vid][2] if vid in ahead else None,
+                            leader_gap_m=gap_m,
+                            leader_speed_mps=lead_mps,
                         )
                         target = adv.advise(obs)
                 if target is not None and target > limit_mps + SPEEDING_TOLERANCE_MPS:
