@@ -479,6 +479,11 @@ class GlosaCoreAdvisor:
     """With it: a vehicle within this time gap of the one ahead, and not slower than it by
     more than 1 m/s, is held back by traffic, not ignoring the advice: the follow check
     does not count it as below the band."""
+    display_when_not_following: bool = False
+    """With it: once the follow check finds that a driver does not follow
+    (:func:`~glosa_core.follow.planning_limit_mps` is not the limit), the advised speed
+    is only shown to him (:meth:`shown_only`): the loop makes it his desired speed and
+    SUMO's driver model drives it, as he does, instead of the loop commanding it."""
     plans: dict[str, float] = field(default_factory=dict)
     """Per vehicle (with ``follow_leader``): when it plans to cross the line, simulation
     time, s (its advice's arrival time; gone without a band)."""
@@ -608,6 +613,18 @@ class GlosaCoreAdvisor:
         if self.target is BandTarget.CLOSEST_TO_CURRENT:
             return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
         return target
+
+    def shown_only(self, vehicle_id: str) -> bool:
+        """True when the vehicle's advice is only shown to its driver (see
+        ``display_when_not_following``).
+
+        >>> GlosaCoreAdvisor(display_when_not_following=True).shown_only("v")
+        False
+        """
+        if not self.display_when_not_following:
+            return False
+        memory = self.follow.get(vehicle_id)
+        return memory is not None and memory[0].cap_mps is not None
 
     def new_approach(self, vehicle_id: str) -> None:
         """The vehicle has reached the next intersection's approach (a corridor): its

@@ -430,6 +430,8 @@ class _Track:
     fuel_in_range_mg: float = 0.0
     fuel_after_line_mg: float = 0.0
     fuel_mg: float = 0.0
+    shown: bool = False  # the advice is only shown: the driver's max speed is set to it
+    max_speed_set_mps: float = math.inf  # the driver's own max speed (setMaxSpeed), m/s
 
 
 def _fix(frame: LocalFrame, x_m: float, y_m: float, unix_s: float, speed_mps: float) -> Fix:
@@ -448,20 +450,44 @@ def _apply(
     speed_mps: float,
     limit_mps: float,
     dt_s: float,
+    shown_only: bool = False,
 ) -> None:
-    # Drive a target speed (or hand the car back to SUMO's driver on None).
+    # Drive a target speed (or hand the car back to SUMO's driver on None); shown_only:
+    # make it the driver's desired speed instead (see GlosaCoreAdvisor.shown_only).
     vehicle = sim.vehicle  # type: ignore[attr-defined]
     if target is None:
+        if track.shown:
+            vehicle.setMaxSpeed(vid, track.max_speed_set_mps)
+            track.shown = False
         if track.controlled:
             vehicle.setSpeed(vid, -1.0)
             vehicle.setSpeedFactor(vid, track.speed_factor)
             track.controlled = False
         return
+    goal = min(max(target, 0.0), limit_mps)
+    if track.max_speed_set_mps < limit_mps and goal >= track.max_speed_set_mps:
+        # Told to drive faster than he ever does (a slow driver): no command binds him, he
+        # drives as SUMO's driver model does up to his own speed.
+        _apply(sim, vid, track, None, speed_mps, limit_mps, dt_s)
+        track.advised_steps += 1
+        return
+    if shown_only:
+        # Shown, not commanded: the advised speed becomes the driver's desired speed (no
+        # higher than his own), and SUMO's driver model drives it, imperfection included.
+        if track.controlled and not track.shown:
+            vehicle.setSpeed(vid, -1.0)
+        vehicle.setMaxSpeed(vid, max(0.1, min(goal, track.max_speed_set_mps)))
+        track.controlled = True
+        track.shown = True
+        track.advised_steps += 1
+        return
+    if track.shown:
+        vehicle.setMaxSpeed(vid, track.max_speed_set_mps)
+        track.shown = False
     if not track.controlled:
         # SUMO caps even a commanded speed at the driver's own desired speed (speed factor
         # x lane limit): a driver who follows the advice may drive up to the limit.
         vehicle.setSpeedFactor(vid, max(track.speed_factor, 1.0))
-    goal = min(max(target, 0.0), limit_mps)
     step = min(max(goal - speed_mps, -APPLY_DECEL_MPS2 * dt_s), APPLY_ACCEL_MPS2 * dt_s)
     vehicle.setSpeed(vid, speed_mps + step)
     track.controlled = True
@@ -600,6 +626,11 @@ def run_mode(
             or advisor is not None
         )
         obu = isinstance(adv, ApplicationLayerAdvisor)
+        shown = getattr(adv, "shown_only", None)
+
+        def shows_only(vehicle_id: str) -> bool:
+            return bool(shown(vehicle_id)) if callable(shown) else False
+
         # The OBU's inputs, only where the application layer runs (PROJ and the MAP
         # compilation cost time): one MAP message with every intersection.
         frame = plane_frame() if obu else None
@@ -625,11 +656,14 @@ def run_mode(
                 st.observe(sim, now)
             for vid in sim.simulation.getDepartedIDList():
                 if vid in main_ids:
-                    tracks[vid] = _Track(speed_factor=float(sim.vehicle.getSpeedFactor(vid)))
+                    track = _Track(speed_factor=float(sim.vehicle.getSpeedFactor(vid)))
+                    tracks[vid] = track
                     if advised:
                         sim.vehicle.setMaxSpeed(vid, limit_mps)
+                        track.max_speed_set_mps = limit_mps
                     if files.scenario.is_slow_driver(vid):  # whatever it is told
                         sim.vehicle.setMaxSpeed(vid, files.scenario.slow_driver_max_mps)
+                        track.max_speed_set_mps = files.scenario.slow_driver_max_mps
                     if cfg.ignore_red_light:
                         sim.vehicle.setSpeedMode(vid, _SPEED_MODE_IGNORE_RED)
             spats: list[IntersectionState] = []
@@ -750,7 +784,7 @@ def run_mode(
                     track.advised_above_limit = True
                 if target is not None:
                     track.last_advised_s = now
-                _apply(sim, vid, track, target, speed, limit_mps, dt)
+                _apply(sim, vid, track, target, speed, limit_mps, dt, shows_only(vid))
     finally:
         sim.close()
     trips = _read_tripinfo(tripinfo, main_ids)
