@@ -484,6 +484,15 @@ class GlosaCoreAdvisor:
     (:func:`~glosa_core.follow.planning_limit_mps` is not the limit), the advised speed
     is only shown to him (:meth:`shown_only`): the loop makes it his desired speed and
     SUMO's driver model drives it, as he does, instead of the loop commanding it."""
+    blocked_cap: bool = False
+    """With ``blocked_headway_s``: a vehicle held back by the one ahead is planned for no
+    more than that one's speed (plus 0.5 m/s) while it is held back."""
+    stop_without_band: bool = False
+    """With it: a vehicle that was advised on this approach and now has no band, with
+    the signal's timing known, is told to stop at the line at the options' comfortable
+    deceleration where it can (instead of being handed to SUMO's driver, who may cross
+    on yellow)."""
+    advised: set[str] = field(default_factory=set)
     plans: dict[str, float] = field(default_factory=dict)
     """Per vehicle (with ``follow_leader``): when it plans to cross the line, simulation
     time, s (its advice's arrival time; gone without a band)."""
@@ -534,6 +543,17 @@ class GlosaCoreAdvisor:
                 return profile
         return None
 
+    def _stop(self, obs: VehicleObservation) -> float | None:
+        # No band after advice: stop at the line at the comfortable deceleration if that
+        # still can (1 m before it), else None (SUMO's driver).
+        if not self.stop_without_band or obs.timing is None:
+            return None
+        room = obs.distance_m - 1.0
+        b = self.options.decel_mps2
+        if room <= 0.0 or obs.speed_mps * obs.speed_mps > 2.0 * b * room * 1.05:
+            return None
+        return min(obs.speed_limit_mps, math.sqrt(2.0 * b * room))
+
     def _blocked(self, obs: VehicleObservation) -> bool:
         # Held back by the vehicle ahead (see blocked_headway_s).
         h, gap, lead = self.blocked_headway_s, obs.leader_gap_m, obs.leader_speed_mps
@@ -554,6 +574,10 @@ class GlosaCoreAdvisor:
                 shown_min = None
             memory = follow_update(memory, observation.time_s, observation.speed_mps, shown_min)
             limit = planning_limit_mps(memory, observation.speed_limit_mps)
+        if self.blocked_cap and self._blocked(observation):
+            assert observation.leader_speed_mps is not None
+            own = observation.speed_limit_mps if limit is None else limit
+            limit = min(own, observation.leader_speed_mps + 0.5)
         advice = None
         not_before: float | None = None
         now = observation.time_s
@@ -574,7 +598,9 @@ class GlosaCoreAdvisor:
             if self.follow_check and observation.time_s is not None:
                 self.follow[vid] = (memory, None)
             self.plans.pop(vid, None)
-            return None
+            return self._stop(observation) if vid in self.advised else None
+        if self.stop_without_band:
+            self.advised.add(vid)
         if self.follow_leader and now is not None and advice.advised_speed_mps is not None:
             o = self.options
             self.plans[vid] = now + arrival_time_s(
@@ -637,6 +663,7 @@ class GlosaCoreAdvisor:
         """
         self.follow.pop(vehicle_id, None)
         self.plans.pop(vehicle_id, None)
+        self.advised.discard(vehicle_id)
 
 
 @final
