@@ -100,7 +100,9 @@ __all__ = [
     "DEFAULT_START_UNIX_S",
     "HALT_SPEED_MPS",
     "PROFILE_DECELS_MPS2",
+    "PROFILE_BLOCKED_HEADWAY_S",
     "PROFILE_LINE_SPEED",
+    "PROFILE_MIN_SPEED_MPS",
     "SPEEDING_TOLERANCE_MPS",
     "Mode",
     "RunConfig",
@@ -127,6 +129,12 @@ _SPEED_MODE_IGNORE_RED: Final = 7  # safe speed, max accel and decel; no junctio
 # the loop: docs/sumo.md, "Speed profile for automated vehicles").
 PROFILE_DECELS_MPS2: Final = (0.3,)
 PROFILE_LINE_SPEED: Final = ProfileLineSpeed.ADVISED_WITH_QUEUE
+# The profile's automated vehicle may cruise down to 3 m/s (the band's drivers: 5 m/s),
+# and a vehicle within 3 s of the one ahead, not slower than it, is held back by traffic:
+# the follow check does not count it, and it is planned for the speed of the one ahead
+# (chosen from the loop: docs/sumo.md, "Queues and slow drivers").
+PROFILE_MIN_SPEED_MPS: Final = 3.0
+PROFILE_BLOCKED_HEADWAY_S: Final = 3.0
 
 
 @enum.unique
@@ -322,7 +330,11 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
         return GlosaCoreAdvisor(
             range_m=config.range_m,
             margin_s=config.margin_s,
-            options=config.glosa_options,
+            options=dataclasses.replace(
+                config.glosa_options, min_advisory_speed_mps=PROFILE_MIN_SPEED_MPS
+            ),
+            blocked_headway_s=PROFILE_BLOCKED_HEADWAY_S,
+            blocked_cap=True,
             target=BandTarget.PROFILE,
             name=Mode.GLOSA_CORE_PROFILE.value,
             step_s=config.step_length_s,
