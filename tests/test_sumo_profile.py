@@ -16,7 +16,14 @@ from glosa_core.sumo.advisors import (
     VehicleObservation,
     glosa_core_advice,
 )
-from glosa_core.sumo.run import PROFILE_DECELS_MPS2, Mode, RunConfig, advisor_for
+from glosa_core.sumo.run import (
+    PROFILE_BLOCKED_HEADWAY_S,
+    PROFILE_DECELS_MPS2,
+    PROFILE_MIN_SPEED_MPS,
+    Mode,
+    RunConfig,
+    advisor_for,
+)
 from glosa_core.sumo.spat_adapter import DecodedEvent, SignalTiming
 
 LIMIT = 13.88
@@ -130,3 +137,165 @@ def test_the_line_speed_caps_with_a_queue() -> None:
     free = _red(400.0, LIMIT, 30.0)
     limit = GlosaCoreAdvisor(target=BandTarget.PROFILE, profile_decels_mps2=(0.3,))
     assert capped.advise(free) == limit.advise(free)
+
+
+# ---------------------------------------------------------------------------------------
+# Held back by the vehicle ahead (docs/sumo.md, "Queues and slow drivers")
+# ---------------------------------------------------------------------------------------
+
+Y = MovementPhaseState.PERMISSIVE_CLEARANCE
+
+
+def _behind(
+    d: float,
+    v: float,
+    events: tuple[DecodedEvent, ...],
+    *,
+    gap_m: float | None = None,
+    lead_mps: float | None = None,
+    time_s: float | None = None,
+) -> VehicleObservation:
+    return VehicleObservation(
+        vehicle_id="v",
+        distance_m=d,
+        speed_mps=v,
+        speed_limit_mps=LIMIT,
+        timing=SignalTiming(signal_group=1, events=events),
+        time_s=time_s,
+        leader_gap_m=gap_m,
+        leader_speed_mps=lead_mps,
+    )
+
+
+@pytest.mark.parametrize(
+    ("speed", "gap", "lead", "held"),
+    [
+        (8.0, 20.0, 8.0, True),  # 20 m <= 3 s x 8 m/s = 24 m
+        (8.0, 30.0, 8.0, False),  # 30 m > 24 m: free to drive its own speed
+        (2.0, 9.0, 2.0, True),  # 3 s x 2 m/s = 6 m, but within 10 m at any speed
+        (6.0, 10.0, 7.5, False),  # 1.5 m/s slower than the one ahead: not held back
+        (7.0, 10.0, 7.9, True),  # 0.9 m/s slower: within the 1 m/s
+    ],
+)
+def test_held_back_by_the_vehicle_ahead_hand_computed(
+    speed: float, gap: float, lead: float, held: bool
+) -> None:
+    obs = _behind(200.0, speed, (_ev(G, 30.0),), gap_m=gap, lead_mps=lead)
+    assert GlosaCoreAdvisor(blocked_headway_s=3.0).held_back(obs) is held
+    assert GlosaCoreAdvisor().held_back(obs) is False  # no headway: never
+    alone = _behind(200.0, speed, (_ev(G, 30.0),))
+    assert GlosaCoreAdvisor(blocked_headway_s=3.0).held_back(alone) is False
+
+
+def test_the_leader_is_measured_as_a_pair() -> None:
+    with pytest.raises(InvalidInputError, match="leader_gap_m"):
+        _behind(200.0, 8.0, (_ev(G, 30.0),), gap_m=10.0)
+    with pytest.raises(InvalidInputError, match="leader_gap_m"):
+        _behind(200.0, 8.0, (_ev(G, 30.0),), lead_mps=8.0)
+    with pytest.raises(InvalidInputError, match="leader_speed_mps"):
+        _behind(200.0, 8.0, (_ev(G, 30.0),), gap_m=10.0, lead_mps=-1.0)
+    with pytest.raises(InvalidInputError, match="blocked_headway_s"):
+        GlosaCoreAdvisor(blocked_headway_s=0.0)
+
+
+def _drive(adv: GlosaCoreAdvisor, *, gap_m: float | None, lead_mps: float | None) -> None:
+    # 5 s at 8 m/s, 400 m before a green that ends in 40 s (the band needs about 11 m/s
+    # from 8 m/s and more as time passes: the car stays more than 1 m/s below its edge).
+    for k in range(11):
+        t = 0.5 * k
+        obs = _behind(
+            400.0 - 8.0 * t,
+            8.0,
+            (_ev(G, 40.0 - t),),
+            gap_m=gap_m,
+            lead_mps=lead_mps,
+            time_s=t,
+        )
+        adv.advise(obs)
+
+
+def test_a_vehicle_held_back_is_not_found_out_by_the_follow_check() -> None:
+    advice = glosa_core_advice(_behind(400.0, 8.0, (_ev(G, 40.0),)))
+    assert advice is not None
+    assert advice.min_speed_mps is not None
+    assert advice.min_speed_mps > 9.0  # the car at 8 m/s is more than 1 m/s below it
+    alone = GlosaCoreAdvisor()
+    _drive(alone, gap_m=None, lead_mps=None)
+    assert alone.follow["v"][0].cap_mps == 8.0  # found out after 3 s (G19)
+    behind = GlosaCoreAdvisor(blocked_headway_s=3.0)
+    _drive(behind, gap_m=12.0, lead_mps=8.0)  # 12 m behind a car at 8 m/s: held back
+    assert behind.follow["v"][0].cap_mps is None
+    free = GlosaCoreAdvisor(blocked_headway_s=3.0)
+    _drive(free, gap_m=60.0, lead_mps=8.0)  # 60 m behind: free, and found out
+    assert free.follow["v"][0].cap_mps == 8.0
+
+
+def test_a_vehicle_held_back_is_planned_for_the_speed_ahead() -> None:
+    # 450 m at 6 m/s, green for 40 s, then yellow 4 s, red 36 s, green 30 s.
+    events = (_ev(G, 40.0), _ev(Y, 44.0), _ev(R, 80.0), _ev(G, 110.0))
+    free = _behind(450.0, 6.0, events)
+    assert GlosaCoreAdvisor().advise(free) == LIMIT  # this green, at the limit
+    held = _behind(450.0, 6.0, events, gap_m=10.0, lead_mps=6.0)
+    capped = GlosaCoreAdvisor(blocked_headway_s=3.0, blocked_cap=True)
+    # Planned for 6 + 0.5 m/s: 450 m take 69 s, after this green (ends 40 - 2 s): the
+    # next one, from 81 s (450 / 81 = 5.6 m/s), below the speed ahead.
+    expected = glosa_core_advice(held, limit_mps=6.5)
+    assert expected is not None
+    assert expected.advised_speed_mps is not None
+    assert expected.window_start_s == 80.0
+    target = capped.advise(held)
+    assert target == expected.advised_speed_mps
+    assert target < 6.0
+    # Without blocked_cap only the follow check is exempt: the same as a free car.
+    assert GlosaCoreAdvisor(blocked_headway_s=3.0).advise(held) == LIMIT
+
+
+def test_the_profile_mode_cruises_down_to_3_mps_and_knows_when_it_is_held_back() -> None:
+    adv = advisor_for(Mode.GLOSA_CORE_PROFILE, RunConfig())
+    assert isinstance(adv, GlosaCoreAdvisor)
+    assert adv.options.min_advisory_speed_mps == PROFILE_MIN_SPEED_MPS == 3.0
+    assert adv.blocked_headway_s == PROFILE_BLOCKED_HEADWAY_S == 3.0
+    assert adv.blocked_cap
+    band = advisor_for(Mode.GLOSA_CORE, RunConfig())
+    assert isinstance(band, GlosaCoreAdvisor)
+    assert band.options.min_advisory_speed_mps == GlosaOptions.road().min_advisory_speed_mps
+    assert band.blocked_headway_s is None
+    assert not band.blocked_cap
+
+
+class _Vehicle:
+    # Records the loop's commands to SUMO (libsumo's vehicle domain, the calls _apply uses).
+    def __init__(self) -> None:
+        self.calls: list[tuple[str, float]] = []
+
+    def setSpeed(self, vid: str, speed: float) -> None:  # noqa: N802 (libsumo's name)
+        self.calls.append(("speed", speed))
+
+    def setSpeedFactor(self, vid: str, factor: float) -> None:  # noqa: N802
+        self.calls.append(("factor", factor))
+
+
+class _Sim:
+    def __init__(self) -> None:
+        self.vehicle = _Vehicle()
+
+
+def test_a_slow_driver_told_to_go_faster_than_he_drives_drives_himself() -> None:
+    from glosa_core.sumo.run import _apply, _Track
+
+    sim = _Sim()
+    slow = _Track(speed_factor=0.9, max_speed_set_mps=8.0)  # never above 8 m/s
+    _apply(sim, "v", slow, 6.0, 8.0, LIMIT, 0.5)  # 6 m/s: below his speed, commanded
+    assert sim.vehicle.calls == [("factor", 1.0), ("speed", 8.0 - 1.5 * 0.5)]
+    assert slow.controlled
+    sim.vehicle.calls.clear()
+    _apply(sim, "v", slow, 9.0, 7.5, LIMIT, 0.5)  # faster than he drives: released
+    assert sim.vehicle.calls == [("speed", -1.0), ("factor", 0.9)]
+    assert (slow.controlled, slow.advised_steps) == (False, 2)  # advised both times
+    sim.vehicle.calls.clear()
+    _apply(sim, "v", slow, 8.0, 7.5, LIMIT, 0.5)  # at his own speed: still his to drive
+    assert sim.vehicle.calls == []
+    # A driver held to the limit is commanded up to it.
+    keeps = _Track(speed_factor=1.0, max_speed_set_mps=LIMIT)
+    _apply(sim, "v", keeps, LIMIT, 13.0, LIMIT, 0.5)
+    assert sim.vehicle.calls == [("factor", 1.0), ("speed", 13.5)]

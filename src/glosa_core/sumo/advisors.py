@@ -31,18 +31,16 @@ from __future__ import annotations
 
 import dataclasses
 import enum
-import math
 from dataclasses import dataclass, field
 from typing import Final, Protocol, final
 
-from glosa_core._kinematics import arrival_time_s
 from glosa_core._check import check_finite, check_nonnegative, check_positive
 from glosa_core.app import AppConfig, AppState, Fix, PreparedMap, ReceivedSpat, evaluate
 from glosa_core.errors import InvalidInputError
 from glosa_core.follow import NOT_OBSERVED, FollowMemory, follow_update, planning_limit_mps
 from glosa_core.glosa import GlosaOptions, SpeedAdvice, glosa_advice
 from glosa_core.profile import SpeedProfile, profile_for_advice, profile_speed_at_time
-from glosa_core.signal import MovementPhaseState, SignalColor
+from glosa_core.signal import SignalColor
 from glosa_core.sumo.spat_adapter import DecodedEvent, SignalTiming
 
 __all__ = [
@@ -55,7 +53,6 @@ __all__ = [
     "NoAdvice",
     "ObuInputs",
     "ProfileLineSpeed",
-    "QueueSource",
     "SpeedLimitAdvisor",
     "VehicleObservation",
     "glosa_core_advice",
@@ -65,6 +62,9 @@ DEFAULT_RANGE_M: Final = 500.0  # advice from 500 m before the stop line (a DSRC
 # An extra arrival margin on top of the options' (GlosaOptions.road() carries the margins
 # chosen from the loop: docs/sumo.md); kept for experiments.
 DEFAULT_ARRIVAL_MARGIN_S: Final = 0.0
+_HELD_BACK_GAP_M: Final = 10.0  # within this gap a vehicle is held back at any speed
+_HELD_BACK_SLOWER_MPS: Final = 1.0  # ... unless this much slower than the one ahead
+_HELD_BACK_MARGIN_MPS: Final = 0.5  # planned for the speed ahead plus this, held back
 
 
 @enum.unique
@@ -127,26 +127,22 @@ class VehicleObservation:
     obu: ObuInputs | None = None
     time_s: float | None = None
     """Simulation time of the step, s (for the follow check; ``None`` skips it)."""
-    vehicles_ahead: int | None = None
-    """Vehicles on the vehicle's approach lane between it and the stop line, moving or
-    not (from their CAMs, every car equipped, or a roadside's collective perception);
-    ``None``: unknown (the roadside's queueLength alone is used)."""
-    halting_ahead: int | None = None
-    """Of them, those halting (speed <= 0.1 m/s): the queue ahead of this vehicle."""
-    leader_id: str | None = None
-    """The vehicle directly ahead on the same approach lane, ``None``: none."""
     leader_gap_m: float | None = None
     leader_speed_mps: float | None = None
-    """The gap to the vehicle directly ahead (bumper to bumper) and its speed, as the
-    vehicle's own sensors measure them; ``None``: none within sensor range."""
+    """The gap to the vehicle directly ahead (back bumper to front bumper), m, and its
+    speed, m/s, as the vehicle's own sensors measure them; ``None``: none in range."""
 
     def __post_init__(self) -> None:
         check_finite("distance_m", self.distance_m)
         check_nonnegative("speed_mps", self.speed_mps)
         check_positive("speed_limit_mps", self.speed_limit_mps)
-        for name, n in (("vehicles_ahead", self.vehicles_ahead), ("halting_ahead", self.halting_ahead)):
-            if n is not None and (not isinstance(n, int) or isinstance(n, bool) or n < 0):
-                raise InvalidInputError(name, "an int >= 0 or None", n)
+        if (self.leader_gap_m is None) != (self.leader_speed_mps is None):
+            raise InvalidInputError(
+                "leader_gap_m", "given together with leader_speed_mps", self.leader_gap_m
+            )
+        if self.leader_gap_m is not None and self.leader_speed_mps is not None:
+            check_nonnegative("leader_gap_m", self.leader_gap_m)
+            check_nonnegative("leader_speed_mps", self.leader_speed_mps)
 
 
 class Advisor(Protocol):
@@ -248,54 +244,18 @@ def _yellow_after(events: tuple[DecodedEvent, ...], i: int) -> float:
     return max(0.0, y.end_min_s - g)
 
 
-@enum.unique
-class QueueSource(enum.Enum):
-    """Where :func:`glosa_core_advice` takes the queue ahead from (GLOSA row G17)."""
-
-    ROADSIDE = "roadside"
-    """The roadside's queueLength (halting vehicles on the lane), for the first green
-    tried only."""
-    AHEAD = "ahead"
-    """The vehicles ahead of this one on the lane (:attr:`VehicleObservation.vehicles_ahead`):
-    on a green showing, those halting ahead; for a green still to come, all of them (each
-    must cross before this one), less those the greens before it discharge (start-up lost
-    time, then one per saturation headway); the roadside's queueLength where the counts
-    are unknown."""
-
-
-_RED: Final = MovementPhaseState.STOP_AND_REMAIN
-
-
-def _discharged(green_s: float, opt: GlosaOptions, lost: bool) -> int:
-    # Vehicles a green of green_s discharges (row G17's model: L, then one per h).
-    usable = green_s - (opt.startup_lost_time_s if lost else 0.0)
-    return max(0, math.floor(usable / opt.saturation_headway_s))
-
-
-def _queue_m(n: int, opt: GlosaOptions) -> float | None:
-    return n * opt.queued_vehicle_spacing_m if n > 0 else None
-
-
 def glosa_core_advice(
     obs: VehicleObservation,
     *,
     margin_s: float = DEFAULT_ARRIVAL_MARGIN_S,
     options: GlosaOptions | None = None,
     limit_mps: float | None = None,
-    queue_source: QueueSource = QueueSource.ROADSIDE,
-    not_before_s: float | None = None,
 ) -> SpeedAdvice | None:
     """The :func:`~glosa_core.glosa.glosa_advice` result for one observation.
 
-    ``not_before_s`` (s from now): the vehicle cannot cross before then (the vehicle
-    ahead crosses at about that time): a green that ends before it is not tried, one that
-    starts before it is tried as from then on (a red that ends then, the arrival margin
-    after it), without the queue ahead (the vehicle ahead's own plan has it).
-
     ``limit_mps`` replaces the speed limit for planning (a driver who does not follow,
-    :func:`~glosa_core.follow.planning_limit_mps`). The queue ahead (``queue_source``:
-    the roadside's :attr:`SignalTiming.queue_length_m`, for the first green tried, or the
-    vehicles ahead on the lane, :attr:`QueueSource.AHEAD`) delays the arrival (row G17).
+    :func:`~glosa_core.follow.planning_limit_mps`). The queue the roadside reports
+    (:attr:`SignalTiming.queue_length_m`) delays the arrival at the first green tried.
 
     The greens announced in the timing are tried in order, each with the arrival margin
     (window start ``margin_s`` later, end ``margin_s`` earlier):
@@ -315,14 +275,10 @@ def glosa_core_advice(
     ...                                end_max_s=t, end_likely_s=t)
     >>> t = SignalTiming(signal_group=1, events=(ev(S.STOP_AND_REMAIN, 20.0),
     ...                  ev(S.PROTECTED_MOVEMENT_ALLOWED, 50.0)))
-    >>> obs = VehicleObservation(vehicle_id="v", distance_m=210.0, speed_mps=13.9,
-    ...     speed_limit_mps=13.9, timing=t, vehicles_ahead=5, halting_ahead=3)
-    >>> a = glosa_core_advice(obs)
+    >>> a = glosa_core_advice(VehicleObservation(vehicle_id="v", distance_m=210.0,
+    ...     speed_mps=13.9, speed_limit_mps=13.9, timing=t))
     >>> a.window_start_s, a.max_speed_mps < 210.0 / 21.0  # green at 20 s, margin 1 s
     (20.0, True)
-    >>> q = glosa_core_advice(obs, queue_source=QueueSource.AHEAD)  # 5 ahead: 2 + 5 x 2 s
-    >>> round(210.0 / q.max_speed_mps, 6) > 32.0
-    True
     """
     opt = GlosaOptions.road() if options is None else options
     timing = obs.timing
@@ -331,52 +287,22 @@ def glosa_core_advice(
     limit = obs.speed_limit_mps if limit_mps is None else min(limit_mps, obs.speed_limit_mps)
     events = timing.events
     last: SpeedAdvice | None = None
-    ahead = queue_source is QueueSource.AHEAD and obs.vehicles_ahead is not None
     queue = timing.queue_length_m  # only for the first green: gone before the next
-    left = 0  # AHEAD: vehicles still ahead at the start of the green tried
-    if ahead:
-        assert obs.vehicles_ahead is not None
-        left = obs.vehicles_ahead
-        if events[0].color is SignalColor.GREEN:
-            queue = _queue_m(obs.halting_ahead or 0, opt)
     for i, event in enumerate(events):
         if event.color is not SignalColor.GREEN:
             continue
-        if ahead and i > 0:
-            queue = _queue_m(left, opt)
-        start = 0.0 if i == 0 else events[i - 1].end_min_s
-        end = event.end_min_s
-        if i > 0 and events[i - 1].color is not SignalColor.RED:
-            return last
-        if not_before_s is not None and start is not None and start < not_before_s:
-            if end is not None and end - margin_s - opt.arrival_margin_end_s <= not_before_s:
-                advice = None  # over before the vehicle ahead has crossed
-            else:
-                t = not_before_s
-                red = events[i - 1] if i > 0 else None
-                wait = DecodedEvent(
-                    state=_RED,
-                    color=SignalColor.RED,
-                    end_min_s=t,
-                    end_max_s=t if red is None else max(t, red.end_max_s or t),
-                    end_likely_s=t if red is None else max(t, red.end_likely_s or t),
-                )
-                advice = _waiting_advice(wait, event, obs, margin_s, opt, limit, None)
-        elif i == 0:
+        if i == 0:
             advice = _green_advice(events, obs, margin_s, opt, limit, queue)
-        else:
+        elif events[i - 1].color is SignalColor.RED:
             advice = _waiting_advice(events[i - 1], event, obs, margin_s, opt, limit, queue)
-        if advice is None and not_before_s is None:
+        else:
             return last
-        queue = None  # a green the vehicle ahead uses up (None): try the next one
-        if advice is not None:
-            if advice.has_band:
-                return advice
-            last = advice
-        if ahead:  # those this green discharges are not ahead at the next one
-            if end is None or start is None:
-                return last
-            left = max(0, left - _discharged(end - start, opt, lost=i > 0))
+        queue = None
+        if advice is None:
+            return last
+        if advice.has_band:
+            return advice
+        last = advice
     return last
 
 
@@ -446,6 +372,14 @@ class GlosaCoreAdvisor:
     profile_line_speed : ProfileLineSpeed
         With :attr:`BandTarget.PROFILE`: how fast the profile may cross the line (default
         :attr:`ProfileLineSpeed.LIMIT`).
+    blocked_headway_s : float or None
+        A vehicle within this time gap of the one ahead (or 10 m, whichever is more) and
+        not slower than it by more than 1 m/s is held back by traffic, not ignoring the
+        advice: the follow check does not count it as below the band (it is shown no
+        band edge for that step). Default ``None``: no such exemption.
+    blocked_cap : bool
+        With ``blocked_headway_s``: while held back, the vehicle is planned for no more
+        than the speed of the one ahead plus 0.5 m/s (a green it can make behind it).
 
     Examples
     --------
@@ -472,30 +406,8 @@ class GlosaCoreAdvisor:
     step_s: float = 0.5
     profile_decels_mps2: tuple[float, ...] = ()
     profile_line_speed: ProfileLineSpeed = ProfileLineSpeed.LIMIT
-    queue_source: QueueSource = QueueSource.ROADSIDE
-    follow_leader: bool = False
-    leader_headway_s: float = 1.0
     blocked_headway_s: float | None = None
-    """With it: a vehicle within this time gap of the one ahead, and not slower than it by
-    more than 1 m/s, is held back by traffic, not ignoring the advice: the follow check
-    does not count it as below the band."""
-    display_when_not_following: bool = False
-    """With it: once the follow check finds that a driver does not follow
-    (:func:`~glosa_core.follow.planning_limit_mps` is not the limit), the advised speed
-    is only shown to him (:meth:`shown_only`): the loop makes it his desired speed and
-    SUMO's driver model drives it, as he does, instead of the loop commanding it."""
     blocked_cap: bool = False
-    """With ``blocked_headway_s``: a vehicle held back by the one ahead is planned for no
-    more than that one's speed (plus 0.5 m/s) while it is held back."""
-    stop_without_band: bool = False
-    """With it: a vehicle that was advised on this approach and now has no band, with
-    the signal's timing known, is told to stop at the line at the options' comfortable
-    deceleration where it can (instead of being handed to SUMO's driver, who may cross
-    on yellow)."""
-    advised: set[str] = field(default_factory=set)
-    plans: dict[str, float] = field(default_factory=dict)
-    """Per vehicle (with ``follow_leader``): when it plans to cross the line, simulation
-    time, s (its advice's arrival time; gone without a band)."""
     follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
     """Per vehicle: its follow memory and the lower band edge shown at the last step."""
 
@@ -515,8 +427,8 @@ class GlosaCoreAdvisor:
             )
         if not isinstance(self.options, GlosaOptions):
             raise InvalidInputError("options", "a GlosaOptions", self.options)
-        if not isinstance(self.queue_source, QueueSource):
-            raise InvalidInputError("queue_source", "a QueueSource", self.queue_source)
+        if self.blocked_headway_s is not None:
+            check_positive("blocked_headway_s", self.blocked_headway_s)
         if not isinstance(self.target, BandTarget):
             raise InvalidInputError("target", "a BandTarget", self.target)
 
@@ -543,23 +455,22 @@ class GlosaCoreAdvisor:
                 return profile
         return None
 
-    def _stop(self, obs: VehicleObservation) -> float | None:
-        # No band after advice: stop at the line at the comfortable deceleration if that
-        # still can (1 m before it), else None (SUMO's driver).
-        if not self.stop_without_band or obs.timing is None:
-            return None
-        room = obs.distance_m - 1.0
-        b = self.options.decel_mps2
-        if room <= 0.0 or obs.speed_mps * obs.speed_mps > 2.0 * b * room * 1.05:
-            return None
-        return min(obs.speed_limit_mps, math.sqrt(2.0 * b * room))
+    def held_back(self, obs: VehicleObservation) -> bool:
+        """True when the vehicle ahead holds this one back (see ``blocked_headway_s``).
 
-    def _blocked(self, obs: VehicleObservation) -> bool:
-        # Held back by the vehicle ahead (see blocked_headway_s).
+        >>> obs = VehicleObservation(vehicle_id="v", distance_m=200.0, speed_mps=8.0,
+        ...     speed_limit_mps=13.9, timing=None, leader_gap_m=12.0, leader_speed_mps=8.0)
+        >>> GlosaCoreAdvisor(blocked_headway_s=3.0).held_back(obs)  # 12 m <= 3 s x 8 m/s
+        True
+        >>> GlosaCoreAdvisor().held_back(obs)
+        False
+        """
         h, gap, lead = self.blocked_headway_s, obs.leader_gap_m, obs.leader_speed_mps
         if h is None or gap is None or lead is None:
             return False
-        return gap <= max(h * obs.speed_mps, 10.0) and obs.speed_mps >= lead - 1.0
+        return gap <= max(h * obs.speed_mps, _HELD_BACK_GAP_M) and (
+            obs.speed_mps >= lead - _HELD_BACK_SLOWER_MPS
+        )
 
     def advise(self, observation: VehicleObservation) -> float | None:
         """The target speed of the band, m/s, or ``None`` without a band or out of range."""
@@ -570,46 +481,23 @@ class GlosaCoreAdvisor:
         memory = NOT_OBSERVED
         if self.follow_check and observation.time_s is not None:
             memory, shown_min = self.follow.get(vid, (NOT_OBSERVED, None))
-            if self._blocked(observation):
-                shown_min = None
+            if self.held_back(observation):
+                shown_min = None  # held back by traffic: not a driver who does not follow
             memory = follow_update(memory, observation.time_s, observation.speed_mps, shown_min)
             limit = planning_limit_mps(memory, observation.speed_limit_mps)
-        if self.blocked_cap and self._blocked(observation):
+        if self.blocked_cap and self.held_back(observation):
             assert observation.leader_speed_mps is not None
             own = observation.speed_limit_mps if limit is None else limit
-            limit = min(own, observation.leader_speed_mps + 0.5)
+            limit = min(own, observation.leader_speed_mps + _HELD_BACK_MARGIN_MPS)
         advice = None
-        not_before: float | None = None
-        now = observation.time_s
-        if self.follow_leader and observation.leader_id is not None and now is not None:
-            crosses = self.plans.get(observation.leader_id)
-            if crosses is not None and crosses + self.leader_headway_s > now:
-                not_before = crosses + self.leader_headway_s - now
         if limit is None or limit >= self.options.min_advisory_speed_mps:
             advice = glosa_core_advice(
-                observation,
-                margin_s=self.margin_s,
-                options=self.options,
-                limit_mps=limit,
-                queue_source=self.queue_source,
-                not_before_s=not_before,
+                observation, margin_s=self.margin_s, options=self.options, limit_mps=limit
             )
         if advice is None or advice.min_speed_mps is None or advice.max_speed_mps is None:
             if self.follow_check and observation.time_s is not None:
                 self.follow[vid] = (memory, None)
-            self.plans.pop(vid, None)
-            return self._stop(observation) if vid in self.advised else None
-        if self.stop_without_band:
-            self.advised.add(vid)
-        if self.follow_leader and now is not None and advice.advised_speed_mps is not None:
-            o = self.options
-            self.plans[vid] = now + arrival_time_s(
-                observation.distance_m,
-                observation.speed_mps,
-                advice.advised_speed_mps,
-                o.accel_mps2,
-                o.decel_mps2,
-            )
+            return None
         shown_min = advice.min_speed_mps
         target = advice.advised_speed_mps
         if self.target is BandTarget.PROFILE:
@@ -640,18 +528,6 @@ class GlosaCoreAdvisor:
             return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
         return target
 
-    def shown_only(self, vehicle_id: str) -> bool:
-        """True when the vehicle's advice is only shown to its driver (see
-        ``display_when_not_following``).
-
-        >>> GlosaCoreAdvisor(display_when_not_following=True).shown_only("v")
-        False
-        """
-        if not self.display_when_not_following:
-            return False
-        memory = self.follow.get(vehicle_id)
-        return memory is not None and memory[0].cap_mps is not None
-
     def new_approach(self, vehicle_id: str) -> None:
         """The vehicle has reached the next intersection's approach (a corridor): its
         follow memory starts afresh, one per approach as :mod:`glosa_core.follow` asks.
@@ -662,8 +538,6 @@ class GlosaCoreAdvisor:
         False
         """
         self.follow.pop(vehicle_id, None)
-        self.plans.pop(vehicle_id, None)
-        self.advised.discard(vehicle_id)
 
 
 @final

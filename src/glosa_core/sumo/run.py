@@ -99,8 +99,8 @@ __all__ = [
     "APPLY_DECEL_MPS2",
     "DEFAULT_START_UNIX_S",
     "HALT_SPEED_MPS",
-    "PROFILE_DECELS_MPS2",
     "PROFILE_BLOCKED_HEADWAY_S",
+    "PROFILE_DECELS_MPS2",
     "PROFILE_LINE_SPEED",
     "PROFILE_MIN_SPEED_MPS",
     "SPEEDING_TOLERANCE_MPS",
@@ -123,6 +123,7 @@ HALT_SPEED_MPS: Final = 0.1  # SUMO's halting threshold (waitingCount, jam detec
 SPEEDING_TOLERANCE_MPS: Final = 0.01  # numerical slack only: 0.036 km/h
 _MG_PER_G: Final = 1000.0
 _UNDER_ADVICE_S: Final = 2.0  # a crossing this soon after an advised target is the advice's
+_SENSOR_RANGE_M: Final = 150.0  # the vehicle ahead is seen this far (radar)
 _SPEED_MODE_IGNORE_RED: Final = 7  # safe speed, max accel and decel; no junction checks
 # The profile brakes at 0.3 m/s² where that meets the arrival time, else at the options'
 # 1.5 m/s², and crosses no faster than the band while a queue is reported (chosen from
@@ -442,7 +443,6 @@ class _Track:
     fuel_in_range_mg: float = 0.0
     fuel_after_line_mg: float = 0.0
     fuel_mg: float = 0.0
-    shown: bool = False  # the advice is only shown: the driver's max speed is set to it
     max_speed_set_mps: float = math.inf  # the driver's own max speed (setMaxSpeed), m/s
 
 
@@ -462,15 +462,10 @@ def _apply(
     speed_mps: float,
     limit_mps: float,
     dt_s: float,
-    shown_only: bool = False,
 ) -> None:
-    # Drive a target speed (or hand the car back to SUMO's driver on None); shown_only:
-    # make it the driver's desired speed instead (see GlosaCoreAdvisor.shown_only).
+    # Drive a target speed (or hand the car back to SUMO's driver on None).
     vehicle = sim.vehicle  # type: ignore[attr-defined]
     if target is None:
-        if track.shown:
-            vehicle.setMaxSpeed(vid, track.max_speed_set_mps)
-            track.shown = False
         if track.controlled:
             vehicle.setSpeed(vid, -1.0)
             vehicle.setSpeedFactor(vid, track.speed_factor)
@@ -483,19 +478,6 @@ def _apply(
         _apply(sim, vid, track, None, speed_mps, limit_mps, dt_s)
         track.advised_steps += 1
         return
-    if shown_only:
-        # Shown, not commanded: the advised speed becomes the driver's desired speed (no
-        # higher than his own), and SUMO's driver model drives it, imperfection included.
-        if track.controlled and not track.shown:
-            vehicle.setSpeed(vid, -1.0)
-        vehicle.setMaxSpeed(vid, max(0.1, min(goal, track.max_speed_set_mps)))
-        track.controlled = True
-        track.shown = True
-        track.advised_steps += 1
-        return
-    if track.shown:
-        vehicle.setMaxSpeed(vid, track.max_speed_set_mps)
-        track.shown = False
     if not track.controlled:
         # SUMO caps even a commanded speed at the driver's own desired speed (speed factor
         # x lane limit): a driver who follows the advice may drive up to the limit.
@@ -504,29 +486,6 @@ def _apply(
     vehicle.setSpeed(vid, speed_mps + step)
     track.controlled = True
     track.advised_steps += 1
-
-
-def _vehicles_ahead(sim: object, lane_id: str) -> dict[str, tuple[int, int, str | None]]:
-    # For each vehicle on the lane: how many are ahead of it (nearer the lane's end, the
-    # stop line), how many of those halt (speed <= HALT_SPEED_MPS), and the one directly
-    # ahead.
-    lane = sim.lane  # type: ignore[attr-defined]
-    vehicle = sim.vehicle  # type: ignore[attr-defined]
-    cars = sorted(
-        (
-            (float(vehicle.getLanePosition(v)), float(vehicle.getSpeed(v)) <= HALT_SPEED_MPS, v)
-            for v in lane.getLastStepVehicleIDs(lane_id)
-        ),
-        reverse=True,
-    )
-    out: dict[str, tuple[int, int, str | None]] = {}
-    halting = 0
-    leader: str | None = None
-    for n, (_, halted, vid) in enumerate(cars):
-        out[str(vid)] = (n, halting, leader)
-        halting += int(halted)
-        leader = str(vid)
-    return out
 
 
 def _new_approach(adv: Advisor | None, vehicle_id: str) -> None:
@@ -638,11 +597,6 @@ def run_mode(
             or advisor is not None
         )
         obu = isinstance(adv, ApplicationLayerAdvisor)
-        shown = getattr(adv, "shown_only", None)
-
-        def shows_only(vehicle_id: str) -> bool:
-            return bool(shown(vehicle_id)) if callable(shown) else False
-
         # The OBU's inputs, only where the application layer runs (PROJ and the MAP
         # compilation cost time): one MAP message with every intersection.
         frame = plane_frame() if obu else None
@@ -668,14 +622,14 @@ def run_mode(
                 st.observe(sim, now)
             for vid in sim.simulation.getDepartedIDList():
                 if vid in main_ids:
-                    track = _Track(speed_factor=float(sim.vehicle.getSpeedFactor(vid)))
-                    tracks[vid] = track
+                    new = _Track(speed_factor=float(sim.vehicle.getSpeedFactor(vid)))
+                    tracks[vid] = new
                     if advised:
                         sim.vehicle.setMaxSpeed(vid, limit_mps)
-                        track.max_speed_set_mps = limit_mps
+                        new.max_speed_set_mps = limit_mps
                     if files.scenario.is_slow_driver(vid):  # whatever it is told
                         sim.vehicle.setMaxSpeed(vid, files.scenario.slow_driver_max_mps)
-                        track.max_speed_set_mps = files.scenario.slow_driver_max_mps
+                        new.max_speed_set_mps = files.scenario.slow_driver_max_mps
                     if cfg.ignore_red_light:
                         sim.vehicle.setSpeedMode(vid, _SPEED_MODE_IGNORE_RED)
             spats: list[IntersectionState] = []
@@ -711,13 +665,6 @@ def run_mode(
                     dataclasses.replace(p, receive_unix_s=cfg.start_unix_s + math.floor(now))
                     for p in prepared
                 )
-            # Per vehicle on an approach lane: the vehicles between it and the stop line,
-            # and of them those halting (what every car's CAM, or a roadside's perception,
-            # tells an equipped car).
-            ahead: dict[str, tuple[int, int, str | None]] = {}
-            if adv is not None:
-                for st in sites:
-                    ahead.update(_vehicles_ahead(sim, st.site.approach_lane))
             for vid in sim.vehicle.getIDList():
                 track = tracks.get(vid)
                 if track is None:
@@ -772,7 +719,8 @@ def run_mode(
                                 maps=maps,
                                 spats=(received_spat,),
                             )
-                        found = sim.vehicle.getLeader(vid, 150.0)
+                        # The vehicle ahead, as the car's own sensors see it.
+                        found = sim.vehicle.getLeader(vid, _SENSOR_RANGE_M)
                         gap_m = lead_mps = None
                         if found and found[0]:
                             gap_m = max(0.0, float(found[1]))
@@ -785,9 +733,6 @@ def run_mode(
                             timing=here.timing if d <= cfg.range_m else None,
                             obu=inputs,
                             time_s=now,
-                            vehicles_ahead=ahead[vid][0] if vid in ahead else None,
-                            halting_ahead=ahead[vid][1] if vid in ahead else None,
-                            leader_id=ahead[vid][2] if vid in ahead else None,
                             leader_gap_m=gap_m,
                             leader_speed_mps=lead_mps,
                         )
@@ -796,7 +741,7 @@ def run_mode(
                     track.advised_above_limit = True
                 if target is not None:
                     track.last_advised_s = now
-                _apply(sim, vid, track, target, speed, limit_mps, dt, shows_only(vid))
+                _apply(sim, vid, track, target, speed, limit_mps, dt)
     finally:
         sim.close()
     trips = _read_tripinfo(tripinfo, main_ids)
