@@ -18,6 +18,7 @@ import statistics
 import tempfile
 from pathlib import Path
 
+from glosa_core.glosa import GlosaOptions
 from glosa_core.sumo.advisors import Advisor, BandTarget, GlosaCoreAdvisor, ProfileLineSpeed
 from glosa_core.sumo.cli import _scenarios
 from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
@@ -26,9 +27,26 @@ from glosa_core.sumo.scenario import write_scenario
 _L, _Q = ProfileLineSpeed.LIMIT, ProfileLineSpeed.ADVISED_WITH_QUEUE
 
 
-def _profile(name: str, decels: tuple[float, ...], cap: ProfileLineSpeed) -> GlosaCoreAdvisor:
+def _profile(
+    name: str,
+    decels: tuple[float, ...],
+    cap: ProfileLineSpeed,
+    *,
+    min_speed_mps: float | None = None,
+    held_back_s: float | None = None,
+    held_back_cap: bool = False,
+) -> GlosaCoreAdvisor:
+    options = GlosaOptions.road()
+    if min_speed_mps is not None:
+        options = dataclasses.replace(options, min_advisory_speed_mps=min_speed_mps)
     return GlosaCoreAdvisor(
-        target=BandTarget.PROFILE, profile_decels_mps2=decels, profile_line_speed=cap, name=name
+        target=BandTarget.PROFILE,
+        profile_decels_mps2=decels,
+        profile_line_speed=cap,
+        name=name,
+        options=options,
+        blocked_headway_s=held_back_s,
+        blocked_cap=held_back_cap,
     )
 
 
@@ -60,6 +78,19 @@ def _variants() -> list[tuple[str, Mode, Advisor | None]]:
             Mode.GLOSA_CORE,
             _profile("profile b0.3 advised", (0.3,), ProfileLineSpeed.ADVISED),
         ),
+        # Round 4 (docs/sumo.md, "Queues and slow drivers"): held back by the car ahead
+        # (the follow check exempt), cruising down to 3 m/s, planned for the speed ahead.
+        (
+            "profile held",
+            Mode.GLOSA_CORE,
+            _profile("profile held", (0.3,), _Q, held_back_s=3.0),
+        ),
+        (
+            "profile held v3",
+            Mode.GLOSA_CORE,
+            _profile("profile held v3", (0.3,), _Q, held_back_s=3.0, min_speed_mps=3.0),
+        ),
+        ("glosa_core-profile", Mode.GLOSA_CORE_PROFILE, None),
     ]
 
 
