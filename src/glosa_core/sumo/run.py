@@ -22,7 +22,10 @@ TimeMarks):
    the lane limit), even on command, so while advised a driver whose speed factor is
    below 1 gets factor 1 (a driver who follows the advice; SUMO's own GLOSA device has
    its max-speedfactor for the same purpose). ``None`` hands the
-   vehicle back to SUMO's driver (``setSpeed(-1)``, its own speed factor again). SUMO's
+   vehicle back to SUMO's driver (``setSpeed(-1)``, its own speed factor again), and so
+   does a target at or above a slow driver's own maximum speed (``slow``: he drives as
+   SUMO's driver does, not held at his maximum). The advisor also gets the gap to the
+   car ahead and its speed (``getLeader``, what the car's radar measures). SUMO's
    safety checks stay on (speed mode 31): the simulated driver still brakes for a red
    light and for the car ahead, whatever the advice;
 4. the stop-line crossing of every approach vehicle is checked against the signal state of
