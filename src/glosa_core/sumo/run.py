@@ -22,10 +22,9 @@ TimeMarks):
    the lane limit), even on command, so while advised a driver whose speed factor is
    below 1 gets factor 1 (a driver who follows the advice; SUMO's own GLOSA device has
    its max-speedfactor for the same purpose). ``None`` hands the
-   vehicle back to SUMO's driver (``setSpeed(-1)``, its own speed factor again), and so
-   does a target at or above a slow driver's own maximum speed (``slow``: he drives as
-   SUMO's driver does, not held at his maximum). The advisor also gets the gap to the
-   car ahead and its speed (``getLeader``, what the car's radar measures). SUMO's
+   vehicle back to SUMO's driver (``setSpeed(-1)``, its own speed factor again). The
+   advisor also gets the gap to the car ahead and its speed (``getLeader``, what the
+   car's radar measures). SUMO's
    safety checks stay on (speed mode 31): the simulated driver still brakes for a red
    light and for the car ahead, whatever the advice;
 4. the stop-line crossing of every approach vehicle is checked against the signal state of
@@ -446,7 +445,6 @@ class _Track:
     fuel_in_range_mg: float = 0.0
     fuel_after_line_mg: float = 0.0
     fuel_mg: float = 0.0
-    max_speed_set_mps: float = math.inf  # the driver's own max speed (setMaxSpeed), m/s
 
 
 def _fix(frame: LocalFrame, x_m: float, y_m: float, unix_s: float, speed_mps: float) -> Fix:
@@ -475,12 +473,6 @@ def _apply(
             track.controlled = False
         return
     goal = min(max(target, 0.0), limit_mps)
-    if track.max_speed_set_mps < limit_mps and goal >= track.max_speed_set_mps:
-        # Told to drive faster than he ever does (a slow driver): no command binds him, he
-        # drives as SUMO's driver model does up to his own speed.
-        _apply(sim, vid, track, None, speed_mps, limit_mps, dt_s)
-        track.advised_steps += 1
-        return
     if not track.controlled:
         # SUMO caps even a commanded speed at the driver's own desired speed (speed factor
         # x lane limit): a driver who follows the advice may drive up to the limit.
@@ -625,14 +617,11 @@ def run_mode(
                 st.observe(sim, now)
             for vid in sim.simulation.getDepartedIDList():
                 if vid in main_ids:
-                    new = _Track(speed_factor=float(sim.vehicle.getSpeedFactor(vid)))
-                    tracks[vid] = new
+                    tracks[vid] = _Track(speed_factor=float(sim.vehicle.getSpeedFactor(vid)))
                     if advised:
                         sim.vehicle.setMaxSpeed(vid, limit_mps)
-                        new.max_speed_set_mps = limit_mps
                     if files.scenario.is_slow_driver(vid):  # whatever it is told
                         sim.vehicle.setMaxSpeed(vid, files.scenario.slow_driver_max_mps)
-                        new.max_speed_set_mps = files.scenario.slow_driver_max_mps
                     if cfg.ignore_red_light:
                         sim.vehicle.setSpeedMode(vid, _SPEED_MODE_IGNORE_RED)
             spats: list[IntersectionState] = []
