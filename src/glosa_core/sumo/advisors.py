@@ -62,6 +62,9 @@ DEFAULT_RANGE_M: Final = 500.0  # advice from 500 m before the stop line (a DSRC
 # An extra arrival margin on top of the options' (GlosaOptions.road() carries the margins
 # chosen from the loop: docs/sumo.md); kept for experiments.
 DEFAULT_ARRIVAL_MARGIN_S: Final = 0.0
+_HELD_BACK_GAP_M: Final = 10.0  # within this gap a vehicle is held back at any speed
+_HELD_BACK_SLOWER_MPS: Final = 1.0  # ... unless this much slower than the one ahead
+_HELD_BACK_MARGIN_MPS: Final = 0.5  # planned for the speed ahead plus this, held back
 
 
 @enum.unique
@@ -124,11 +127,22 @@ class VehicleObservation:
     obu: ObuInputs | None = None
     time_s: float | None = None
     """Simulation time of the step, s (for the follow check; ``None`` skips it)."""
+    leader_gap_m: float | None = None
+    leader_speed_mps: float | None = None
+    """The gap to the vehicle directly ahead (back bumper to front bumper), m, and its
+    speed, m/s, as the vehicle's own sensors measure them; ``None``: none in range."""
 
     def __post_init__(self) -> None:
         check_finite("distance_m", self.distance_m)
         check_nonnegative("speed_mps", self.speed_mps)
         check_positive("speed_limit_mps", self.speed_limit_mps)
+        if (self.leader_gap_m is None) != (self.leader_speed_mps is None):
+            raise InvalidInputError(
+                "leader_gap_m", "given together with leader_speed_mps", self.leader_gap_m
+            )
+        if self.leader_gap_m is not None and self.leader_speed_mps is not None:
+            check_nonnegative("leader_gap_m", self.leader_gap_m)
+            check_nonnegative("leader_speed_mps", self.leader_speed_mps)
 
 
 class Advisor(Protocol):
@@ -358,6 +372,14 @@ class GlosaCoreAdvisor:
     profile_line_speed : ProfileLineSpeed
         With :attr:`BandTarget.PROFILE`: how fast the profile may cross the line (default
         :attr:`ProfileLineSpeed.LIMIT`).
+    blocked_headway_s : float or None
+        A vehicle within this time gap of the one ahead (or 10 m, whichever is more) and
+        not slower than it by more than 1 m/s is held back by traffic, not ignoring the
+        advice: the follow check does not count it as below the band (it is shown no
+        band edge for that step). Default ``None``: no such exemption.
+    blocked_cap : bool
+        With ``blocked_headway_s``: while held back, the vehicle is planned for no more
+        than the speed of the one ahead plus 0.5 m/s (a green it can make behind it).
 
     Examples
     --------
@@ -384,6 +406,8 @@ class GlosaCoreAdvisor:
     step_s: float = 0.5
     profile_decels_mps2: tuple[float, ...] = ()
     profile_line_speed: ProfileLineSpeed = ProfileLineSpeed.LIMIT
+    blocked_headway_s: float | None = None
+    blocked_cap: bool = False
     follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
     """Per vehicle: its follow memory and the lower band edge shown at the last step."""
 
@@ -403,6 +427,8 @@ class GlosaCoreAdvisor:
             )
         if not isinstance(self.options, GlosaOptions):
             raise InvalidInputError("options", "a GlosaOptions", self.options)
+        if self.blocked_headway_s is not None:
+            check_positive("blocked_headway_s", self.blocked_headway_s)
         if not isinstance(self.target, BandTarget):
             raise InvalidInputError("target", "a BandTarget", self.target)
 
@@ -429,6 +455,23 @@ class GlosaCoreAdvisor:
                 return profile
         return None
 
+    def held_back(self, obs: VehicleObservation) -> bool:
+        """True when the vehicle ahead holds this one back (see ``blocked_headway_s``).
+
+        >>> obs = VehicleObservation(vehicle_id="v", distance_m=200.0, speed_mps=8.0,
+        ...     speed_limit_mps=13.9, timing=None, leader_gap_m=12.0, leader_speed_mps=8.0)
+        >>> GlosaCoreAdvisor(blocked_headway_s=3.0).held_back(obs)  # 12 m <= 3 s x 8 m/s
+        True
+        >>> GlosaCoreAdvisor().held_back(obs)
+        False
+        """
+        h, gap, lead = self.blocked_headway_s, obs.leader_gap_m, obs.leader_speed_mps
+        if h is None or gap is None or lead is None:
+            return False
+        return gap <= max(h * obs.speed_mps, _HELD_BACK_GAP_M) and (
+            obs.speed_mps >= lead - _HELD_BACK_SLOWER_MPS
+        )
+
     def advise(self, observation: VehicleObservation) -> float | None:
         """The target speed of the band, m/s, or ``None`` without a band or out of range."""
         if observation.distance_m > self.range_m:
@@ -438,8 +481,14 @@ class GlosaCoreAdvisor:
         memory = NOT_OBSERVED
         if self.follow_check and observation.time_s is not None:
             memory, shown_min = self.follow.get(vid, (NOT_OBSERVED, None))
+            if self.held_back(observation):
+                shown_min = None  # held back by traffic: not a driver who does not follow
             memory = follow_update(memory, observation.time_s, observation.speed_mps, shown_min)
             limit = planning_limit_mps(memory, observation.speed_limit_mps)
+        if self.blocked_cap and self.held_back(observation):
+            assert observation.leader_speed_mps is not None
+            own = observation.speed_limit_mps if limit is None else limit
+            limit = min(own, observation.leader_speed_mps + _HELD_BACK_MARGIN_MPS)
         advice = None
         if limit is None or limit >= self.options.min_advisory_speed_mps:
             advice = glosa_core_advice(

@@ -22,7 +22,9 @@ TimeMarks):
    the lane limit), even on command, so while advised a driver whose speed factor is
    below 1 gets factor 1 (a driver who follows the advice; SUMO's own GLOSA device has
    its max-speedfactor for the same purpose). ``None`` hands the
-   vehicle back to SUMO's driver (``setSpeed(-1)``, its own speed factor again). SUMO's
+   vehicle back to SUMO's driver (``setSpeed(-1)``, its own speed factor again). The
+   advisor also gets the gap to the car ahead and its speed (``getLeader``, what the
+   car's radar measures). SUMO's
    safety checks stay on (speed mode 31): the simulated driver still brakes for a red
    light and for the car ahead, whatever the advice;
 4. the stop-line crossing of every approach vehicle is checked against the signal state of
@@ -99,8 +101,10 @@ __all__ = [
     "APPLY_DECEL_MPS2",
     "DEFAULT_START_UNIX_S",
     "HALT_SPEED_MPS",
+    "PROFILE_BLOCKED_HEADWAY_S",
     "PROFILE_DECELS_MPS2",
     "PROFILE_LINE_SPEED",
+    "PROFILE_MIN_SPEED_MPS",
     "SPEEDING_TOLERANCE_MPS",
     "Mode",
     "RunConfig",
@@ -121,12 +125,19 @@ HALT_SPEED_MPS: Final = 0.1  # SUMO's halting threshold (waitingCount, jam detec
 SPEEDING_TOLERANCE_MPS: Final = 0.01  # numerical slack only: 0.036 km/h
 _MG_PER_G: Final = 1000.0
 _UNDER_ADVICE_S: Final = 2.0  # a crossing this soon after an advised target is the advice's
+_SENSOR_RANGE_M: Final = 150.0  # the vehicle ahead is seen this far (radar)
 _SPEED_MODE_IGNORE_RED: Final = 7  # safe speed, max accel and decel; no junction checks
 # The profile brakes at 0.3 m/s² where that meets the arrival time, else at the options'
 # 1.5 m/s², and crosses no faster than the band while a queue is reported (chosen from
 # the loop: docs/sumo.md, "Speed profile for automated vehicles").
 PROFILE_DECELS_MPS2: Final = (0.3,)
 PROFILE_LINE_SPEED: Final = ProfileLineSpeed.ADVISED_WITH_QUEUE
+# The profile's automated vehicle may cruise down to 3 m/s (the band's drivers: 5 m/s),
+# and a vehicle within 3 s of the one ahead, not slower than it, is held back by traffic:
+# the follow check does not count it, and it is planned for the speed of the one ahead
+# (chosen from the loop: docs/sumo.md, "Queues and slow drivers").
+PROFILE_MIN_SPEED_MPS: Final = 3.0
+PROFILE_BLOCKED_HEADWAY_S: Final = 3.0
 
 
 @enum.unique
@@ -322,7 +333,11 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
         return GlosaCoreAdvisor(
             range_m=config.range_m,
             margin_s=config.margin_s,
-            options=config.glosa_options,
+            options=dataclasses.replace(
+                config.glosa_options, min_advisory_speed_mps=PROFILE_MIN_SPEED_MPS
+            ),
+            blocked_headway_s=PROFILE_BLOCKED_HEADWAY_S,
+            blocked_cap=True,
             target=BandTarget.PROFILE,
             name=Mode.GLOSA_CORE_PROFILE.value,
             step_s=config.step_length_s,
@@ -457,11 +472,11 @@ def _apply(
             vehicle.setSpeedFactor(vid, track.speed_factor)
             track.controlled = False
         return
+    goal = min(max(target, 0.0), limit_mps)
     if not track.controlled:
         # SUMO caps even a commanded speed at the driver's own desired speed (speed factor
         # x lane limit): a driver who follows the advice may drive up to the limit.
         vehicle.setSpeedFactor(vid, max(track.speed_factor, 1.0))
-    goal = min(max(target, 0.0), limit_mps)
     step = min(max(goal - speed_mps, -APPLY_DECEL_MPS2 * dt_s), APPLY_ACCEL_MPS2 * dt_s)
     vehicle.setSpeed(vid, speed_mps + step)
     track.controlled = True
@@ -696,6 +711,12 @@ def run_mode(
                                 maps=maps,
                                 spats=(received_spat,),
                             )
+                        # The vehicle ahead, as the car's own sensors see it.
+                        found = sim.vehicle.getLeader(vid, _SENSOR_RANGE_M)
+                        gap_m = lead_mps = None
+                        if found and found[0]:
+                            gap_m = max(0.0, float(found[1]))
+                            lead_mps = max(0.0, float(sim.vehicle.getSpeed(found[0])))
                         obs = VehicleObservation(
                             vehicle_id=vid,
                             distance_m=d,
@@ -704,6 +725,8 @@ def run_mode(
                             timing=here.timing if d <= cfg.range_m else None,
                             obu=inputs,
                             time_s=now,
+                            leader_gap_m=gap_m,
+                            leader_speed_mps=lead_mps,
                         )
                         target = adv.advise(obs)
                 if target is not None and target > limit_mps + SPEEDING_TOLERANCE_MPS:
