@@ -1,5 +1,9 @@
 """Lane matching, distance to the stop line and the signal group of a lane.
 
+The robust matcher is here; the paper's closest-node matcher (:mod:`glosa_core.closestnode`)
+and the signal-group choice (:mod:`glosa_core.signalgroup`) have their own modules, and
+every name below is re-exported here, so it imports from this module as before.
+
 Two matchers work on a :class:`~glosa_core.geometry.CompiledIntersection`, with positions
 in its local frame (``east_m``, ``north_m``; see :mod:`glosa_core.frame`):
 
@@ -34,7 +38,6 @@ by element (same formulas, same tie rules; property-tested).
 
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass
 from typing import Final, final
@@ -44,9 +47,16 @@ import numpy.typing as npt
 
 from glosa_core._check import check_nonnegative, check_positive, check_range
 from glosa_core._map_index import _SegmentRow
+from glosa_core._match import FloatArray, IntArray, MatchStatus, _positions
+from glosa_core.closestnode import (
+    ClosestNodeMatch,
+    ClosestNodeMatchArray,
+    match_lane_closest_node,
+    match_lane_closest_node_array,
+)
 from glosa_core.errors import InvalidInputError
 from glosa_core.geometry import CompiledIntersection, LaneFilter, _array_slots
-from glosa_core.mapdata import AllowedManeuvers, Lane
+from glosa_core.signalgroup import SignalGroupSelection, SignalGroupStatus, signal_group_for
 
 __all__ = [
     "DEFAULT_AMBIGUITY_MARGIN_M",
@@ -67,32 +77,16 @@ __all__ = [
     "signal_group_for",
 ]
 
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.int64]
+# MatchStatus lives in the matchers' private shared module and names this one as its
+# own, as before it moved: what pickle records, help() and the API reference show.
+MatchStatus.__module__ = __name__
 
 DEFAULT_HEADING_TOLERANCE_DEG: Final = 45.0  # as MMITSS's heading gate
 DEFAULT_WIDTH_FACTOR: Final = 1.0  # accept up to half a lane width from the centre line
 DEFAULT_AMBIGUITY_MARGIN_M: Final = 0.1  # runner-up closer than this: ambiguous
-_CHUNK: Final = 8192  # positions per block in the array twins (bounds temporary memory)
 _MATCH_CHUNK: Final = 65536  # positions per block of match_lane_array (about 30 MB of temporaries)
 _GROUPED_MIN: Final = 16384  # blocks this large run one group per cell shape
 _SHAPE_BASE: Final = 1024  # a cell's shape code: lanes * _SHAPE_BASE + segments (geometry)
-_NODE_GAP_M: Final = 1e-3  # margin of the nearest-node search's stop test (rounding)
-_NODE_BLOCK: Final = 1 << 21  # (position, node) pairs per block of the closest-node twin
-
-
-@enum.unique
-class MatchStatus(enum.Enum):
-    """Outcome of a match; the value is the code used in the array twins."""
-
-    MATCHED = 0
-    AMBIGUOUS = 1  # best lane reported, the runner-up within the ambiguity margin
-    HEADING_MISMATCH = 2  # some lane passed the width gate, none the heading gate
-    OUTSIDE_LANE_WIDTH = 3  # some lane within the search radius, none within its width
-    NO_LANE_NEARBY = 4  # no lane of the filter within the search radius (or none at all)
-
-
-_STATUS_BY_CODE: Final = tuple(MatchStatus)
 
 
 @final
@@ -131,26 +125,6 @@ class LaneMatch:
 
 @final
 @dataclass(frozen=True, slots=True, kw_only=True)
-class ClosestNodeMatch:
-    """Result of :func:`match_lane_closest_node` (the paper's method).
-
-    ``status`` is ``MATCHED`` or ``NO_LANE_NEARBY`` (the filter holds no node).
-    """
-
-    status: MatchStatus
-    lane_id: int | None = None
-    node_index: int | None = None
-    node_distance_m: float | None = None
-    straight_to_stop_m: float | None = None
-    signal_groups: tuple[int, ...] = ()
-
-    def __post_init__(self) -> None:
-        if (self.status is MatchStatus.MATCHED) != (self.lane_id is not None):
-            raise InvalidInputError("lane_id", "set exactly when MATCHED", self.lane_id)
-
-
-@final
-@dataclass(frozen=True, slots=True, kw_only=True)
 class LaneMatchArray:
     """Result of :func:`match_lane_array`: arrays of shape (N,).
 
@@ -166,24 +140,6 @@ class LaneMatchArray:
     lateral_offset_m: FloatArray
     heading_error_deg: FloatArray
     node_index: IntArray
-
-
-@final
-@dataclass(frozen=True, slots=True, kw_only=True)
-class ClosestNodeMatchArray:
-    """Result of :func:`match_lane_closest_node_array`: arrays of shape (N,), -1 / NaN
-    where the scalar result has ``None``."""
-
-    status: npt.NDArray[np.int8]
-    lane_id: IntArray
-    node_index: IntArray
-    node_distance_m: FloatArray
-    straight_to_stop_m: FloatArray
-
-
-def _check_position(east_m: float, north_m: float) -> None:
-    if not (math.isfinite(east_m) and math.isfinite(north_m)):
-        raise InvalidInputError("east_m/north_m", "finite numbers", (east_m, north_m))
 
 
 def match_lane(
@@ -489,16 +445,6 @@ def _match_on_lane_core(
     return (MatchStatus.MATCHED, lane_i, -1, s, t, d, err)
 
 
-def _positions(east_m: npt.ArrayLike, north_m: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
-    e = np.asarray(east_m, dtype=np.float64)
-    n = np.asarray(north_m, dtype=np.float64)
-    if e.ndim != 1 or e.shape != n.shape:
-        raise InvalidInputError("east_m/north_m", "1-D arrays of one shape", (e.shape, n.shape))
-    if not (np.all(np.isfinite(e)) and np.all(np.isfinite(n))):
-        raise InvalidInputError("east_m/north_m", "finite values", "non-finite")
-    return e, n
-
-
 def match_lane_array(
     compiled: CompiledIntersection,
     east_m: npt.ArrayLike,
@@ -706,289 +652,3 @@ def _match_slots(
     out.lateral_offset_m[sl] = np.where(found, lateral, nan)
     out.heading_error_deg[sl] = np.where(found & ~np.isnan(h), err[best, cols], nan)
     out.node_index[sl] = np.where(found, a["seg_node"][bs], -1)
-
-
-def _nearest_node(
-    compiled: CompiledIntersection, lane_filter: LaneFilter, east_m: float, north_m: float
-) -> tuple[int, float]:
-    """(node, squared distance) of the nearest node of the filter, the first in message
-    order on a tie; (-1, inf) if the filter has no node. The same result as a scan of
-    every node: rings of cells around the position's cell (clamped into the grid) are
-    searched until the nearest node found is nearer than any cell not yet searched."""
-    index = compiled.node_index_grid[lane_filter]
-    g = index.grid
-    xs, ys = compiled.node_x_m, compiled.node_y_m
-    starts, nodes = index.starts, index.nodes
-    cell = g.cell_m
-    fx = (east_m - g.x0_m) / cell
-    fy = (north_m - g.y0_m) / cell
-    cx = 0 if fx < 0.0 else g.nx - 1 if fx >= g.nx else int(fx)
-    cy = 0 if fy < 0.0 else g.ny - 1 if fy >= g.ny else int(fy)
-    best = -1
-    best_d2 = math.inf
-    r = 0
-    while True:
-        x_lo, x_hi = max(cx - r, 0), min(cx + r, g.nx - 1)
-        y_lo, y_hi = max(cy - r, 0), min(cy + r, g.ny - 1)
-        for ix in range(x_lo, x_hi + 1):
-            edge = ix == cx - r or ix == cx + r
-            for iy in range(y_lo, y_hi + 1):
-                if not edge and iy != cy - r and iy != cy + r:
-                    continue  # inside the ring: searched already
-                k = ix * g.ny + iy
-                for j in range(starts[k], starts[k + 1]):
-                    i = nodes[j]
-                    dx = east_m - xs[i]
-                    dy = north_m - ys[i]
-                    d2 = dx * dx + dy * dy
-                    if d2 < best_d2 or (d2 == best_d2 and i < best):
-                        best_d2 = d2
-                        best = i
-        # The distance from the position to the cells not yet searched (beyond each side
-        # of the searched square that is not the grid's edge).
-        gap = math.inf
-        if x_lo > 0:
-            gap = min(gap, east_m - (g.x0_m + x_lo * cell))
-        if x_hi < g.nx - 1:
-            gap = min(gap, g.x0_m + (x_hi + 1) * cell - east_m)
-        if y_lo > 0:
-            gap = min(gap, north_m - (g.y0_m + y_lo * cell))
-        if y_hi < g.ny - 1:
-            gap = min(gap, g.y0_m + (y_hi + 1) * cell - north_m)
-        if gap == math.inf:
-            return (best, best_d2)  # the whole grid searched
-        if best >= 0 and gap > math.sqrt(best_d2) + _NODE_GAP_M:
-            return (best, best_d2)
-        r += 1
-
-
-def match_lane_closest_node(
-    compiled: CompiledIntersection,
-    east_m: float,
-    north_m: float,
-    *,
-    lane_filter: LaneFilter = LaneFilter.ALL,
-) -> ClosestNodeMatch:
-    """The paper's lane match: the lane of the nearest node among all lane nodes.
-
-    Parameters
-    ----------
-    compiled : CompiledIntersection
-        The intersection.
-    east_m, north_m : float
-        Position in its local frame, metres.
-    lane_filter : LaneFilter
-        Default ``ALL`` (the paper uses every lane node).
-
-    Returns
-    -------
-    ClosestNodeMatch
-        The lane, the nearest node and its distance, and the paper's distance to the stop
-        line: the straight line to node 0 of that lane.
-
-    Examples
-    --------
-    >>> from glosa_core.geometry import compile_intersection
-    >>> from glosa_core.mapdata import (IntersectionGeometry, IntersectionReferenceId,
-    ...     Lane, LaneDirection, Node, Position3D)
-    >>> lanes = (Lane(lane_id=1, direction=LaneDirection.INGRESS_PATH,
-    ...               nodes=(Node.xy(1000, 0), Node.xy(3000, 0))),
-    ...          Lane(lane_id=2, direction=LaneDirection.EGRESS_PATH,
-    ...               nodes=(Node.xy(-1000, 0), Node.xy(-3000, 0))))
-    >>> g = IntersectionGeometry(id=IntersectionReferenceId(id=1), revision=0,
-    ...     ref_point=Position3D(lat_e7=395952649, lon_e7=-1050914122), lanes=lanes)
-    >>> m = match_lane_closest_node(compile_intersection(g), 43.0, 4.0)
-    >>> m.lane_id, m.node_index, m.node_distance_m, m.straight_to_stop_m
-    (1, 1, 5.0, 33.24154027718932)
-    """
-    _check_position(east_m, north_m)
-    best, best_d2 = _nearest_node(compiled, lane_filter, east_m, north_m)
-    if best < 0:
-        return ClosestNodeMatch(status=MatchStatus.NO_LANE_NEARBY)
-    lane_i = compiled.node_lane[best]
-    ex = east_m - compiled.lane_node0_x_m[lane_i]
-    ey = north_m - compiled.lane_node0_y_m[lane_i]
-    return ClosestNodeMatch(
-        status=MatchStatus.MATCHED,
-        lane_id=compiled.lane_ids[lane_i],
-        node_index=compiled.node_index[best],
-        node_distance_m=math.sqrt(best_d2),
-        straight_to_stop_m=math.sqrt(ex * ex + ey * ey),
-        signal_groups=compiled.lane_signal_groups[lane_i],
-    )
-
-
-def match_lane_closest_node_array(
-    compiled: CompiledIntersection,
-    east_m: npt.ArrayLike,
-    north_m: npt.ArrayLike,
-    *,
-    lane_filter: LaneFilter = LaneFilter.ALL,
-) -> ClosestNodeMatchArray:
-    """Numpy twin of :func:`match_lane_closest_node` for N positions (1-D arrays).
-
-    Examples
-    --------
-    >>> from glosa_core.geometry import compile_intersection
-    >>> from glosa_core.mapdata import (IntersectionGeometry, IntersectionReferenceId,
-    ...     Lane, LaneDirection, Node, Position3D)
-    >>> lanes = (Lane(lane_id=1, direction=LaneDirection.INGRESS_PATH,
-    ...               nodes=(Node.xy(1000, 0), Node.xy(3000, 0))),
-    ...          Lane(lane_id=2, direction=LaneDirection.EGRESS_PATH,
-    ...               nodes=(Node.xy(-1000, 0), Node.xy(-3000, 0))))
-    >>> g = IntersectionGeometry(id=IntersectionReferenceId(id=1), revision=0,
-    ...     ref_point=Position3D(lat_e7=395952649, lon_e7=-1050914122), lanes=lanes)
-    >>> r = match_lane_closest_node_array(compile_intersection(g), [43.0, -35.0], [4.0, 0.0])
-    >>> r.lane_id.tolist(), r.node_index.tolist(), r.node_distance_m.tolist()
-    ([1, 2], [1, 1], [5.0, 5.0])
-    """
-    e, n = _positions(east_m, north_m)
-    a = compiled.arrays
-    index = compiled.node_index_grid[lane_filter]
-    size = e.shape[0]
-    status = np.empty(size, dtype=np.int8)
-    lane_id = np.empty(size, dtype=np.int64)
-    node_index = np.empty(size, dtype=np.int64)
-    node_d = np.empty(size)
-    straight = np.empty(size)
-    node_lane = a["node_lane"]
-    node_idx_arr = a["node_index"]
-    # Every distinct node of the filter (ascending: argmin takes the first on a tie), in
-    # blocks of positions that bound the (B, K) temporaries.
-    cand = index.unique_array
-    if cand.size == 0:
-        cand = np.array([node_lane.shape[0] - 1], dtype=np.int64)  # the padding node
-    cx, cy = a["node_x_m"][cand], a["node_y_m"][cand]
-    step = max(1, min(_CHUNK, _NODE_BLOCK // cand.size))
-    for start in range(0, size, step):
-        sl = slice(start, min(size, start + step))
-        eb, nb = e[sl], n[sl]
-        dx = eb[:, None] - cx[None, :]
-        dy = nb[:, None] - cy[None, :]
-        d2 = dx * dx + dy * dy
-        j = np.argmin(d2, axis=1)
-        rows = np.arange(eb.shape[0])
-        best = cand[j]
-        bd2 = d2[rows, j]
-        found = node_lane[best] >= 0
-        lane_i = node_lane[best]
-        sx = eb - a["lane_node0_x_m"][lane_i]
-        sy = nb - a["lane_node0_y_m"][lane_i]
-        status[sl] = np.where(found, MatchStatus.MATCHED.value, MatchStatus.NO_LANE_NEARBY.value)
-        lane_id[sl] = np.where(found, a["lane_ids"][lane_i], -1)
-        node_index[sl] = np.where(found, node_idx_arr[best], -1)
-        node_d[sl] = np.where(found, np.sqrt(bd2), np.nan)
-        straight[sl] = np.where(found, np.sqrt(sx * sx + sy * sy), np.nan)
-    return ClosestNodeMatchArray(
-        status=status,
-        lane_id=lane_id,
-        node_index=node_index,
-        node_distance_m=node_d,
-        straight_to_stop_m=straight,
-    )
-
-
-@enum.unique
-class SignalGroupStatus(enum.Enum):
-    """How :func:`signal_group_for` chose (or could not choose) a signal group."""
-
-    UNIQUE = "unique"  # one signal group among the connections considered
-    STRAIGHT_PREFERRED = "straight-preferred"  # several; the straight connections agree
-    AMBIGUOUS = "ambiguous"  # several, no rule picks one
-    MANEUVER_NOT_FOUND = "maneuver-not-found"  # no connection allows the maneuver asked
-    NO_SIGNAL_GROUP = "no-signal-group"  # connections without a signal group
-    NO_CONNECTION = "no-connection"  # the lane has no connections
-
-
-@final
-@dataclass(frozen=True, slots=True, kw_only=True)
-class SignalGroupSelection:
-    """Result of :func:`signal_group_for`.
-
-    ``signal_group`` is set for ``UNIQUE`` and ``STRAIGHT_PREFERRED``; ``signal_groups``
-    lists every distinct group of the connections considered (all of the lane's for
-    ``MANEUVER_NOT_FOUND``), in message order.
-    """
-
-    lane_id: int
-    status: SignalGroupStatus
-    signal_group: int | None = None
-    signal_groups: tuple[int, ...] = ()
-
-    def __post_init__(self) -> None:
-        chosen = self.status in (SignalGroupStatus.UNIQUE, SignalGroupStatus.STRAIGHT_PREFERRED)
-        if chosen != (self.signal_group is not None):
-            raise InvalidInputError("signal_group", "set exactly when chosen", self.signal_group)
-
-
-def _groups(lane: Lane, maneuver: AllowedManeuvers | None) -> tuple[int, ...]:
-    seen: list[int] = []
-    for c in lane.connections:
-        if c.signal_group is None or c.signal_group in seen:
-            continue
-        if maneuver is None or (c.maneuver is not None and c.maneuver & maneuver):
-            seen.append(c.signal_group)
-    return tuple(seen)
-
-
-def signal_group_for(lane: Lane, maneuver: AllowedManeuvers | None = None) -> SignalGroupSelection:
-    """The signal group that controls a lane, from its connections.
-
-    Parameters
-    ----------
-    lane : Lane
-        The matched lane.
-    maneuver : AllowedManeuvers or None
-        The intended maneuver (any of its bits): only connections whose maneuver shares a
-        bit count. ``None``: all connections; if they carry several groups, the group of
-        the straight connections is preferred when they have exactly one.
-
-    Returns
-    -------
-    SignalGroupSelection
-
-    Examples
-    --------
-    >>> from glosa_core.mapdata import Connection, LaneDirection, Node
-    >>> lane = Lane(lane_id=3, direction=LaneDirection.INGRESS_PATH,
-    ...     nodes=(Node.xy(0, 0), Node.xy(100, 0)),
-    ...     connections=(Connection(connecting_lane_id=10, signal_group=2,
-    ...                             maneuver=AllowedManeuvers.STRAIGHT),
-    ...                  Connection(connecting_lane_id=11, signal_group=5,
-    ...                             maneuver=AllowedManeuvers.LEFT)))
-    >>> r = signal_group_for(lane)
-    >>> r.status, r.signal_group, r.signal_groups
-    (<SignalGroupStatus.STRAIGHT_PREFERRED: 'straight-preferred'>, 2, (2, 5))
-    >>> signal_group_for(lane, AllowedManeuvers.LEFT).signal_group
-    5
-    """
-    lane_id = lane.lane_id
-    if not lane.connections:
-        return SignalGroupSelection(lane_id=lane_id, status=SignalGroupStatus.NO_CONNECTION)
-    every = _groups(lane, None)
-    if not every:
-        return SignalGroupSelection(lane_id=lane_id, status=SignalGroupStatus.NO_SIGNAL_GROUP)
-    groups = every if maneuver is None else _groups(lane, maneuver)
-    if not groups:
-        return SignalGroupSelection(
-            lane_id=lane_id, status=SignalGroupStatus.MANEUVER_NOT_FOUND, signal_groups=every
-        )
-    if len(groups) == 1:
-        return SignalGroupSelection(
-            lane_id=lane_id,
-            status=SignalGroupStatus.UNIQUE,
-            signal_group=groups[0],
-            signal_groups=groups,
-        )
-    if maneuver is None:
-        straight = _groups(lane, AllowedManeuvers.STRAIGHT)
-        if len(straight) == 1:
-            return SignalGroupSelection(
-                lane_id=lane_id,
-                status=SignalGroupStatus.STRAIGHT_PREFERRED,
-                signal_group=straight[0],
-                signal_groups=groups,
-            )
-    return SignalGroupSelection(
-        lane_id=lane_id, status=SignalGroupStatus.AMBIGUOUS, signal_groups=groups
-    )
