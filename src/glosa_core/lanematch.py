@@ -79,7 +79,8 @@ __all__ = [
 
 # MatchStatus lives in the matchers' private shared module and names this one as its
 # own, as before it moved: what pickle records, help() and the API reference show.
-MatchStatus.__module__ = __name__
+_moved: type = MatchStatus  # through a `type` (mypyc refuses the assignment on the class)
+_moved.__module__ = __name__
 
 DEFAULT_HEADING_TOLERANCE_DEG: Final = 45.0  # as MMITSS's heading gate
 DEFAULT_WIDTH_FACTOR: Final = 1.0  # accept up to half a lane width from the centre line
