@@ -229,7 +229,16 @@ def _alias_spat(spat: Spat, aliases: Mapping[int, int]) -> Spat:
 class _Replayer:
     """The application state of a log replay (held messages, one AppState per vehicle)."""
 
-    __slots__ = ("_config", "_maps", "_spats", "_states", "_static", "aliases", "summary")
+    __slots__ = (
+        "_config",
+        "_maps",
+        "_note_spats",
+        "_spats",
+        "_states",
+        "_static",
+        "aliases",
+        "summary",
+    )
 
     def __init__(
         self,
@@ -237,8 +246,10 @@ class _Replayer:
         aliases: Mapping[int, int],
         static_maps: Sequence[PreparedMap],
         summary: LogReplaySummary,
+        note_spats: bool = True,
     ) -> None:
         self._config = config
+        self._note_spats = note_spats
         self.aliases = dict(aliases)
         self._static = tuple(static_maps)
         self._maps: dict[_Key, PreparedMap] = {}
@@ -264,7 +275,8 @@ class _Replayer:
             self._maps[key] = PreparedMap(geometry=g, compiled=compiled, receive_unix_s=receive)
 
     def _spat(self, message: Spat, receive: float) -> None:
-        note_spat(self.summary, message, receive)
+        if self._note_spats:
+            note_spat(self.summary, message, receive)
         spat = _alias_spat(message, self.aliases)
         received = ReceivedSpat(spat=spat, receive_unix_s=receive)
         for s in spat.intersections:
@@ -323,6 +335,7 @@ def replay_records(
     static_maps: Sequence[PreparedMap] = (),
     summary: LogReplaySummary | None = None,
     progress: TextIO | None = None,
+    note_spats: bool = True,
 ) -> Iterator[Row]:
     """One row per evaluated fix, as the records (in time order) are consumed.
 
@@ -330,10 +343,16 @@ def replay_records(
     (the same row either way).
 
     ``summary`` (if given) accumulates what was seen; ``progress`` gets a progress line
-    every :data:`PROGRESS_EVERY_RECORDS` records.
+    every :data:`PROGRESS_EVERY_RECORDS` records. ``note_spats=False`` leaves the SPaT
+    ids and ages out of ``summary`` (:func:`note_spat`; a caller that noted them already,
+    as the analysis's split does, saves the time); the rows are the same.
     """
     replayer = _Replayer(
-        config, aliases or {}, static_maps, summary if summary is not None else LogReplaySummary()
+        config,
+        aliases or {},
+        static_maps,
+        summary if summary is not None else LogReplaySummary(),
+        note_spats,
     )
     n = 0
     for n, record in enumerate(records, start=1):

@@ -73,7 +73,7 @@ from glosa_core.replay_log import (
     replay_records,
     write_parquet,
 )
-from glosa_core.spat import Spat
+from glosa_core.spat import MovementState, Spat
 
 __all__ = [
     "SPAT_GROUPS",
@@ -192,13 +192,40 @@ def _rebuild(cls: type, values: tuple[object, ...]) -> object:
     return obj
 
 
+def _same(obj: object) -> object:
+    """The object itself (unpickles an interned value as a reference to its first copy)."""
+    return obj
+
+
+INTERNED_MAX: Final = 4096  # distinct interned values kept per spill writer
+
+
 class _Pickler(pickle.Pickler):
     """Pickles slotted dataclasses as ``(_rebuild, (cls, values))``: the standard
     ``__setstate__`` of a slotted dataclass looks its fields up for every instance,
-    which made unpickling the spills a quarter of the run time."""
+    which made unpickling the spills a quarter of the run time.
+
+    A SPaT's :class:`~glosa_core.spat.MovementState` repeats from message to message
+    (10 Hz, the same timing until the phase changes): an equal one already pickled in the
+    batch is written as a reference to it (``_same``), so a bucket rebuilds about 4
+    objects per SPaT record instead of 14. Equal frozen values are interchangeable, so
+    the replay reads the same values."""
+
+    def __init__(self, file: BinaryIO, protocol: int) -> None:
+        super().__init__(file, protocol=protocol)
+        self._interned: dict[MovementState, MovementState] = {}
 
     def reducer_override(self, obj: object) -> Any:
         cls = type(obj)
+        if cls is MovementState:
+            assert isinstance(obj, MovementState)
+            first = self._interned.get(obj)
+            if first is None:
+                if len(self._interned) >= INTERNED_MAX:
+                    self._interned.clear()
+                self._interned[obj] = obj
+            elif first is not obj:
+                return _same, (first,)
         # A compiled (mypyc) class has its own reducer (glosa_core._pickle): use it.
         if dataclasses.is_dataclass(cls) and cls not in copyreg.dispatch_table:
             return _rebuild, (cls, tuple(getattr(obj, n) for n in _field_names(cls)))
@@ -568,7 +595,13 @@ def replay_bucket(
     accumulator = SummaryAccumulator()
     spat_records = [0]
     records = accumulator.watch(_merged(streams, spat_records), options.aliases)
-    rows = replay_records(records, config=options.config, aliases=options.aliases, summary=summary)
+    rows = replay_records(
+        records,
+        config=options.config,
+        aliases=options.aliases,
+        summary=summary,
+        note_spats=False,  # noted by the splits (a bucket replays only some SPaTs)
+    )
     path = os.path.join(options.fixes_dir, f"part-{plan.bucket:05d}.parquet")
     n = write_parquet(accumulator.tap(rows), path)
     accumulator.finish()
