@@ -46,6 +46,10 @@ def _worker_probe() -> tuple[float, int]:
     return time.process_time(), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 
 
+def _mb(kib: int) -> str:
+    return f"{kib / 1024:.0f}"
+
+
 def _corpus(folder: Path, params: CorpusParams) -> list[str]:
     manifest = folder / "manifest.json"
     wanted = json.loads(json.dumps(dataclasses.asdict(params)))
@@ -141,6 +145,12 @@ def main() -> None:
         cpu = sum(after[w][0] - before[w][0] for w in after)
         busiest = max(after[w][0] - before[w][0] for w in after)
         peak = max(after[w][1] for w in after)
+        # Each worker's peak RSS before the analysis (the idle Dask worker) and after it.
+        print(
+            "  peak RSS MB per worker, idle -> after: "
+            + ", ".join(f"{_mb(before[w][1])} -> {_mb(after[w][1])}" for w in sorted(after)),
+            flush=True,
+        )
         fixes = result.rows
         same = "-"
         if not args.no_compare:

@@ -16,7 +16,14 @@ pq = pytest.importorskip("pyarrow.parquet")
 
 from glosa_core.analysis.cli import AnalysisResult, analyze  # noqa: E402
 from glosa_core.analysis.corpus import CorpusParams, CorpusWritten, write_corpus  # noqa: E402
-from glosa_core.analysis.partition import FileSpills, FileSplit, plan_buckets  # noqa: E402
+from glosa_core.analysis.partition import (  # noqa: E402
+    SPILL_BATCH_RECORDS,
+    FileSpills,
+    FileSplit,
+    _read_spill,
+    _Spill,
+    plan_buckets,
+)
 from glosa_core.app import AppConfig  # noqa: E402
 from glosa_core.logs import LogCounts, LogReader  # noqa: E402
 from glosa_core.replay_log import (  # noqa: E402
@@ -25,6 +32,7 @@ from glosa_core.replay_log import (  # noqa: E402
     replay_records,
     write_parquet,
 )
+from glosa_core.spat import Spat  # noqa: E402
 
 SORT = [("vehicle_id", "ascending"), ("time_unix_s", "ascending"), ("line", "ascending")]
 SILENT = 1004  # the intersection whose SPaTs are taken out of the corpus
@@ -158,3 +166,24 @@ def test_plan_merges_a_vehicles_extent_over_files_and_takes_shared_spats_togethe
     assert plan.vehicles == {"a"}
     assert plan.fixes == 10
     assert plan.spat_intersections == {1, 3, 4}
+
+
+def test_a_spill_gives_back_equal_records_and_shares_repeated_movement_states(
+    corpus: CorpusWritten, tmp_path: Path
+) -> None:
+    """A SPaT spill (written by the split, read by the buckets) gives back records equal
+    to those read from the log, in order; a MovementState equal to an earlier one of the
+    same batch comes back as that same object (what keeps the buckets' unpickling cheap)."""
+    rsu = str(corpus.rsu_files[0])
+    records = [r for r in LogReader().read(rsu) if isinstance(r.message, Spat)]
+    assert len(records) > 2
+    spill = _Spill(str(tmp_path / "spats.pkl"))
+    for i, record in enumerate(records):
+        spill.add(((record.receive_unix_s, 0, i), (1001,), record))
+    spill.close()
+    back = [record for _key, _ids, record in _read_spill(spill.path)]
+    assert back == records
+    for start in range(0, len(back), SPILL_BATCH_RECORDS):
+        batch = back[start : start + SPILL_BATCH_RECORDS]
+        states = [m for r in batch for s in r.message.intersections for m in s.states]
+        assert len({id(m) for m in states}) == len(set(states)) < len(states)
