@@ -14,7 +14,8 @@ analysis on a LocalCluster of 1, 2, ... worker processes (cluster started before
 clock). Wall time is the figure asked for; on a shared machine the CPU seconds of each
 worker (``time.process_time`` in the worker, before and after) and the load average are
 printed beside it. Peak memory per worker is the worker process's peak RSS
-(``ru_maxrss``), its Dask runtime included. The fix tables are compared (sorted by
+(``VmHWM``), its Dask runtime included, printed for each worker before and after the
+analysis. The fix tables are compared (sorted by
 vehicle and time) with the serial replay's. Nothing is asserted: these are figures.
 """
 
@@ -41,9 +42,24 @@ from glosa_core.replay_log import LogReplaySummary, in_time_order, replay_record
 SORT = [("vehicle_id", "ascending"), ("time_unix_s", "ascending"), ("line", "ascending")]
 
 
+def _peak_rss_kib() -> int:
+    """The calling process's peak RSS, KiB: ``VmHWM`` of ``/proc/self/status`` where there
+    is one (Linux). Not ``ru_maxrss``: on Linux that survives ``exec``, so a worker
+    spawned by a process that was large at the time (this benchmark after the serial
+    replay) reports the parent's size (figures before 2026-12-23's second round did)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as status:
+            for line in status:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+
 def _worker_probe() -> tuple[float, int]:
     """(CPU seconds so far, peak RSS KiB) of the calling process."""
-    return time.process_time(), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return time.process_time(), _peak_rss_kib()
 
 
 def _mb(kib: int) -> str:
@@ -119,7 +135,7 @@ def main() -> None:
             str(out / "serial.parquet"),
         )
         wall, cpu = time.perf_counter() - t, time.process_time() - c
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        peak = _peak_rss_kib()
         rows.append(("serial replay", wall, cpu, cpu, peak, "-"))
         if not args.no_compare:
             serial_table = _table([str(out / "serial.parquet")])
