@@ -224,3 +224,36 @@ def test_parse_alias_refuses_malformed_pairs() -> None:
     for bad in ("1", "a=b", "1=70000", "=2"):
         with pytest.raises(ValueError, match="SPAT_ID=MAP_ID"):
             parse_alias(bad)
+
+
+def test_without_noting_spats_the_rows_are_the_same_and_no_spat_is_noted(
+    log: SyntheticLog,
+) -> None:
+    """``note_spats=False`` (what the analysis's buckets use) leaves the SPaT ids and ages
+    out of the summary and changes no row."""
+    from glosa_core.app import AppConfig
+    from glosa_core.logs import LogReader
+
+    def replay(note_spats: bool) -> tuple[list[dict[str, object]], replay_log.LogReplaySummary]:
+        summary = replay_log.LogReplaySummary()
+        records = replay_log.in_time_order(
+            [LogReader().read(str(p)) for p in (log.messages, log.vehicles)]
+        )
+        rows = replay_log.replay_records(
+            records,
+            config=AppConfig(),
+            aliases=dict([parse_alias(ALIAS)]),
+            summary=summary,
+            note_spats=note_spats,
+        )
+        return [dict(r) for r in rows], summary
+
+    noted_rows, noted = replay(True)
+    rows, summary = replay(False)
+    assert rows == noted_rows
+    assert any(r["spat_age_s"] is not None for r in rows)  # the SPaTs were replayed
+    assert noted.spat_ids
+    assert noted.spat_ages_s
+    assert not summary.spat_ids
+    assert not summary.spat_ages_s
+    assert summary.fixes_by_reason == noted.fixes_by_reason
