@@ -15,6 +15,7 @@ from glosa_core import replay_log
 from glosa_core._command import run_command
 from glosa_core.replay import add_replay_arguments, run_replay
 from glosa_core.replay_log import parse_alias
+from glosa_core.sim.output import Row
 from tests._log_util import MAP_ID, SPAT_ID, VEHICLE_A, VEHICLE_B, SyntheticLog, write_synthetic_log
 
 ALIAS = f"{SPAT_ID}={MAP_ID}"
@@ -257,3 +258,19 @@ def test_without_noting_spats_the_rows_are_the_same_and_no_spat_is_noted(
     assert not summary.spat_ids
     assert not summary.spat_ages_s
     assert summary.fixes_by_reason == noted.fixes_by_reason
+
+
+def test_parquet_of_several_batches_holds_every_row_in_order(tmp_path: Path) -> None:
+    """``write_parquet`` writes in batches (a bounded number of rows held at once): rows
+    spanning several batches and a partial last one all come back, in order."""
+    pq = pytest.importorskip("pyarrow.parquet")
+    n = 2 * replay_log._PARQUET_BATCH_ROWS + 17
+    rows: list[Row] = [
+        {"vehicle_id": f"v{i % 7}", "time_unix_s": 1.0e9 + i / 10, "line": i, "warning": i % 3 == 0}
+        for i in range(n)
+    ]
+    path = tmp_path / "rows.parquet"
+    assert replay_log.write_parquet(iter(rows), str(path)) == n
+    back = pq.read_table(path)
+    assert back.num_rows == n
+    assert back.to_pylist() == rows

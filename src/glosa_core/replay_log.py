@@ -60,7 +60,7 @@ __all__ = [
 
 REORDER_WINDOW: Final = 10_000  # records of one file held to restore receive-time order
 PROGRESS_EVERY_RECORDS: Final = 1000
-_PARQUET_BATCH_ROWS: Final = 65_536
+_PARQUET_BATCH_ROWS: Final = 8192  # rows held as dicts before a write: ~15 MB (65 536: ~117 MB)
 _MAX_PROBLEMS_PRINTED: Final = 20  # further problems are counted, not printed
 
 _Key = tuple[int | None, int]
