@@ -15,6 +15,7 @@ from glosa_core import replay_log
 from glosa_core._command import run_command
 from glosa_core.replay import add_replay_arguments, run_replay
 from glosa_core.replay_log import parse_alias
+from glosa_core.sim.output import Row
 from tests._log_util import MAP_ID, SPAT_ID, VEHICLE_A, VEHICLE_B, SyntheticLog, write_synthetic_log
 
 ALIAS = f"{SPAT_ID}={MAP_ID}"
@@ -224,3 +225,52 @@ def test_parse_alias_refuses_malformed_pairs() -> None:
     for bad in ("1", "a=b", "1=70000", "=2"):
         with pytest.raises(ValueError, match="SPAT_ID=MAP_ID"):
             parse_alias(bad)
+
+
+def test_without_noting_spats_the_rows_are_the_same_and_no_spat_is_noted(
+    log: SyntheticLog,
+) -> None:
+    """``note_spats=False`` (what the analysis's buckets use) leaves the SPaT ids and ages
+    out of the summary and changes no row."""
+    from glosa_core.app import AppConfig
+    from glosa_core.logs import LogReader
+
+    def replay(note_spats: bool) -> tuple[list[dict[str, object]], replay_log.LogReplaySummary]:
+        summary = replay_log.LogReplaySummary()
+        records = replay_log.in_time_order(
+            [LogReader().read(str(p)) for p in (log.messages, log.vehicles)]
+        )
+        rows = replay_log.replay_records(
+            records,
+            config=AppConfig(),
+            aliases=dict([parse_alias(ALIAS)]),
+            summary=summary,
+            note_spats=note_spats,
+        )
+        return [dict(r) for r in rows], summary
+
+    noted_rows, noted = replay(True)
+    rows, summary = replay(False)
+    assert rows == noted_rows
+    assert any(r["spat_age_s"] is not None for r in rows)  # the SPaTs were replayed
+    assert noted.spat_ids
+    assert noted.spat_ages_s
+    assert not summary.spat_ids
+    assert not summary.spat_ages_s
+    assert summary.fixes_by_reason == noted.fixes_by_reason
+
+
+def test_parquet_of_several_batches_holds_every_row_in_order(tmp_path: Path) -> None:
+    """``write_parquet`` writes in batches (a bounded number of rows held at once): rows
+    spanning several batches and a partial last one all come back, in order."""
+    pq = pytest.importorskip("pyarrow.parquet")
+    n = 2 * replay_log._PARQUET_BATCH_ROWS + 17
+    rows: list[Row] = [
+        {"vehicle_id": f"v{i % 7}", "time_unix_s": 1.0e9 + i / 10, "line": i, "warning": i % 3 == 0}
+        for i in range(n)
+    ]
+    path = tmp_path / "rows.parquet"
+    assert replay_log.write_parquet(iter(rows), str(path)) == n
+    back = pq.read_table(path)
+    assert back.num_rows == n
+    assert back.to_pylist() == rows
