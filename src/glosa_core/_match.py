@@ -1,6 +1,7 @@
 """The lane matchers' shared values (private: import them from :mod:`glosa_core.lanematch`,
 which re-exports the public one): the match status, the array aliases and the position
-checks of the scalar and array matchers."""
+checks of the scalar and array matchers, and the paper's straight distance to the stop
+line."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from glosa_core.errors import InvalidInputError
+from glosa_core.geometry import CompiledIntersection
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -44,3 +46,10 @@ def _positions(east_m: npt.ArrayLike, north_m: npt.ArrayLike) -> tuple[FloatArra
     if not (np.all(np.isfinite(e)) and np.all(np.isfinite(n))):
         raise InvalidInputError("east_m/north_m", "finite values", "non-finite")
     return e, n
+
+
+def _straight_to_stop(compiled: CompiledIntersection, lane_i: int, e: float, n: float) -> float:
+    """The paper's distance: the straight line to node 0 of lane ``lane_i``."""
+    ex = e - compiled.lane_node0_x_m[lane_i]
+    ey = n - compiled.lane_node0_y_m[lane_i]
+    return math.sqrt(ex * ex + ey * ey)

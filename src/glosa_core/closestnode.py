@@ -18,7 +18,14 @@ from typing import Final, final
 import numpy as np
 import numpy.typing as npt
 
-from glosa_core._match import FloatArray, IntArray, MatchStatus, _check_position, _positions
+from glosa_core._match import (
+    FloatArray,
+    IntArray,
+    MatchStatus,
+    _check_position,
+    _positions,
+    _straight_to_stop,
+)
 from glosa_core.errors import InvalidInputError
 from glosa_core.geometry import CompiledIntersection, LaneFilter
 
@@ -165,14 +172,12 @@ def match_lane_closest_node(
     if best < 0:
         return ClosestNodeMatch(status=MatchStatus.NO_LANE_NEARBY)
     lane_i = compiled.node_lane[best]
-    ex = east_m - compiled.lane_node0_x_m[lane_i]
-    ey = north_m - compiled.lane_node0_y_m[lane_i]
     return ClosestNodeMatch(
         status=MatchStatus.MATCHED,
         lane_id=compiled.lane_ids[lane_i],
         node_index=compiled.node_index[best],
         node_distance_m=math.sqrt(best_d2),
-        straight_to_stop_m=math.sqrt(ex * ex + ey * ey),
+        straight_to_stop_m=_straight_to_stop(compiled, lane_i, east_m, north_m),
         signal_groups=compiled.lane_signal_groups[lane_i],
     )
 

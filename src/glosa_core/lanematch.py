@@ -47,7 +47,7 @@ import numpy.typing as npt
 
 from glosa_core._check import check_nonnegative, check_positive, check_range
 from glosa_core._map_index import _SegmentRow
-from glosa_core._match import FloatArray, IntArray, MatchStatus, _positions
+from glosa_core._match import FloatArray, IntArray, MatchStatus, _positions, _straight_to_stop
 from glosa_core.closestnode import (
     ClosestNodeMatch,
     ClosestNodeMatchArray,
@@ -311,13 +311,6 @@ def _lateral_offset(
         east_m - compiled.seg_ax_m[s]
     )
     return d if compiled.seg_side[s] * cross >= 0.0 else -d
-
-
-def _straight_to_stop(compiled: CompiledIntersection, lane_i: int, e: float, n: float) -> float:
-    """The paper's distance: the straight line to node 0 of lane ``lane_i``."""
-    ex = e - compiled.lane_node0_x_m[lane_i]
-    ey = n - compiled.lane_node0_y_m[lane_i]
-    return math.sqrt(ex * ex + ey * ey)
 
 
 def _lane_match(

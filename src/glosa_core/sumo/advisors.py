@@ -479,13 +479,14 @@ class GlosaCoreAdvisor:
         vid = observation.vehicle_id
         limit: float | None = None
         memory = NOT_OBSERVED
+        held = self.held_back(observation)
         if self.follow_check and observation.time_s is not None:
             memory, shown_min = self.follow.get(vid, (NOT_OBSERVED, None))
-            if self.held_back(observation):
+            if held:
                 shown_min = None  # held back by traffic: not a driver who does not follow
             memory = follow_update(memory, observation.time_s, observation.speed_mps, shown_min)
             limit = planning_limit_mps(memory, observation.speed_limit_mps)
-        if self.blocked_cap and self.held_back(observation):
+        if self.blocked_cap and held:
             assert observation.leader_speed_mps is not None
             own = observation.speed_limit_mps if limit is None else limit
             limit = min(own, observation.leader_speed_mps + _HELD_BACK_MARGIN_MPS)
