@@ -616,13 +616,14 @@ def test_sumo_eval_main_prints_and_writes_json(
     )
     assert status == 0
     printed = capsys.readouterr().out
-    modes = ["none", "sumo-glosa", "sumo-glosa-limit", "glosa_core"]
+    modes = ["none", "sumo-glosa", "sumo-glosa-limit", "glosa_core", "glosa_core-profile"]
     for mode in modes:
         assert mode in printed
     assert "fuel / device@limit" in printed  # the targets table
     doc = json.loads(out.read_text(encoding="utf-8"))
     assert [r["mode"] for r in doc["runs"]] == modes
-    assert [t["scenario"] for t in doc["targets"]] == ["fixed"]
+    targets = [(t["scenario"], t["mode"]) for t in doc["targets"]]
+    assert targets == [("fixed", "glosa_core"), ("fixed", "glosa_core-profile")]
     assert set(doc["intervals"]) == {f"fixed/{m}" for m in modes}
     assert all(r["vehicles"] == 4 for r in doc["runs"])
     assert all(math.isfinite(r["fuel_total_g"]) for r in doc["runs"])

@@ -133,6 +133,23 @@ def test_targets_are_ratios_of_the_means_over_seeds() -> None:
     assert target_rows(worse)[0].fuel_met is False  # 0.7 % lower only
 
 
+def test_targets_come_per_glosa_core_mode() -> None:
+    """Every mode named glosa_core* gets its own row per scenario, in the order run;
+    the references (device at the limit, no advice) get none."""
+    rows = [
+        _metrics("none", 1, 75.0, 9, 111.0),
+        _metrics("sumo-glosa-limit", 1, 72.0, 1, 111.0),
+        _metrics("glosa_core", 1, 71.0, 0, 110.0),
+        _metrics("glosa_core-profile", 1, 66.0, 2, 112.0),
+    ]
+    band, profile = target_rows(rows)
+    assert (band.mode, profile.mode) == ("glosa_core", "glosa_core-profile")
+    assert band.fuel_vs_device_limit == pytest.approx(71.0 / 72.0)
+    assert profile.fuel_vs_device_limit == pytest.approx(66.0 / 72.0)
+    assert profile.stops_met is False  # 2 against 1
+    assert profile.travel_vs_none == pytest.approx(112.0 / 111.0)
+
+
 def test_interval_is_the_student_t_half_width() -> None:
     i = interval([70.0, 72.0, 74.0, 76.0, 78.0])
     assert i.mean == 74.0

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from glosa_core.errors import InvalidInputError
@@ -256,8 +258,78 @@ def test_the_profile_mode_cruises_down_to_3_mps_and_knows_when_it_is_held_back()
     assert adv.options.min_advisory_speed_mps == PROFILE_MIN_SPEED_MPS == 3.0
     assert adv.blocked_headway_s == PROFILE_BLOCKED_HEADWAY_S == 3.0
     assert adv.blocked_cap
+    assert adv.stop_without_band  # docs/sumo.md, "No band: a stop, not a yellow crossing"
     band = advisor_for(Mode.GLOSA_CORE, RunConfig())
     assert isinstance(band, GlosaCoreAdvisor)
     assert band.options.min_advisory_speed_mps == GlosaOptions.road().min_advisory_speed_mps
     assert band.blocked_headway_s is None
     assert not band.blocked_cap
+    assert not band.stop_without_band
+
+
+# ---------------------------------------------------------------------------------------
+# No band after one was shown: a stop at the line, not a crossing on yellow
+# ---------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("d", "v", "events", "limit", "expected"),
+    [
+        # On red, far out: no faster than it drives (the curve allows more).
+        (200.0, 8.0, (_ev(R, 20.0),), None, 8.0),
+        # ... or than the minimum advisory speed (5 m/s) when slower: it closes up.
+        (200.0, 2.0, (_ev(R, 20.0),), None, 5.0),
+        # On red, 30.5 m out: sqrt(2 x 1.0 m/s^2 x 30 m).
+        (30.5, 8.0, (_ev(R, 20.0),), None, math.sqrt(60.0)),
+        # On yellow, likewise.
+        (30.5, 8.0, (_ev(Y, 3.0),), None, math.sqrt(60.0)),
+        # Planned for 8 m/s (held back), 32.5 m on a green that ends in 4 s: 4.06 s > 3.5 s.
+        (32.5, 8.0, (_ev(G, 4.0),), 8.0, 8.0),
+        # Free to speed up to the limit at 1 m/s^2: 3.4 s, it clears; the driver goes.
+        (32.5, 8.0, (_ev(G, 4.0),), None, None),
+        # A green that ends in 5 s: 4.06 s <= 4.5 s at 8 m/s: it clears.
+        (32.5, 8.0, (_ev(G, 5.0),), 8.0, None),
+        # Standing, green for 5 s: 8.06 s from 0 at 1 m/s^2, it does not clear.
+        (32.5, 0.0, (_ev(G, 5.0),), None, 5.0),
+        # The dilemma zone: 8 m/s needs 21.3 m at 1.5 m/s^2, 15 m are left.
+        (15.5, 8.0, (_ev(R, 20.0),), None, None),
+        # At the line.
+        (0.4, 0.0, (_ev(R, 20.0),), None, None),
+    ],
+)
+def test_the_stop_target_hand_computed(
+    d: float,
+    v: float,
+    events: tuple[DecodedEvent, ...],
+    limit: float | None,
+    expected: float | None,
+) -> None:
+    target = GlosaCoreAdvisor().stop_target(_behind(d, v, events), limit)
+    if expected is None:
+        assert target is None
+    else:
+        assert target == pytest.approx(expected, abs=1e-9)
+
+
+def test_a_vehicle_that_had_a_band_is_stopped_not_handed_over() -> None:
+    """Property of ``stop_without_band``: only a vehicle shown a band on this approach
+    gets the stop curve when it has none; others, and every vehicle without the switch,
+    get ``None`` as before; a new approach forgets the band."""
+    # 300 m at the limit before a green of 30 s: a band (arrives in about 22 s).
+    banded = _behind(300.0, LIMIT, (_ev(G, 30.0), _ev(Y, 34.0), _ev(R, 70.0), _ev(G, 100.0)))
+    # 25.5 m at 6 m/s, 2 s of green left, then 36 s of red: no green to make above 5 m/s.
+    late = _behind(25.5, 6.0, (_ev(G, 2.0), _ev(Y, 6.0), _ev(R, 42.0), _ev(G, 72.0)))
+    advice = glosa_core_advice(late)
+    assert advice is None or not advice.has_band
+    for target in (BandTarget.HIGHEST, BandTarget.PROFILE):
+        on = GlosaCoreAdvisor(stop_without_band=True, target=target)
+        assert on.advise(late) is None  # never shown a band: the driver's
+        assert on.advise(banded) is not None
+        assert on.banded == {"v"}
+        assert on.advise(late) == 6.0  # the curve allows 7.07 m/s: it drives 6 m/s
+        on.new_approach("v")
+        assert on.advise(late) is None
+        off = GlosaCoreAdvisor(target=target)
+        assert off.advise(banded) is not None
+        assert off.advise(late) is None
+        assert off.banded == set()

@@ -31,10 +31,12 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import math
 from dataclasses import dataclass, field
 from typing import Final, Protocol, final
 
 from glosa_core._check import check_finite, check_nonnegative, check_positive
+from glosa_core._kinematics import arrival_time_s
 from glosa_core.app import AppConfig, AppState, Fix, PreparedMap, ReceivedSpat, evaluate
 from glosa_core.errors import InvalidInputError
 from glosa_core.follow import NOT_OBSERVED, FollowMemory, follow_update, planning_limit_mps
@@ -46,6 +48,9 @@ from glosa_core.sumo.spat_adapter import DecodedEvent, SignalTiming
 __all__ = [
     "DEFAULT_ARRIVAL_MARGIN_S",
     "DEFAULT_RANGE_M",
+    "STOP_CURVE_CLEAR_MARGIN_S",
+    "STOP_CURVE_DECEL_MPS2",
+    "STOP_CURVE_STANDOFF_M",
     "Advisor",
     "ApplicationLayerAdvisor",
     "BandTarget",
@@ -65,6 +70,13 @@ DEFAULT_ARRIVAL_MARGIN_S: Final = 0.0
 _HELD_BACK_GAP_M: Final = 10.0  # within this gap a vehicle is held back at any speed
 _HELD_BACK_SLOWER_MPS: Final = 1.0  # ... unless this much slower than the one ahead
 _HELD_BACK_MARGIN_MPS: Final = 0.5  # planned for the speed ahead plus this, held back
+# Without a band after one was shown (``stop_without_band``): never faster than a stop at
+# the line at this deceleration allows (gentler than the options' comfortable 1.5 m/s^2,
+# so that the loop's rate limit can hold the car on the curve), the line this far ahead,
+# and only where it would not clear on green, with this much to spare.
+STOP_CURVE_DECEL_MPS2: Final = 1.0
+STOP_CURVE_STANDOFF_M: Final = 0.5
+STOP_CURVE_CLEAR_MARGIN_S: Final = 0.5
 
 
 @enum.unique
@@ -380,6 +392,11 @@ class GlosaCoreAdvisor:
     blocked_cap : bool
         With ``blocked_headway_s``: while held back, the vehicle is planned for no more
         than the speed of the one ahead plus 0.5 m/s (a green it can make behind it).
+    stop_without_band : bool
+        A vehicle that was shown a band on this approach and now has none, and that will
+        not clear the line on green, is driven no faster than it can stop at the line
+        from (:meth:`stop_target`), instead of being handed to SUMO's driver, who may go
+        through on yellow. Default ``False``.
 
     Examples
     --------
@@ -408,8 +425,11 @@ class GlosaCoreAdvisor:
     profile_line_speed: ProfileLineSpeed = ProfileLineSpeed.LIMIT
     blocked_headway_s: float | None = None
     blocked_cap: bool = False
+    stop_without_band: bool = False
     follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
     """Per vehicle: its follow memory and the lower band edge shown at the last step."""
+    banded: set[str] = field(default_factory=set)
+    """The vehicles shown a band on their current approach (with ``stop_without_band``)."""
 
     def __post_init__(self) -> None:
         check_positive("range_m", self.range_m)
@@ -472,8 +492,63 @@ class GlosaCoreAdvisor:
             obs.speed_mps >= lead - _HELD_BACK_SLOWER_MPS
         )
 
+    def stop_target(self, obs: VehicleObservation, limit_mps: float | None = None) -> float | None:
+        """The speed from which the vehicle stops :data:`STOP_CURVE_STANDOFF_M` before
+        the line at :data:`STOP_CURVE_DECEL_MPS2`, m/s, and no faster than it drives or
+        the minimum advisory speed (it does not speed up towards a stop, and a vehicle
+        standing in a queue can close up), for a vehicle that will not clear the line on
+        green: on green, one that reaches the line later than
+        :data:`STOP_CURVE_CLEAR_MARGIN_S` before the green's earliest end
+        (``minEndTime``) even speeding up to ``limit_mps`` (the speed it is planned for,
+        default the limit) at the options' acceleration; on yellow or red, any. ``None``
+        otherwise (it clears: the driver goes), without timing or a known end of the
+        green, at the line, and where the options' comfortable deceleration can no
+        longer stop it there (the dilemma zone: the driver decides, as without advice).
+
+        >>> from glosa_core.signal import MovementPhaseState as S, signal_color
+        >>> ev = lambda s, t: DecodedEvent(state=s, color=signal_color(s), end_min_s=t,
+        ...                                end_max_s=t, end_likely_s=t)
+        >>> red = SignalTiming(signal_group=1, events=(ev(S.STOP_AND_REMAIN, 20.0),))
+        >>> obs = VehicleObservation(vehicle_id="v", distance_m=32.5, speed_mps=8.0,
+        ...     speed_limit_mps=13.9, timing=red)
+        >>> GlosaCoreAdvisor().stop_target(obs)  # sqrt(2 x 1.0 x 32 m)
+        8.0
+        >>> GlosaCoreAdvisor().stop_target(dataclasses.replace(obs, distance_m=400.0))
+        8.0
+        >>> GlosaCoreAdvisor().stop_target(dataclasses.replace(obs, speed_mps=0.0))
+        5.0
+        >>> GlosaCoreAdvisor().stop_target(dataclasses.replace(obs, distance_m=20.0))
+        >>> green = SignalTiming(signal_group=1, events=(ev(S.PROTECTED_MOVEMENT_ALLOWED, 4.0),))
+        >>> on_green = dataclasses.replace(obs, timing=green)
+        >>> GlosaCoreAdvisor().stop_target(on_green, limit_mps=8.0)  # 4.06 s > 3.5 s
+        8.0
+        >>> GlosaCoreAdvisor().stop_target(on_green)  # speeding up to 13.9 m/s: 3.4 s
+        """
+        timing = obs.timing
+        room = obs.distance_m - STOP_CURVE_STANDOFF_M
+        v = obs.speed_mps
+        o = self.options
+        if timing is None or room <= 0.0 or v * v > 2.0 * o.decel_mps2 * room:
+            return None
+        now = timing.events[0] if timing.events else None
+        if now is not None and now.color is SignalColor.GREEN:
+            end = now.end_min_s
+            if end is None:
+                return None
+            top = obs.speed_limit_mps if limit_mps is None else min(limit_mps, obs.speed_limit_mps)
+            arrival = arrival_time_s(obs.distance_m, v, max(top, v), o.accel_mps2, o.decel_mps2)
+            if arrival <= end - STOP_CURVE_CLEAR_MARGIN_S:
+                return None
+        return min(
+            obs.speed_limit_mps,
+            max(v, o.min_advisory_speed_mps),
+            math.sqrt(2.0 * STOP_CURVE_DECEL_MPS2 * room),
+        )
+
     def advise(self, observation: VehicleObservation) -> float | None:
-        """The target speed of the band, m/s, or ``None`` without a band or out of range."""
+        """The target speed of the band, m/s, or ``None`` without a band or out of range
+        (with ``stop_without_band``, a vehicle shown a band before gets
+        :meth:`stop_target` instead)."""
         if observation.distance_m > self.range_m:
             return None
         vid = observation.vehicle_id
@@ -498,7 +573,11 @@ class GlosaCoreAdvisor:
         if advice is None or advice.min_speed_mps is None or advice.max_speed_mps is None:
             if self.follow_check and observation.time_s is not None:
                 self.follow[vid] = (memory, None)
+            if self.stop_without_band and vid in self.banded:
+                return self.stop_target(observation, limit)
             return None
+        if self.stop_without_band:
+            self.banded.add(vid)
         shown_min = advice.min_speed_mps
         target = advice.advised_speed_mps
         if self.target is BandTarget.PROFILE:
@@ -514,8 +593,8 @@ class GlosaCoreAdvisor:
             ):
                 assert target is not None  # a band has its advised speed
                 v_lim = min(v_lim, target)
-            banded = cap is ProfileLineSpeed.BAND_WITH_QUEUE and queued
-            profile = None if banded else self._profile(advice, observation, v_lim)
+            band_only = cap is ProfileLineSpeed.BAND_WITH_QUEUE and queued
+            profile = None if band_only else self._profile(advice, observation, v_lim)
             if profile is not None:
                 # A profile cruises below the band to cross faster: that is following.
                 shown_min = min(shown_min, profile.cruise_speed_mps)
@@ -539,6 +618,7 @@ class GlosaCoreAdvisor:
         False
         """
         self.follow.pop(vehicle_id, None)
+        self.banded.discard(vehicle_id)
 
 
 @final

@@ -35,7 +35,13 @@ from glosa_core.sumo.scenario import SCENARIOS, Scenario, demand, write_scenario
 
 __all__ = ["Row", "format_table", "mean_rows", "sumo_eval_main"]
 
-_DEFAULT_MODES: Final = (Mode.NONE, Mode.SUMO_GLOSA, Mode.SUMO_GLOSA_LIMIT, Mode.GLOSA_CORE)
+_DEFAULT_MODES: Final = (
+    Mode.NONE,
+    Mode.SUMO_GLOSA,
+    Mode.SUMO_GLOSA_LIMIT,
+    Mode.GLOSA_CORE,
+    Mode.GLOSA_CORE_PROFILE,
+)
 _EXIT_NO_SUMO: Final = 3
 _OPTIONS: Final = {
     "road": GlosaOptions.road,

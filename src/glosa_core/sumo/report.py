@@ -136,13 +136,15 @@ def format_intervals(rows: Sequence[RunMetrics]) -> str:
 @final
 @dataclass(frozen=True, slots=True, kw_only=True)
 class TargetRow:
-    """The issue's targets for one scenario, from the means over the seeds.
+    """The issue's targets for one scenario and one of glosa_core's modes (``mode``:
+    ``glosa_core``, ``glosa_core-profile``...), from the means over the seeds.
 
-    Ratios are glosa_core's mean over the reference's mean (``None`` where a mode did
+    Ratios are the mode's mean over the reference's mean (``None`` where a mode did
     not run or the reference is 0); counts are totals over the seeds.
     """
 
     scenario: str
+    mode: str = GLOSA_MODE
     seeds: int
     fuel_vs_device_limit: float | None
     stops_glosa: float | None
@@ -194,16 +196,18 @@ def _ratio(a: float | None, b: float | None) -> float | None:
 
 
 def target_rows(rows: Sequence[RunMetrics]) -> list[TargetRow]:
-    """The targets per scenario (glosa_core against the device held to the limit and
+    """The targets per scenario and glosa_core mode (each mode whose name starts with
+    ``glosa_core``, in the order they ran, against the device held to the limit and
     against no advice).
 
     >>> target_rows([])
     []
     """
     groups = _groups(rows)
+    modes = [m for m in dict.fromkeys(r.mode for r in rows) if m.startswith(GLOSA_MODE)]
     out = []
-    for scenario in dict.fromkeys(m.scenario for m in rows):
-        gc = groups.get((scenario, GLOSA_MODE))
+    for scenario, mode in ((s, m) for s in dict.fromkeys(r.scenario for r in rows) for m in modes):
+        gc = groups.get((scenario, mode))
         dev = groups.get((scenario, DEVICE_LIMIT_MODE))
         none = groups.get((scenario, BASELINE_MODE))
         if not gc:
@@ -211,6 +215,7 @@ def target_rows(rows: Sequence[RunMetrics]) -> list[TargetRow]:
         out.append(
             TargetRow(
                 scenario=scenario,
+                mode=mode,
                 seeds=len(gc),
                 fuel_vs_device_limit=_ratio(
                     _mean(gc, "fuel_per_car_g"), _mean(dev, "fuel_per_car_g")
@@ -239,6 +244,7 @@ def _num(x: float | None, fmt: str) -> str:
 def _target_cells(t: TargetRow) -> list[str]:
     return [
         t.scenario,
+        t.mode,
         str(t.seeds),
         f"{_num(t.fuel_vs_device_limit, '{:.4f}')} {_mark(t.fuel_met)}",
         f"{_num(t.stops_glosa, '{:.1f}')} / {_num(t.stops_device_limit, '{:.1f}')} "
@@ -253,9 +259,10 @@ def format_targets(targets: Sequence[TargetRow]) -> str:
     """The targets as a table: ratios and whether each is met."""
     header = [
         "scenario",
+        "mode",
         "seeds",
         "fuel / device@limit",
-        "stops (gc / device@limit)",
+        "stops (mode / device@limit)",
         "travel / none",
         "red, yellow, >limit (advised)",
     ]

@@ -338,6 +338,7 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
             ),
             blocked_headway_s=PROFILE_BLOCKED_HEADWAY_S,
             blocked_cap=True,
+            stop_without_band=True,
             target=BandTarget.PROFILE,
             name=Mode.GLOSA_CORE_PROFILE.value,
             step_s=config.step_length_s,
