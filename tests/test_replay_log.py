@@ -274,3 +274,20 @@ def test_parquet_of_several_batches_holds_every_row_in_order(tmp_path: Path) -> 
     back = pq.read_table(path)
     assert back.num_rows == n
     assert back.to_pylist() == rows
+
+
+def test_parquet_row_groups_are_large_though_few_rows_are_held_as_dicts(tmp_path: Path) -> None:
+    """Rows are held as dicts in batches of ``_PARQUET_BATCH_ROWS`` only, but written in
+    row groups of ``_PARQUET_ROW_GROUP_ROWS`` (the last one partial): every row back, in
+    order."""
+    pq = pytest.importorskip("pyarrow.parquet")
+    group = replay_log._PARQUET_ROW_GROUP_ROWS
+    assert group > replay_log._PARQUET_BATCH_ROWS
+    n = group + replay_log._PARQUET_BATCH_ROWS + 17
+    rows: list[Row] = [{"line": i, "lat_deg": i / 3.0} for i in range(n)]
+    path = tmp_path / "rows.parquet"
+    assert replay_log.write_parquet(iter(rows), str(path)) == n
+    meta = pq.ParquetFile(path).metadata
+    sizes = [meta.row_group(k).num_rows for k in range(meta.num_row_groups)]
+    assert sizes == [group, n - group]
+    assert pq.read_table(path).to_pylist() == rows

@@ -23,7 +23,7 @@ import json
 import statistics
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Final, TextIO, final
+from typing import Any, Final, TextIO, final
 
 from glosa_core.app import (
     AppConfig,
@@ -60,7 +60,8 @@ __all__ = [
 
 REORDER_WINDOW: Final = 10_000  # records of one file held to restore receive-time order
 PROGRESS_EVERY_RECORDS: Final = 1000
-_PARQUET_BATCH_ROWS: Final = 8192  # rows held as dicts before a write: ~15 MB (65 536: ~117 MB)
+_PARQUET_BATCH_ROWS: Final = 8192  # rows held as dicts, then columnar: ~15 MB (65 536: ~117 MB)
+_PARQUET_ROW_GROUP_ROWS: Final = 65536  # rows per Parquet row group (8192: files 33 % larger)
 _MAX_PROBLEMS_PRINTED: Final = 20  # further problems are counted, not printed
 
 _Key = tuple[int | None, int]
@@ -408,7 +409,11 @@ _INT_COLUMNS: Final = frozenset(
 
 
 def write_parquet(rows: Iterable[Row], path: str) -> int:
-    """Rows to a Parquet file in batches (pyarrow, the ``parquet`` extra); the row count."""
+    """Rows to a Parquet file in batches (pyarrow, the ``parquet`` extra); the row count.
+
+    At most :data:`_PARQUET_BATCH_ROWS` rows are held as dicts; each such batch becomes
+    an Arrow record batch (columnar), and :data:`_PARQUET_ROW_GROUP_ROWS` rows of those
+    are written as one row group (small row groups compress worse)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -421,25 +426,39 @@ def write_parquet(rows: Iterable[Row], path: str) -> int:
 
     writer = None
     batch: list[Row] = []
+    group: list[Any] = []  # pyarrow RecordBatches of the row group being gathered
+    group_rows = 0
     total = 0
 
-    def flush() -> None:
-        nonlocal writer
+    def columnar() -> None:
+        nonlocal writer, group_rows
         if not batch:
             return
         if writer is None:
             schema = pa.schema([(name, arrow_type(name)) for name in batch[0]])
             writer = pq.ParquetWriter(path, schema)
-        writer.write_table(pa.Table.from_pylist(batch, schema=writer.schema))
+        group.append(pa.RecordBatch.from_pylist(batch, schema=writer.schema))
+        group_rows += len(batch)
         batch.clear()
+
+    def write_group() -> None:
+        nonlocal group_rows
+        if writer is not None and group:
+            table = pa.Table.from_batches(group, schema=writer.schema)
+            writer.write_table(table, row_group_size=_PARQUET_ROW_GROUP_ROWS)
+        group.clear()
+        group_rows = 0
 
     try:
         for row in rows:
             batch.append(row)
             total += 1
             if len(batch) >= _PARQUET_BATCH_ROWS:
-                flush()
-        flush()
+                columnar()
+                if group_rows >= _PARQUET_ROW_GROUP_ROWS:
+                    write_group()
+        columnar()
+        write_group()
     finally:
         if writer is not None:
             writer.close()
