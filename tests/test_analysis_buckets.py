@@ -20,14 +20,20 @@ from glosa_core.analysis.partition import (  # noqa: E402
     SPILL_BATCH_RECORDS,
     FileSpills,
     FileSplit,
+    ReplayOptions,
+    _fixes,
     _read_spill,
     _Spill,
     plan_buckets,
+    split_file,
 )
 from glosa_core.app import AppConfig  # noqa: E402
 from glosa_core.logs import LogCounts, LogReader  # noqa: E402
 from glosa_core.replay_log import (  # noqa: E402
+    FixRecord,
     LogReplaySummary,
+    VehicleDone,
+    _Replayer,
     in_time_order,
     replay_records,
     write_parquet,
@@ -114,6 +120,7 @@ def _split(
     vehicles: dict[str, tuple[tuple[float, float, float, float] | None, int]],
     boxes: dict[int, frozenset[tuple[float, float, float, float]]],
     shared: frozenset[tuple[int, ...]] = frozenset(),
+    last_keys: dict[str, tuple[float, int, int]] | None = None,
 ) -> FileSplit:
     return FileSplit(
         index=index,
@@ -123,6 +130,9 @@ def _split(
         bsm_records=0,
         late_after_window=0,
         vehicles=vehicles,
+        last_keys={v: (float(index), index, k) for k, v in enumerate(vehicles)}
+        if last_keys is None
+        else last_keys,
         reach_boxes=boxes,
         shared_spats=shared,
         first_spat=None,
@@ -187,3 +197,71 @@ def test_a_spill_gives_back_equal_records_and_shares_repeated_movement_states(
         batch = back[start : start + SPILL_BATCH_RECORDS]
         states = [m for r in batch for s in r.message.intersections for m in s.states]
         assert len({id(m) for m in states}) == len(set(states)) < len(states)
+
+
+def test_the_plan_knows_each_vehicles_last_record_over_all_files() -> None:
+    """A vehicle's last key is the latest of its files' last keys (its state is dropped
+    after it); each bucket gets its own vehicles' keys only."""
+    boxes = {1: frozenset({(0.0, 1.0, 0.0, 1.0)}), 2: frozenset({(5.0, 6.0, 5.0, 6.0)})}
+    first = _split(
+        0,
+        {"a": ((0.5, 0.6, 0.5, 0.6), 5), "b": ((5.5, 5.6, 5.5, 5.6), 5)},
+        boxes,
+        last_keys={"a": (9.0, 0, 40), "b": (3.0, 0, 7)},
+    )
+    second = _split(1, {"a": ((0.5, 0.6, 0.5, 0.6), 5)}, {}, last_keys={"a": (9.0, 1, 2)})
+    plans = plan_buckets([first, second], 2)
+    by_vehicle = {v: p for p in plans for v in p.vehicles}
+    assert by_vehicle["a"].last_keys == {"a": (9.0, 1, 2)}  # equal times: the later file
+    assert by_vehicle["b"].last_keys == {"b": (3.0, 0, 7)}
+
+
+def test_a_vehicle_is_done_right_after_its_last_fix(corpus: CorpusWritten, tmp_path: Path) -> None:
+    """The bucket's fix stream carries one VehicleDone per vehicle, keyed right after the
+    vehicle's last fix (before any later key), and no fix of it follows."""
+    options = ReplayOptions(
+        work_dir=str(tmp_path), fixes_dir=str(tmp_path), buckets=1, config=AppConfig()
+    )
+    split = split_file(0, str(corpus.obu_files[0]), options)
+    vehicles = frozenset(split.vehicles)
+    stream = list(_fixes(split.spills, vehicles, split.last_keys))
+    keys = [k for k, _item in stream]
+    assert keys == sorted(keys)
+    done = [i for i, (_k, item) in enumerate(stream) if isinstance(item, VehicleDone)]
+    assert len(done) == len(vehicles) > 1
+    for i in done:
+        item = stream[i][1]
+        assert isinstance(item, VehicleDone)
+        before = stream[i - 1][1]
+        assert isinstance(before, FixRecord)
+        assert before.vehicle_id == item.vehicle_id
+        assert stream[i][0][:3] == stream[i - 1][0] == split.last_keys[item.vehicle_id]
+        later = [it for _k, it in stream[i + 1 :] if isinstance(it, FixRecord)]
+        assert all(it.vehicle_id != item.vehicle_id for it in later)
+
+
+def test_vehicle_done_drops_the_state_and_changes_no_row(corpus: CorpusWritten) -> None:
+    """Property of ``VehicleDone``: the replay's rows are the same with and without a
+    VehicleDone after each vehicle's last record, and the state is gone after it."""
+    records = list(in_time_order([LogReader().read(p) for p in _logs(corpus)]))
+    last: dict[str, int] = {}
+    for i, r in enumerate(records):
+        vehicle = getattr(r.message, "vehicle_id", None)
+        if isinstance(vehicle, str):
+            last[vehicle] = i
+    with_done: list[Any] = []
+    for i, r in enumerate(records):
+        with_done.append(r)
+        vehicle = getattr(r.message, "vehicle_id", None)
+        if isinstance(vehicle, str) and last[vehicle] == i:
+            with_done.append(VehicleDone(vehicle))
+    assert len(with_done) == len(records) + len(last)
+    plain = list(replay_records(iter(records), config=AppConfig()))
+    assert list(replay_records(iter(with_done), config=AppConfig())) == plain
+    replayer = _Replayer(AppConfig(), {}, (), LogReplaySummary())
+    for r in records:
+        replayer.step(r)
+    some = next(iter(last))
+    assert some in replayer._states
+    replayer.step(VehicleDone(some))
+    assert some not in replayer._states

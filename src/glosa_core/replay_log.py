@@ -49,6 +49,7 @@ __all__ = [
     "FixRecord",
     "LogReplayInputError",
     "LogReplaySummary",
+    "VehicleDone",
     "add_log_arguments",
     "in_time_order",
     "note_spat",
@@ -82,6 +83,17 @@ class FixRecord:
     line: int
     vehicle_id: str
     fix: Fix | None
+
+
+@final
+@dataclass(frozen=True, slots=True)
+class VehicleDone:
+    """No record of this vehicle follows in the stream: :func:`replay_records` drops its
+    state (what a partitioned replay that knows each vehicle's last record sends after it,
+    so that a replay's memory follows the vehicles on the road, not all the vehicles of
+    the log). The rows are the same with or without it."""
+
+    vehicle_id: str
 
 
 @dataclass(slots=True)
@@ -314,9 +326,12 @@ class _Replayer:
         row.update(evaluation_row(evaluation))
         return row
 
-    def step(self, record: LogRecord | FixRecord) -> Row | None:
+    def step(self, record: LogRecord | FixRecord | VehicleDone) -> Row | None:
         if isinstance(record, FixRecord):
             return self._fix(record.vehicle_id, record.fix, record.source, record.line)
+        if isinstance(record, VehicleDone):
+            self._states.pop(record.vehicle_id, None)
+            return None
         message = record.message
         if isinstance(message, MapData):
             self._map(message, record.receive_unix_s)
@@ -329,7 +344,7 @@ class _Replayer:
 
 
 def replay_records(
-    records: Iterable[LogRecord | FixRecord],
+    records: Iterable[LogRecord | FixRecord | VehicleDone],
     *,
     config: AppConfig,
     aliases: Mapping[int, int] | None = None,
@@ -341,7 +356,8 @@ def replay_records(
     """One row per evaluated fix, as the records (in time order) are consumed.
 
     A BSM may come as its :class:`LogRecord` or already made into a :class:`FixRecord`
-    (the same row either way).
+    (the same row either way). A :class:`VehicleDone` after a vehicle's last record drops
+    its state.
 
     ``summary`` (if given) accumulates what was seen; ``progress`` gets a progress line
     every :data:`PROGRESS_EVERY_RECORDS` records. ``note_spats=False`` leaves the SPaT

@@ -68,6 +68,7 @@ from glosa_core.mapdata import IntersectionGeometry, MapData
 from glosa_core.replay_log import (
     FixRecord,
     LogReplaySummary,
+    VehicleDone,
     in_time_order,
     note_spat,
     replay_records,
@@ -93,7 +94,8 @@ SPILL_BATCH_RECORDS: Final = 500  # records pickled together (a merge holds one 
 SPAT_GROUPS: Final = 64  # SPaT spills per file: intersection id mod SPAT_GROUPS
 
 _Key = tuple[float, int, int]
-_Item = LogRecord | FixRecord
+_SortKey = tuple[float, ...]  # a _Key, or a _Key and 1 (VehicleDone right after it)
+_Item = LogRecord | FixRecord | VehicleDone
 Box = tuple[float, float, float, float]  # lat_lo, lat_hi, lon_lo, lon_hi (degrees)
 # A vehicle's extent: lat_lo, lat_hi, lon_lo, lon_hi of its fixes (None: no fix), fixes.
 Extent = tuple[Box | None, int]
@@ -138,6 +140,7 @@ class FileSplit:
     bsm_records: int
     late_after_window: int
     vehicles: Mapping[str, Extent]  # every vehicle with a BSM in the file
+    last_keys: Mapping[str, _Key]  # each vehicle's last BSM record in the file
     reach_boxes: Mapping[int, frozenset[Box]]  # MAP intersection id -> its revisions' boxes
     shared_spats: frozenset[tuple[int, ...]]  # intersection ids that share a SPaT message
     first_spat: tuple[_Key, LogRecord] | None  # the file's first SPaT with an intersection
@@ -159,6 +162,8 @@ class BucketPlan:
     spat_intersections: frozenset[int]
     first_spat: tuple[_Key, LogRecord] | None
     fixes: int  # the fixes of its vehicles (the balance of the cut)
+    # Each vehicle's last BSM record in the log: its state is dropped after it.
+    last_keys: Mapping[str, _Key] = field(default_factory=dict)
 
 
 @final
@@ -325,6 +330,7 @@ class _Splitter:
         self.boxes: dict[int, set[Box]] = {}
         self.seen_geometry: set[IntersectionGeometry] = set()
         self.vehicles: dict[str, _Extent] = {}
+        self.last_keys: dict[str, _Key] = {}
         self.shared: set[tuple[int, ...]] = set()
         self.first_spat: tuple[_Key, LogRecord] | None = None
         self.stats = LogReplaySummary()
@@ -346,6 +352,7 @@ class _Splitter:
         if extent is None:
             extent = self.vehicles[vehicle] = _Extent(vehicle)
         vehicle = extent.vehicle  # one string object per vehicle: pickled once per batch
+        self.last_keys[vehicle] = key  # the records come in key order
         if fix is None:
             self.bsms.add((*key, vehicle, record.line, None))
             return
@@ -431,6 +438,7 @@ def split_file(index: int, source: str, options: ReplayOptions) -> FileSplit:
         bsm_records=splitter.bsms.count,
         late_after_window=late,
         vehicles=vehicles,
+        last_keys=splitter.last_keys,
         reach_boxes={i: frozenset(b) for i, b in sorted(splitter.boxes.items())},
         shared_spats=frozenset(splitter.shared),
         first_spat=splitter.first_spat,
@@ -496,10 +504,14 @@ def plan_buckets(splits: Sequence[FileSplit], buckets: int) -> list[BucketPlan]:
             boxes.setdefault(i, set()).update(bs)
     frozen = {i: frozenset(bs) for i, bs in sorted(boxes.items())}
     extents: dict[str, Extent] = {}
+    last_keys: dict[str, _Key] = {}
     for s in ordered:
         for v, (box, n) in s.vehicles.items():
             old_box, old_n = extents.get(v, (None, 0))
             extents[v] = (_union(old_box, box), old_n + n)
+        for v, key in s.last_keys.items():
+            old = last_keys.get(v)
+            last_keys[v] = key if old is None else max(old, key)
     near = {v: _near(box, frozen) for v, (box, _n) in extents.items()}
     order = sorted(extents, key=lambda v: (near[v], v))
     total = sum(n for _box, n in extents.values())
@@ -530,22 +542,28 @@ def plan_buckets(splits: Sequence[FileSplit], buckets: int) -> list[BucketPlan]:
                 spat_intersections=frozenset(ids),
                 first_spat=first,
                 fixes=sum(extents[v][1] for v in vehicles),
+                last_keys={v: last_keys[v] for v in vehicles},
             )
         )
     return plans
 
 
-def _control(path: str) -> Iterator[tuple[_Key, _Item]]:
+def _control(path: str) -> Iterator[tuple[_SortKey, _Item]]:
     return _read_spill(path)  # (key, MAP record) entries
 
 
-def _spats(path: str, wanted: frozenset[int]) -> Iterator[tuple[_Key, _Item]]:
+def _spats(path: str, wanted: frozenset[int]) -> Iterator[tuple[_SortKey, _Item]]:
     for key, ids, record in _read_spill(path):
         if not wanted.isdisjoint(ids):
             yield key, record
 
 
-def _fixes(spills: FileSpills, vehicles: frozenset[str]) -> Iterator[tuple[_Key, _Item]]:
+def _fixes(
+    spills: FileSpills, vehicles: frozenset[str], last_keys: Mapping[str, _Key]
+) -> Iterator[tuple[_SortKey, _Item]]:
+    # The bucket's vehicles' fixes, and after each vehicle's last one in the log a
+    # VehicleDone keyed just after it ((t, index, seq, 1) sorts after (t, index, seq) and
+    # before every later key).
     source = spills.source
     for t, index, seq, vehicle, line, values in _read_spill(spills.bsm_path):
         if vehicle not in vehicles:
@@ -562,12 +580,16 @@ def _fixes(spills: FileSpills, vehicles: frozenset[str]) -> Iterator[tuple[_Key,
                 elevation_m=elevation,
             )
         yield (t, index, seq), FixRecord(source, line, vehicle, fix)
+        if last_keys.get(vehicle) == (t, index, seq):
+            yield (t, index, seq, 1), VehicleDone(vehicle)
 
 
-def _merged(streams: Sequence[Iterator[tuple[_Key, _Item]]], counter: list[int]) -> Iterator[_Item]:
+def _merged(
+    streams: Sequence[Iterator[tuple[_SortKey, _Item]]], counter: list[int]
+) -> Iterator[_Item]:
     """The streams merged by key; a record in several streams (a SPaT of intersections in
     several groups, the first SPaT) passes once. ``counter[0]`` counts the SPaTs."""
-    last: _Key | None = None
+    last: _SortKey | None = None
     for key, item in heapq.merge(*streams, key=itemgetter(0)):
         if key == last:
             continue
@@ -585,12 +607,12 @@ def replay_bucket(
     ordered = sorted(spills, key=lambda s: s.index)
     wanted = plan.spat_intersections
     groups = {i % SPAT_GROUPS for i in wanted}
-    streams: list[Iterator[tuple[_Key, _Item]]] = [_control(s.map_path) for s in ordered]
+    streams: list[Iterator[tuple[_SortKey, _Item]]] = [_control(s.map_path) for s in ordered]
     for s in ordered:
         streams.extend(_spats(p, wanted) for g, p in s.spat_paths.items() if g in groups)
     if plan.first_spat is not None:
         streams.append(iter([plan.first_spat]))
-    streams.extend(_fixes(s, plan.vehicles) for s in ordered)
+    streams.extend(_fixes(s, plan.vehicles, plan.last_keys) for s in ordered)
     summary = LogReplaySummary()
     accumulator = SummaryAccumulator()
     spat_records = [0]
