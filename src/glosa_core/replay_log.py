@@ -96,6 +96,9 @@ class VehicleDone:
     vehicle_id: str
 
 
+_Record = LogRecord | FixRecord | VehicleDone  # what replay_records consumes
+
+
 @dataclass(slots=True)
 class LogReplaySummary:
     """What a log replay read, skipped and found (see :meth:`lines`)."""
@@ -326,7 +329,7 @@ class _Replayer:
         row.update(evaluation_row(evaluation))
         return row
 
-    def step(self, record: LogRecord | FixRecord | VehicleDone) -> Row | None:
+    def step(self, record: _Record) -> Row | None:
         if isinstance(record, FixRecord):
             return self._fix(record.vehicle_id, record.fix, record.source, record.line)
         if isinstance(record, VehicleDone):

@@ -293,12 +293,14 @@ def _reach_box(geometry: IntersectionGeometry) -> Box | None:
 
 
 class _Extent:
-    """The bounding box of a vehicle's fix positions, and its fixes (while splitting)."""
+    """The bounding box of a vehicle's fix positions, its fixes and its last BSM record
+    (while splitting)."""
 
-    __slots__ = ("fixes", "lat_hi", "lat_lo", "lon_hi", "lon_lo", "vehicle")
+    __slots__ = ("fixes", "last_key", "lat_hi", "lat_lo", "lon_hi", "lon_lo", "vehicle")
 
-    def __init__(self, vehicle: str) -> None:
+    def __init__(self, vehicle: str, key: _Key) -> None:
         self.vehicle = vehicle
+        self.last_key = key  # its last BSM record so far (the records come in key order)
         self.fixes = 0
         self.lat_lo = self.lon_lo = math.inf
         self.lat_hi = self.lon_hi = -math.inf
@@ -330,7 +332,6 @@ class _Splitter:
         self.boxes: dict[int, set[Box]] = {}
         self.seen_geometry: set[IntersectionGeometry] = set()
         self.vehicles: dict[str, _Extent] = {}
-        self.last_keys: dict[str, _Key] = {}
         self.shared: set[tuple[int, ...]] = set()
         self.first_spat: tuple[_Key, LogRecord] | None = None
         self.stats = LogReplaySummary()
@@ -350,9 +351,9 @@ class _Splitter:
         vehicle = bsm.vehicle_id
         extent = self.vehicles.get(vehicle)
         if extent is None:
-            extent = self.vehicles[vehicle] = _Extent(vehicle)
+            extent = self.vehicles[vehicle] = _Extent(vehicle, key)
+        extent.last_key = key
         vehicle = extent.vehicle  # one string object per vehicle: pickled once per batch
-        self.last_keys[vehicle] = key  # the records come in key order
         if fix is None:
             self.bsms.add((*key, vehicle, record.line, None))
             return
@@ -438,7 +439,7 @@ def split_file(index: int, source: str, options: ReplayOptions) -> FileSplit:
         bsm_records=splitter.bsms.count,
         late_after_window=late,
         vehicles=vehicles,
-        last_keys=splitter.last_keys,
+        last_keys={v: e.last_key for v, e in splitter.vehicles.items()},
         reach_boxes={i: frozenset(b) for i, b in sorted(splitter.boxes.items())},
         shared_spats=frozenset(splitter.shared),
         first_spat=splitter.first_spat,
@@ -568,6 +569,7 @@ def _fixes(
     for t, index, seq, vehicle, line, values in _read_spill(spills.bsm_path):
         if vehicle not in vehicles:
             continue
+        key = (t, index, seq)
         fix = None
         if values is not None:
             time, lat, lon, speed, heading, elevation = values
@@ -579,9 +581,9 @@ def _fixes(
                 heading_deg=heading,
                 elevation_m=elevation,
             )
-        yield (t, index, seq), FixRecord(source, line, vehicle, fix)
-        if last_keys.get(vehicle) == (t, index, seq):
-            yield (t, index, seq, 1), VehicleDone(vehicle)
+        yield key, FixRecord(source, line, vehicle, fix)
+        if last_keys.get(vehicle) == key:
+            yield (*key, 1), VehicleDone(vehicle)
 
 
 def _merged(

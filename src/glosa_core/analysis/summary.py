@@ -106,7 +106,7 @@ class GreenTracker:
         self._on_onset = on_onset
         self.changes: GreenChanges = {}
 
-    def add(self, record: LogRecord | FixRecord | VehicleDone) -> None:
+    def add(self, record: _Record) -> None:
         """Look at one record (anything but a SPaT is ignored)."""
         if not isinstance(record, LogRecord):
             return

@@ -296,7 +296,7 @@ def glosa_core_advice(
     timing = obs.timing
     if timing is None or obs.distance_m <= 0.0:
         return None
-    limit = obs.speed_limit_mps if limit_mps is None else min(limit_mps, obs.speed_limit_mps)
+    limit = _planned_limit(obs, limit_mps)
     events = timing.events
     last: SpeedAdvice | None = None
     queue = timing.queue_length_m  # only for the first green: gone before the next
@@ -316,6 +316,12 @@ def glosa_core_advice(
             return advice
         last = advice
     return last
+
+
+def _planned_limit(obs: VehicleObservation, limit_mps: float | None) -> float:
+    # The speed a vehicle is planned for: limit_mps (a driver who does not follow, or one
+    # held back), never above the speed limit; the speed limit without it.
+    return obs.speed_limit_mps if limit_mps is None else min(limit_mps, obs.speed_limit_mps)
 
 
 def _green_advice(
@@ -535,8 +541,8 @@ class GlosaCoreAdvisor:
             end = now.end_min_s
             if end is None:
                 return None
-            top = obs.speed_limit_mps if limit_mps is None else min(limit_mps, obs.speed_limit_mps)
-            arrival = arrival_time_s(obs.distance_m, v, max(top, v), o.accel_mps2, o.decel_mps2)
+            top = max(_planned_limit(obs, limit_mps), v)
+            arrival = arrival_time_s(obs.distance_m, v, top, o.accel_mps2, o.decel_mps2)
             if arrival <= end - STOP_CURVE_CLEAR_MARGIN_S:
                 return None
         return min(
@@ -581,9 +587,7 @@ class GlosaCoreAdvisor:
         shown_min = advice.min_speed_mps
         target = advice.advised_speed_mps
         if self.target is BandTarget.PROFILE:
-            v_lim = min(
-                observation.speed_limit_mps if limit is None else limit, observation.speed_limit_mps
-            )
+            v_lim = _planned_limit(observation, limit)
             timing = observation.timing
             queue = None if timing is None else timing.queue_length_m
             cap = self.profile_line_speed
