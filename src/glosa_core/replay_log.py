@@ -49,6 +49,7 @@ __all__ = [
     "FixRecord",
     "LogReplayInputError",
     "LogReplaySummary",
+    "ReplayRecord",
     "VehicleDone",
     "add_log_arguments",
     "in_time_order",
@@ -96,7 +97,9 @@ class VehicleDone:
     vehicle_id: str
 
 
-_Record = LogRecord | FixRecord | VehicleDone  # what replay_records consumes
+ReplayRecord = LogRecord | FixRecord | VehicleDone
+"""What :func:`replay_records` consumes: log records, fixes already made, and the end of a
+vehicle."""
 
 
 @dataclass(slots=True)
@@ -329,7 +332,7 @@ class _Replayer:
         row.update(evaluation_row(evaluation))
         return row
 
-    def step(self, record: _Record) -> Row | None:
+    def step(self, record: ReplayRecord) -> Row | None:
         if isinstance(record, FixRecord):
             return self._fix(record.vehicle_id, record.fix, record.source, record.line)
         if isinstance(record, VehicleDone):
@@ -347,7 +350,7 @@ class _Replayer:
 
 
 def replay_records(
-    records: Iterable[LogRecord | FixRecord | VehicleDone],
+    records: Iterable[ReplayRecord],
     *,
     config: AppConfig,
     aliases: Mapping[int, int] | None = None,

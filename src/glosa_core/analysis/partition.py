@@ -68,6 +68,7 @@ from glosa_core.mapdata import IntersectionGeometry, MapData
 from glosa_core.replay_log import (
     FixRecord,
     LogReplaySummary,
+    ReplayRecord,
     VehicleDone,
     in_time_order,
     note_spat,
@@ -95,7 +96,6 @@ SPAT_GROUPS: Final = 64  # SPaT spills per file: intersection id mod SPAT_GROUPS
 
 _Key = tuple[float, int, int]
 _SortKey = tuple[float, ...]  # a _Key, or a _Key and 1 (VehicleDone right after it)
-_Item = LogRecord | FixRecord | VehicleDone
 Box = tuple[float, float, float, float]  # lat_lo, lat_hi, lon_lo, lon_hi (degrees)
 # A vehicle's extent: lat_lo, lat_hi, lon_lo, lon_hi of its fixes (None: no fix), fixes.
 Extent = tuple[Box | None, int]
@@ -549,11 +549,11 @@ def plan_buckets(splits: Sequence[FileSplit], buckets: int) -> list[BucketPlan]:
     return plans
 
 
-def _control(path: str) -> Iterator[tuple[_SortKey, _Item]]:
+def _control(path: str) -> Iterator[tuple[_SortKey, ReplayRecord]]:
     return _read_spill(path)  # (key, MAP record) entries
 
 
-def _spats(path: str, wanted: frozenset[int]) -> Iterator[tuple[_SortKey, _Item]]:
+def _spats(path: str, wanted: frozenset[int]) -> Iterator[tuple[_SortKey, ReplayRecord]]:
     for key, ids, record in _read_spill(path):
         if not wanted.isdisjoint(ids):
             yield key, record
@@ -561,7 +561,7 @@ def _spats(path: str, wanted: frozenset[int]) -> Iterator[tuple[_SortKey, _Item]
 
 def _fixes(
     spills: FileSpills, vehicles: frozenset[str], last_keys: Mapping[str, _Key]
-) -> Iterator[tuple[_SortKey, _Item]]:
+) -> Iterator[tuple[_SortKey, ReplayRecord]]:
     # The bucket's vehicles' fixes, and after each vehicle's last one in the log a
     # VehicleDone keyed just after it ((t, index, seq, 1) sorts after (t, index, seq) and
     # before every later key).
@@ -587,8 +587,8 @@ def _fixes(
 
 
 def _merged(
-    streams: Sequence[Iterator[tuple[_SortKey, _Item]]], counter: list[int]
-) -> Iterator[_Item]:
+    streams: Sequence[Iterator[tuple[_SortKey, ReplayRecord]]], counter: list[int]
+) -> Iterator[ReplayRecord]:
     """The streams merged by key; a record in several streams (a SPaT of intersections in
     several groups, the first SPaT) passes once. ``counter[0]`` counts the SPaTs."""
     last: _SortKey | None = None
@@ -609,7 +609,7 @@ def replay_bucket(
     ordered = sorted(spills, key=lambda s: s.index)
     wanted = plan.spat_intersections
     groups = {i % SPAT_GROUPS for i in wanted}
-    streams: list[Iterator[tuple[_SortKey, _Item]]] = [_control(s.map_path) for s in ordered]
+    streams: list[Iterator[tuple[_SortKey, ReplayRecord]]] = [_control(s.map_path) for s in ordered]
     for s in ordered:
         streams.extend(_spats(p, wanted) for g, p in s.spat_paths.items() if g in groups)
     if plan.first_spat is not None:

@@ -27,13 +27,11 @@ from glosa_core.app import Reason
 from glosa_core.errors import GlosaError
 from glosa_core.glosa import ApproachState
 from glosa_core.logs import LogRecord
-from glosa_core.replay_log import FixRecord, VehicleDone
+from glosa_core.replay_log import ReplayRecord
 from glosa_core.signal import SignalColor, signal_color
 from glosa_core.sim.output import Row
 from glosa_core.spat import Spat
 from glosa_core.timemark import message_time_unix
-
-_Record = LogRecord | FixRecord | VehicleDone
 
 __all__ = [
     "MAX_CHANGE_GAP_S",
@@ -106,7 +104,7 @@ class GreenTracker:
         self._on_onset = on_onset
         self.changes: GreenChanges = {}
 
-    def add(self, record: _Record) -> None:
+    def add(self, record: ReplayRecord) -> None:
         """Look at one record (anything but a SPaT is ignored)."""
         if not isinstance(record, LogRecord):
             return
@@ -129,7 +127,7 @@ class GreenTracker:
                         self._on_onset(key, onset)
                 self._last[key] = (t, green)
 
-    def tap(self, records: Iterable[_Record]) -> Iterator[_Record]:
+    def tap(self, records: Iterable[ReplayRecord]) -> Iterator[ReplayRecord]:
         """The records, looked at as they pass."""
         for record in records:
             self.add(record)
@@ -224,7 +222,9 @@ class SummaryAccumulator:
     _warning: dict[str, bool] = field(default_factory=dict)
     _pending: dict[tuple[int, int], list[_Pending]] = field(default_factory=dict)
 
-    def watch(self, records: Iterable[_Record], aliases: Mapping[int, int]) -> Iterator[_Record]:
+    def watch(
+        self, records: Iterable[ReplayRecord], aliases: Mapping[int, int]
+    ) -> Iterator[ReplayRecord]:
         """The records (in time order), their SPaTs' green onsets collected as they pass."""
         tracker = GreenTracker(aliases, on_onset=self._onset)
         tracker.changes = self.changes
