@@ -44,7 +44,6 @@ from glosa_core.sumo.scenario import (
     actuated_scenario,
     demand,
     fixed_time_scenario,
-    netconvert_binary,
     program_xml,
     write_scenario,
 )
@@ -57,6 +56,7 @@ from glosa_core.sumo.spat_adapter import (
     movement_state,
     predict_runs,
 )
+from tests._sumo import HAVE_SUMO, needs_sumo
 
 ED = J2735Edition.J2735_2016
 LIMIT_MPS = 13.88
@@ -419,17 +419,9 @@ def test_advisors_without_timing_and_out_of_range() -> None:
 
 # --- in the loop (needs the sumo extra) -----------------------------------------------
 
-try:
+if HAVE_SUMO:
     import libsumo
 
-    netconvert_binary()
-    HAVE_SUMO = True
-except (ImportError, FileNotFoundError):
-    HAVE_SUMO = False
-
-needs_sumo = pytest.mark.skipif(
-    not HAVE_SUMO, reason="needs the 'sumo' extra (libsumo, netconvert)"
-)
 
 SHORT_VEHICLES = 12
 SHORT_SEED = 3

@@ -24,19 +24,8 @@ from glosa_core.sumo.sweep import (
     stretch_steps,
     summarize_sweep,
 )
+from tests._sumo import needs_sumo_emissions as needs_sumo
 
-try:
-    import libsumo  # noqa: F401
-
-    from glosa_core.sumo.scenario import netconvert_binary, sumo_binary
-
-    netconvert_binary()
-    sumo_binary("emissionsDrivingCycle")
-    HAVE_SUMO = True
-except (ImportError, RuntimeError, FileNotFoundError):
-    HAVE_SUMO = False
-
-needs_sumo = pytest.mark.skipif(not HAVE_SUMO, reason="needs the 'sumo' extra (libsumo)")
 ALWAYS = FixedSignal(green_s=1.0, cycle_s=1.0)
 
 

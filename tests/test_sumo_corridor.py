@@ -41,20 +41,11 @@ from glosa_core.sumo.scenario import (
     write_scenario,
 )
 from glosa_core.sumo.spat_adapter import SignalTiming
+from tests._sumo import HAVE_SUMO, needs_sumo
 
-try:
+if HAVE_SUMO:
     import libsumo
 
-    from glosa_core.sumo.scenario import netconvert_binary
-
-    netconvert_binary()
-    HAVE_SUMO = True
-except (ImportError, FileNotFoundError):
-    HAVE_SUMO = False
-
-needs_sumo = pytest.mark.skipif(
-    not HAVE_SUMO, reason="needs the 'sumo' extra (libsumo, netconvert)"
-)
 
 GREEN_S, YELLOW_S, CYCLE_S = 30.0, 4.0, 70.0  # the corridor's plan, as documented
 EDGE_TOL_S = 0.6  # a step (0.5 s) and TimeMark rounding around a colour change

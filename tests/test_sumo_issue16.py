@@ -21,18 +21,8 @@ from glosa_core.sumo.spat_adapter import (
     movement_state,
     queue_assist,
 )
+from tests._sumo import needs_sumo
 
-try:
-    import libsumo  # noqa: F401
-
-    from glosa_core.sumo.scenario import netconvert_binary
-
-    netconvert_binary()
-    HAVE_SUMO = True
-except (ImportError, RuntimeError, FileNotFoundError):
-    HAVE_SUMO = False
-
-needs_sumo = pytest.mark.skipif(not HAVE_SUMO, reason="needs the 'sumo' extra (libsumo)")
 ED = J2735Edition.J2735_2016
 LIMIT = 13.88
 R, G = MovementPhaseState.STOP_AND_REMAIN, MovementPhaseState.PROTECTED_MOVEMENT_ALLOWED
