@@ -17,7 +17,7 @@ variants as its ``ApplicationLayerAdvisor``, on the same written scenario and se
 
 Printed per scenario and variant: runs, mean fuel per car (g), stops per run, mean travel
 time (s), and over all runs the yellow crossings of advised cars, red-light violations and
-cars advised above the limit (``glosa_core.sumo.run.RunMetrics``). SUMO and the demand are
+cars advised above the limit (``glosa_core.sumo.metrics.RunMetrics``). SUMO and the demand are
 seeded, so the figures repeat on a machine with the same SUMO. Nothing is asserted.
 ``docs/application.md`` ("Drivers who do not follow") quotes the default run.
 """
@@ -32,7 +32,8 @@ from pathlib import Path
 from glosa_core.app import AppConfig
 from glosa_core.glosa import GlosaOptions
 from glosa_core.sumo.advisors import ApplicationLayerAdvisor
-from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
+from glosa_core.sumo.metrics import RunMetrics
+from glosa_core.sumo.run import Mode, RunConfig, run_mode
 from glosa_core.sumo.scenario import SCENARIOS, write_scenario
 
 

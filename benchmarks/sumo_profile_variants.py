@@ -21,7 +21,8 @@ from pathlib import Path
 from glosa_core.glosa import GlosaOptions
 from glosa_core.sumo.advisors import Advisor, BandTarget, GlosaCoreAdvisor, ProfileLineSpeed
 from glosa_core.sumo.cli import _scenarios
-from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
+from glosa_core.sumo.metrics import RunMetrics
+from glosa_core.sumo.run import Mode, RunConfig, run_mode
 from glosa_core.sumo.scenario import write_scenario
 
 _L, _Q = ProfileLineSpeed.LIMIT, ProfileLineSpeed.ADVISED_WITH_QUEUE

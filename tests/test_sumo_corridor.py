@@ -344,7 +344,7 @@ def test_violations_and_yellow_crossings_are_counted_at_every_stop_line(
 
 
 def test_summary_sums_the_counts_per_signal() -> None:
-    from glosa_core.sumo.run import VehicleResult, summarize
+    from glosa_core.sumo.metrics import VehicleResult, summarize
 
     v = VehicleResult(
         vehicle_id="m0", fuel_g=80.0, co2_g=250.0, stops=0, halts_counted=0,

@@ -11,8 +11,8 @@ import pytest
 from glosa_core.edition import J2735Edition
 from glosa_core.signal import MovementPhaseState, signal_color
 from glosa_core.sumo.advisors import GlosaCoreAdvisor, VehicleObservation, glosa_core_advice
+from glosa_core.sumo.metrics import RunMetrics
 from glosa_core.sumo.report import interval, target_rows
-from glosa_core.sumo.run import RunMetrics
 from glosa_core.sumo.spat_adapter import (
     DecodedEvent,
     SignalRun,

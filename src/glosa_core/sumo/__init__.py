@@ -37,12 +37,11 @@ from glosa_core.sumo.advisors import (
     glosa_core_advice,
 )
 from glosa_core.sumo.cli import sumo_eval_main
+from glosa_core.sumo.metrics import RunMetrics, VehicleResult
 from glosa_core.sumo.run import (
     Mode,
     RunConfig,
-    RunMetrics,
     RunResult,
-    VehicleResult,
     advisor_for,
     run_mode,
 )

@@ -23,6 +23,7 @@ from typing import Final
 from glosa_core._command import CliError, check_output_path, naming, reason, run_command
 from glosa_core.glosa import GlosaOptions
 from glosa_core.sumo.advisors import DEFAULT_RANGE_M, BandTarget
+from glosa_core.sumo.metrics import RunMetrics
 from glosa_core.sumo.report import (
     format_intervals,
     format_targets,
@@ -30,7 +31,7 @@ from glosa_core.sumo.report import (
     plot_scenarios,
     target_rows,
 )
-from glosa_core.sumo.run import Mode, RunConfig, RunMetrics, run_mode
+from glosa_core.sumo.run import Mode, RunConfig, run_mode
 from glosa_core.sumo.scenario import SCENARIOS, Scenario, demand, write_scenario
 
 __all__ = ["Row", "format_table", "mean_rows", "sumo_eval_main"]
@@ -95,7 +96,7 @@ def _cell(row: Row, key: str, fmt: str) -> str:
 def format_table(rows: Sequence[Row]) -> str:
     """A plain-text table, one row per run (fuel total in kg, the rest as named).
 
-    >>> from glosa_core.sumo.run import summarize, VehicleResult
+    >>> from glosa_core.sumo.metrics import summarize, VehicleResult
     >>> v = VehicleResult(vehicle_id="m0", fuel_g=80.0, co2_g=250.0, stops=1,
     ...     halts_counted=1, travel_time_s=100.0, delay_s=20.0, route_length_m=1250.0,
     ...     red_light_violations=0, max_speed_mps=13.8, above_limit=False, advised_steps=0)
@@ -121,7 +122,7 @@ def mean_rows(rows: Sequence[RunMetrics]) -> list[Row]:
     """One row per scenario and mode: the mean over its seeds of every number (seed
     ``-1``); only where a scenario and mode has at least two runs.
 
-    >>> from glosa_core.sumo.run import summarize, VehicleResult
+    >>> from glosa_core.sumo.metrics import summarize, VehicleResult
     >>> v = VehicleResult(vehicle_id="m0", fuel_g=80.0, co2_g=250.0, stops=1,
     ...     halts_counted=1, travel_time_s=100.0, delay_s=20.0, route_length_m=1250.0,
     ...     red_light_violations=0, max_speed_mps=13.8, above_limit=False, advised_steps=0)
@@ -209,6 +210,12 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="override GlosaOptions.arrival_margin_end_s (s before green ends)",
     )
+    p.add_argument(
+        "--other-fuel-models",
+        action="store_true",
+        help="also every car's fuel in the model without the coasting-threshold drop "
+        "(RunConfig.other_fuel_models): a column of the tables and of the targets",
+    )
     p.add_argument("--json", type=Path, default=None, help="write the figures here")
     p.add_argument(
         "--plot",
@@ -245,6 +252,7 @@ def _config(args: argparse.Namespace) -> RunConfig:
         step_length_s=args.step_length,
         band_target=BandTarget(args.band_target),
         glosa_options=options,
+        other_fuel_models=args.other_fuel_models,
     )
 
 

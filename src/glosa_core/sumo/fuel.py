@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import subprocess
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Final, final
@@ -46,6 +46,7 @@ __all__ = [
     "FuelRates",
     "FuelTable",
     "SpeedGrid",
+    "drive_fuel_g",
     "fuel_table",
     "model_rates",
     "no_cutoff_rates",
@@ -160,6 +161,50 @@ FUEL_MODELS: Final[dict[str, Callable[..., FloatArray]]] = {
     "no-cutoff": no_cutoff_rates,
 }
 """The fuel models by name: SUMO's own, and SUMO's without the coasting-threshold drop."""
+
+
+def drive_fuel_g(
+    drives: Sequence[tuple[Sequence[float], Sequence[float]]],
+    *,
+    step_s: float,
+    model: str = "no-cutoff",
+    emission_class: str = EMISSION_CLASS,
+) -> list[float]:
+    """The fuel of each drive in a model of :data:`FUEL_MODELS`, g: ``sum(rate(v, a)) *
+    step_s`` over its steps (as SUMO tallies it), all drives in one call of the model.
+
+    Parameters
+    ----------
+    drives : sequence of (speeds, accelerations)
+        Per vehicle, its speed (m/s, ``>= 0``) and acceleration (m/s²) at every step, of
+        one length (SUMO's ``vehicle.getSpeed`` and ``getAcceleration``).
+    step_s : float
+        The simulation step, s.
+    model, emission_class : str
+        As :func:`model_rates`.
+
+    Raises
+    ------
+    FileNotFoundError
+        Without SUMO's binaries (the ``sumo`` extra).
+    """
+    check_positive("step_s", step_s)
+    rates = model_rates(model, emission_class=emission_class)
+    for i, (v, a) in enumerate(drives):
+        if len(v) != len(a):
+            raise InvalidInputError(
+                f"drives[{i}]", "speeds and accelerations of one length", (len(v), len(a))
+            )
+    v_all = np.array([x for v, _a in drives for x in v], dtype=np.float64)
+    a_all = np.array([x for _v, a in drives for x in a], dtype=np.float64)
+    mg = rates(v_all, a_all) if v_all.size else np.zeros(0)
+    out: list[float] = []
+    start = 0
+    for v, _a in drives:
+        end = start + len(v)
+        out.append(float(np.sum(mg[start:end])) * step_s / 1000.0)
+        start = end
+    return out
 
 
 @final

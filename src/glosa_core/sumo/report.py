@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Final, final
 
-from glosa_core.sumo.run import RunMetrics
+from glosa_core.sumo.metrics import RunMetrics
 
 __all__ = [
     "BASELINE_MODE",
@@ -98,12 +98,23 @@ def _value(m: RunMetrics, key: str) -> float:
     return float(value)
 
 
+_NO_CUTOFF: Final = ("fuel no cut-off g/car", "fuel_no_cutoff_per_car_g")
+
+
+def _metrics(rows: Sequence[RunMetrics]) -> tuple[tuple[str, str], ...]:
+    # The metrics every row has: the fuel without the cut-off's drop only where every run
+    # computed it (sumo-eval --other-fuel-models).
+    if rows and all(m.fuel_no_cutoff_per_car_g is not None for m in rows):
+        return (*_METRICS[:1], _NO_CUTOFF, *_METRICS[1:])
+    return _METRICS
+
+
 def interval_table(rows: Sequence[RunMetrics]) -> dict[str, dict[str, list[float | None]]]:
     """For JSON: ``{"scenario/mode": {metric: [mean, half-width]}}``."""
     out: dict[str, dict[str, list[float | None]]] = {}
     for (scenario, mode), group in _groups(rows).items():
         entry: dict[str, list[float | None]] = {}
-        for _, key in _METRICS:
+        for _, key in _metrics(rows):
             i = interval([_value(m, key) for m in group])
             entry[key] = [
                 round(i.mean, 4),
@@ -116,11 +127,12 @@ def interval_table(rows: Sequence[RunMetrics]) -> dict[str, dict[str, list[float
 def format_intervals(rows: Sequence[RunMetrics]) -> str:
     """One line per scenario and mode: each metric as ``mean +- half-width`` over the
     seeds."""
-    header = ["scenario", "mode", "seeds", *(name for name, _ in _METRICS)]
+    metrics = _metrics(rows)
+    header = ["scenario", "mode", "seeds", *(name for name, _ in metrics)]
     body: list[list[str]] = []
     for (scenario, mode), group in _groups(rows).items():
         cells = [scenario, mode, str(len(group))]
-        for _, key in _METRICS:
+        for _, key in metrics:
             i = interval([_value(m, key) for m in group])
             cells.append(
                 f"{i.mean:.1f}" if i.half_width is None else f"{i.mean:.1f}+-{i.half_width:.1f}"
@@ -153,11 +165,20 @@ class TargetRow:
     red_violations: int
     advised_yellow_crossings: int
     cars_advised_above_limit: int
+    fuel_no_cutoff_vs_device_limit: float | None = None
+    """The fuel ratio in the model without the coasting-threshold drop (``None`` where the
+    runs did not compute it): the same drives, a slow-down is no longer free fuel."""
 
     @property
     def fuel_met(self) -> bool | None:
         """Fuel at least 2 % below SUMO's device held to the limit."""
         r = self.fuel_vs_device_limit
+        return None if r is None else r <= FUEL_TARGET_RATIO
+
+    @property
+    def fuel_no_cutoff_met(self) -> bool | None:
+        """Fuel at least 2 % below the device's in the model without the drop."""
+        r = self.fuel_no_cutoff_vs_device_limit
         return None if r is None else r <= FUEL_TARGET_RATIO
 
     @property
@@ -185,6 +206,13 @@ class TargetRow:
 
 def _mean(group: list[RunMetrics] | None, key: str) -> float | None:
     if not group:
+        return None
+    return statistics.fmean(_value(m, key) for m in group)
+
+
+def _mean_known(group: list[RunMetrics] | None, key: str) -> float | None:
+    # The mean where every run has the figure, else None.
+    if not group or any(getattr(m, key) is None for m in group):
         return None
     return statistics.fmean(_value(m, key) for m in group)
 
@@ -228,6 +256,10 @@ def target_rows(rows: Sequence[RunMetrics]) -> list[TargetRow]:
                 red_violations=sum(m.red_light_violations for m in gc),
                 advised_yellow_crossings=sum(m.advised_yellow_crossings for m in gc),
                 cars_advised_above_limit=sum(m.cars_advised_above_limit for m in gc),
+                fuel_no_cutoff_vs_device_limit=_ratio(
+                    _mean_known(gc, "fuel_no_cutoff_per_car_g"),
+                    _mean_known(dev, "fuel_no_cutoff_per_car_g"),
+                ),
             )
         )
     return out
@@ -241,12 +273,18 @@ def _num(x: float | None, fmt: str) -> str:
     return "-" if x is None else fmt.format(x)
 
 
-def _target_cells(t: TargetRow) -> list[str]:
+def _target_cells(t: TargetRow, no_cutoff: bool) -> list[str]:
+    extra = (
+        [f"{_num(t.fuel_no_cutoff_vs_device_limit, '{:.4f}')} {_mark(t.fuel_no_cutoff_met)}"]
+        if no_cutoff
+        else []
+    )
     return [
         t.scenario,
         t.mode,
         str(t.seeds),
         f"{_num(t.fuel_vs_device_limit, '{:.4f}')} {_mark(t.fuel_met)}",
+        *extra,
         f"{_num(t.stops_glosa, '{:.1f}')} / {_num(t.stops_device_limit, '{:.1f}')} "
         f"{_mark(t.stops_met)}",
         f"{_num(t.travel_vs_none, '{:.4f}')} {_mark(t.travel_met)}",
@@ -256,17 +294,20 @@ def _target_cells(t: TargetRow) -> list[str]:
 
 
 def format_targets(targets: Sequence[TargetRow]) -> str:
-    """The targets as a table: ratios and whether each is met."""
+    """The targets as a table: ratios and whether each is met (with the fuel in the model
+    without the cut-off's drop where any row has it)."""
+    no_cutoff = any(t.fuel_no_cutoff_vs_device_limit is not None for t in targets)
     header = [
         "scenario",
         "mode",
         "seeds",
         "fuel / device@limit",
+        *(["fuel no cut-off / device@limit"] if no_cutoff else []),
         "stops (mode / device@limit)",
         "travel / none",
         "red, yellow, >limit (advised)",
     ]
-    body = [_target_cells(t) for t in targets]
+    body = [_target_cells(t, no_cutoff) for t in targets]
     widths = [
         max(len(h), *(len(r[k]) for r in body)) if body else len(h) for k, h in enumerate(header)
     ]

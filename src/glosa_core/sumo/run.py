@@ -57,8 +57,6 @@ from __future__ import annotations
 import dataclasses
 import enum
 import math
-import statistics
-from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final, final
@@ -86,7 +84,9 @@ from glosa_core.sumo.advisors import (
     SpeedLimitAdvisor,
     VehicleObservation,
 )
+from glosa_core.sumo.fuel import drive_fuel_g
 from glosa_core.sumo.geometry import distance_to_stop_line_m
+from glosa_core.sumo.metrics import RunMetrics, VehicleResult, summarize
 from glosa_core.sumo.scenario import PlanKind, ScenarioFiles
 from glosa_core.sumo.sites import (
     SiteState,
@@ -108,12 +108,9 @@ __all__ = [
     "SPEEDING_TOLERANCE_MPS",
     "Mode",
     "RunConfig",
-    "RunMetrics",
     "RunResult",
-    "VehicleResult",
     "advisor_for",
     "run_mode",
-    "summarize",
 ]
 
 # 2026-06-01T07:55:00Z: the top of the hour comes 300 s into every run, so the TimeMarks
@@ -185,6 +182,12 @@ class RunConfig:
         (checks that the violation count can count).
     extra_sumo_args : tuple of str
         More of SUMO's options, appended to its command line.
+    other_fuel_models : bool
+        Also the fuel of every approach vehicle's drive (its speed and acceleration at
+        every step) in SUMO's model recomputed and in the model without the
+        coasting-threshold drop (:func:`~glosa_core.sumo.fuel.drive_fuel_g`;
+        ``VehicleResult.fuel_sumo_model_g``, ``fuel_no_cutoff_g``). One call of SUMO's
+        ``emissionsDrivingCycle`` per model and run.
     """
 
     step_length_s: float = 0.5
@@ -198,6 +201,7 @@ class RunConfig:
     ignore_red_light: bool = False
     extra_sumo_args: tuple[str, ...] = ()
     """Appended to SUMO's command line (e.g. ``--emission-output``: the bound's sweep)."""
+    other_fuel_models: bool = False
 
     def __post_init__(self) -> None:
         check_range("step_length_s", self.step_length_s, 0.05, 1.0)
@@ -209,78 +213,6 @@ class RunConfig:
             raise InvalidInputError("edition", "a J2735Edition", self.edition)
         if not isinstance(self.band_target, BandTarget):
             raise InvalidInputError("band_target", "a BandTarget", self.band_target)
-
-
-@final
-@dataclass(frozen=True, slots=True, kw_only=True)
-class VehicleResult:
-    """One approach vehicle: SUMO's tripinfo figures and the loop's checks."""
-
-    vehicle_id: str
-    fuel_g: float
-    co2_g: float
-    stops: int  # tripinfo waitingCount
-    halts_counted: int  # the loop's own count of falls to <= HALT_SPEED_MPS
-    travel_time_s: float
-    delay_s: float  # tripinfo timeLoss
-    route_length_m: float
-    red_light_violations: int
-    max_speed_mps: float
-    above_limit: bool
-    advised_steps: int
-    yellow_crossings: int = 0
-    """Stop-line crossings during a step in which the approach shows yellow."""
-    yellow_crossings_under_advice: int = 0
-    """Of them, those with a target speed from the advisor within the last 2 s."""
-    advised_above_limit: bool = False
-    """An advisor's target above the limit, before the loop clamps it."""
-    fuel_in_range_g: float = 0.0
-    fuel_after_line_g: float = 0.0
-    fuel_tally_g: float = 0.0
-    """Per-step tally of ``vehicle.getFuelConsumption``: within the advice range of the
-    stop line, after the stop line (junction and exit), and in all (a cross-check of the
-    tripinfo figure, not a replacement)."""
-    red_light_violations_by_signal: tuple[int, ...] = ()
-    yellow_crossings_by_signal: tuple[int, ...] = ()
-    """The red-light violations and yellow crossings at each stop line along the main road
-    (one entry per signal; they sum to the totals)."""
-
-
-@final
-@dataclass(frozen=True, slots=True, kw_only=True)
-class RunMetrics:
-    """The figures of one run (approach vehicles; g, s, counts)."""
-
-    scenario: str
-    mode: str
-    seed: int
-    vehicles: int
-    fuel_total_g: float
-    fuel_per_car_g: float
-    co2_total_g: float
-    co2_per_car_g: float
-    stops_total: int
-    stops_per_car: float
-    cars_stopped: int
-    mean_travel_time_s: float
-    mean_delay_s: float
-    mean_delay_vs_limit_s: float
-    red_light_violations: int
-    cars_above_limit: int
-    max_speed_mps: float
-    speed_limit_mps: float
-    yellow_crossings: int = 0
-    advised_yellow_crossings: int = 0
-    """Yellow crossings by cars that had been advised before crossing."""
-    yellow_crossings_under_advice: int = 0
-    """Yellow crossings with an advised target within the last 2 s before the line."""
-    cars_advised_above_limit: int = 0
-    mean_green_s: float | None = None
-    fuel_in_range_per_car_g: float | None = None
-    fuel_after_line_per_car_g: float | None = None
-    red_light_violations_by_signal: tuple[int, ...] = ()
-    yellow_crossings_by_signal: tuple[int, ...] = ()
-    """Per stop line along the main road (a corridor has several), summed over the cars."""
 
 
 @final
@@ -348,83 +280,6 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
     return None
 
 
-def summarize(
-    vehicles: tuple[VehicleResult, ...],
-    *,
-    scenario: str,
-    mode: str,
-    seed: int,
-    speed_limit_mps: float,
-    green_durations_s: tuple[float, ...] = (),
-) -> RunMetrics:
-    """Aggregate per-vehicle results into :class:`RunMetrics`.
-
-    ``mean_delay_vs_limit_s`` is the mean of ``travel_time_s - route_length_m /
-    speed_limit_mps`` (the same reference for every driver, unlike SUMO's timeLoss, which
-    is measured against each driver's own desired speed).
-
-    >>> v = VehicleResult(vehicle_id="m0", fuel_g=80.0, co2_g=250.0, stops=1,
-    ...     halts_counted=1, travel_time_s=100.0, delay_s=20.0, route_length_m=1250.0,
-    ...     red_light_violations=0, max_speed_mps=13.8, above_limit=False, advised_steps=10)
-    >>> m = summarize((v, v), scenario="s", mode="none", seed=1, speed_limit_mps=12.5)
-    >>> (m.fuel_total_g, m.stops_per_car, m.cars_stopped, m.mean_delay_vs_limit_s)
-    (160.0, 1.0, 2, 0.0)
-    """
-    n = len(vehicles)
-    if n == 0:
-        raise InvalidInputError("vehicles", "at least one vehicle", 0)
-    fuel = math.fsum(v.fuel_g for v in vehicles)
-    co2 = math.fsum(v.co2_g for v in vehicles)
-    stops = sum(v.stops for v in vehicles)
-    return RunMetrics(
-        scenario=scenario,
-        mode=mode,
-        seed=seed,
-        vehicles=n,
-        fuel_total_g=round(fuel, 3),
-        fuel_per_car_g=round(fuel / n, 3),
-        co2_total_g=round(co2, 3),
-        co2_per_car_g=round(co2 / n, 3),
-        stops_total=stops,
-        stops_per_car=round(stops / n, 4),
-        cars_stopped=sum(1 for v in vehicles if v.stops > 0),
-        mean_travel_time_s=round(statistics.fmean(v.travel_time_s for v in vehicles), 3),
-        mean_delay_s=round(statistics.fmean(v.delay_s for v in vehicles), 3),
-        mean_delay_vs_limit_s=round(
-            statistics.fmean(
-                v.travel_time_s - v.route_length_m / speed_limit_mps for v in vehicles
-            ),
-            3,
-        ),
-        red_light_violations=sum(v.red_light_violations for v in vehicles),
-        cars_above_limit=sum(1 for v in vehicles if v.above_limit),
-        max_speed_mps=round(max(v.max_speed_mps for v in vehicles), 3),
-        speed_limit_mps=speed_limit_mps,
-        mean_green_s=round(statistics.fmean(green_durations_s), 3) if green_durations_s else None,
-        fuel_in_range_per_car_g=round(math.fsum(v.fuel_in_range_g for v in vehicles) / n, 3),
-        fuel_after_line_per_car_g=round(math.fsum(v.fuel_after_line_g for v in vehicles) / n, 3),
-        yellow_crossings=sum(v.yellow_crossings for v in vehicles),
-        advised_yellow_crossings=sum(v.yellow_crossings for v in vehicles if v.advised_steps > 0),
-        yellow_crossings_under_advice=sum(v.yellow_crossings_under_advice for v in vehicles),
-        cars_advised_above_limit=sum(1 for v in vehicles if v.advised_above_limit),
-        red_light_violations_by_signal=_per_signal(
-            v.red_light_violations_by_signal for v in vehicles
-        ),
-        yellow_crossings_by_signal=_per_signal(v.yellow_crossings_by_signal for v in vehicles),
-    )
-
-
-def _per_signal(counts: Iterable[tuple[int, ...]]) -> tuple[int, ...]:
-    # Element-wise sums of per-signal counts (of equal length; none given: ()).
-    out: list[int] = []
-    for row in counts:
-        if not out:
-            out = [0] * len(row)
-        for i, n in enumerate(row):
-            out[i] += n
-    return tuple(out)
-
-
 @dataclass(slots=True)
 class _Track:
     # Mutable per-vehicle bookkeeping of one run (private, never returned).
@@ -446,6 +301,8 @@ class _Track:
     fuel_in_range_mg: float = 0.0
     fuel_after_line_mg: float = 0.0
     fuel_mg: float = 0.0
+    drive: tuple[list[float], list[float]] = field(default_factory=lambda: ([], []))
+    """Speed and acceleration at every step (with ``other_fuel_models``)."""
 
 
 def _fix(frame: LocalFrame, x_m: float, y_m: float, unix_s: float, speed_mps: float) -> Fix:
@@ -689,6 +546,9 @@ def run_mode(
                     track.last_approach = here
                 fuel_mg = float(sim.vehicle.getFuelConsumption(vid)) * dt  # mg/s x s
                 track.fuel_mg += fuel_mg
+                if cfg.other_fuel_models:
+                    track.drive[0].append(speed)
+                    track.drive[1].append(float(sim.vehicle.getAcceleration(vid)))
                 if here is None:
                     track.fuel_after_line_mg += fuel_mg
                 else:
@@ -738,8 +598,14 @@ def run_mode(
     finally:
         sim.close()
     trips = _read_tripinfo(tripinfo, main_ids)
+    order = sorted(trips)
+    other: dict[str, list[float]] = {}
+    if cfg.other_fuel_models:
+        drives = [tracks.get(vid, _Track()).drive for vid in order]
+        for model in ("sumo", "no-cutoff"):
+            other[model] = drive_fuel_g(drives, step_s=cfg.step_length_s, model=model)
     vehicles = []
-    for vid in sorted(trips):
+    for k, vid in enumerate(order):
         trip = trips[vid]
         em = trip.find("emissions")
         if em is None:
@@ -765,6 +631,8 @@ def run_mode(
                 fuel_in_range_g=track.fuel_in_range_mg / _MG_PER_G,
                 fuel_after_line_g=track.fuel_after_line_mg / _MG_PER_G,
                 fuel_tally_g=track.fuel_mg / _MG_PER_G,
+                fuel_sumo_model_g=other["sumo"][k] if other else None,
+                fuel_no_cutoff_g=other["no-cutoff"][k] if other else None,
                 red_light_violations_by_signal=tuple(
                     track.violations_at.get(st.site.number, 0) for st in sites
                 ),
