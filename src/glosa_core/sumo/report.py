@@ -318,8 +318,9 @@ def format_targets(targets: Sequence[TargetRow]) -> str:
 
 
 def plot_scenarios(rows: Sequence[RunMetrics], directory: Path) -> list[Path]:
-    """One PNG per scenario (fuel per car, stops, travel time by mode, with the 95 %
-    intervals as error bars) into ``directory``; needs matplotlib (the ``plot`` extra).
+    """One PNG per scenario (fuel per car, in the model without the cut-off's drop too
+    where every run has it, stops, travel time by mode, with the 95 % intervals as error
+    bars) into ``directory``; needs matplotlib (the ``plot`` extra).
 
     Raises
     ------
@@ -333,11 +334,13 @@ def plot_scenarios(rows: Sequence[RunMetrics], directory: Path) -> list[Path]:
 
     groups = _groups(rows)
     written = []
-    panels = (
+    panels: tuple[tuple[str, str], ...] = (
         ("fuel g/car", "fuel_per_car_g"),
         ("stops per run", "stops_total"),
         ("travel time s", "mean_travel_time_s"),
     )
+    if _metrics(rows)[1] == _NO_CUTOFF:  # every run has the fuel without the drop
+        panels = (panels[0], ("fuel g/car, no cut-off", _NO_CUTOFF[1]), *panels[1:])
     for scenario in dict.fromkeys(m.scenario for m in rows):
         modes = [mode for (s, mode) in groups if s == scenario]
         fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6))
