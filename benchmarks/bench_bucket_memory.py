@@ -1,0 +1,136 @@
+"""Peak memory of ``glosa-core analyze``'s tasks in one process, no Dask: the splits, then
+one bucket, with its RSS sampled while it replays.
+
+Usage::
+
+    python benchmarks/bench_bucket_memory.py split CORPUS WORK         # once per corpus
+    python benchmarks/bench_bucket_memory.py bucket WORK [--buckets 2] [--index 0]
+                                                 [--no-parquet] [--arrow-system-pool]
+
+``CORPUS`` is a folder written by ``glosa-core analyze-corpus``. ``split`` runs
+``split_file`` on every file (two processes) and keeps the splits in ``WORK``;
+``bucket`` runs ``replay_bucket`` for one bucket of ``plan_buckets(splits, BUCKETS)`` in
+this process and prints its ``VmRSS`` and ``VmHWM`` every 30 s, then its rows, CPU
+seconds and peak. ``--no-parquet`` counts the rows instead of writing them (what the
+Parquet writer holds), ``--arrow-system-pool`` uses Arrow's system allocator instead of
+its default pool. A Dask worker adds its own runtime (about 50 MB on this machine) to
+these figures. Nothing is asserted: these are figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import pickle
+import shutil
+import threading
+import time
+from collections.abc import Iterable
+from multiprocessing import Pool
+from pathlib import Path
+
+from glosa_core.analysis import partition as P  # noqa: N812
+from glosa_core.app import AppConfig
+from glosa_core.sim.output import Row
+
+_OPTIONS: P.ReplayOptions | None = None
+
+
+def _status_mb() -> tuple[int, int]:
+    """(VmRSS, VmHWM) of this process, MB (Linux)."""
+    found = {}
+    with open("/proc/self/status", encoding="ascii") as f:
+        for line in f:
+            key, _, value = line.partition(":")
+            if key in ("VmRSS", "VmHWM"):
+                found[key] = int(value.split()[0]) // 1024
+    return found["VmRSS"], found["VmHWM"]
+
+
+def _split_one(job: tuple[int, str]) -> P.FileSplit:
+    assert _OPTIONS is not None
+    return P.split_file(job[0], job[1], _OPTIONS)
+
+
+def _split(corpus: Path, work: Path) -> None:
+    global _OPTIONS
+    shutil.rmtree(work, ignore_errors=True)
+    (work / "_work").mkdir(parents=True)
+    (work / "fixes").mkdir()
+    _OPTIONS = P.ReplayOptions(
+        work_dir=str(work / "_work"), fixes_dir=str(work / "fixes"), buckets=1, config=AppConfig()
+    )
+    files = json.loads((corpus / "manifest.json").read_text())["files"]
+    jobs = [(i, str(corpus / f)) for i, f in enumerate(files)]
+    t = time.perf_counter()
+    with Pool(2) as pool:
+        splits = pool.map(_split_one, jobs, chunksize=1)
+    (work / "splits.pkl").write_bytes(pickle.dumps((_OPTIONS, splits)))
+    print(f"split {len(splits)} files in {time.perf_counter() - t:.1f} s", flush=True)
+
+
+def _count(rows: Iterable[Row], _path: str) -> int:
+    return sum(1 for _ in rows)
+
+
+def _bucket(work: Path, buckets: int, index: int, parquet: bool, system_pool: bool) -> None:
+    if system_pool:
+        import pyarrow as pa
+
+        pa.set_memory_pool(pa.system_memory_pool())
+    if not parquet:
+        P.write_parquet = _count  # type: ignore[assignment]
+    options, splits = pickle.loads((work / "splits.pkl").read_bytes())
+    plan = P.plan_buckets(splits, buckets)[index]
+    out = work / f"fixes-{index}"
+    out.mkdir(exist_ok=True)
+    options = dataclasses.replace(options, fixes_dir=str(out))
+    samples: list[tuple[float, int, int]] = []
+    done = threading.Event()
+
+    def sample() -> None:
+        t0 = time.perf_counter()
+        while not done.wait(5.0 if samples else 0.0):
+            samples.append((time.perf_counter() - t0, *_status_mb()))
+
+    watcher = threading.Thread(target=sample, daemon=True)
+    watcher.start()
+    cpu = time.process_time()
+    result = P.replay_bucket(plan, [s.spills for s in splits], options)
+    cpu = time.process_time() - cpu
+    done.set()
+    watcher.join()
+    for t, rss, hwm in samples[::6]:
+        print(f"  {t:7.0f} s  VmRSS {rss:4d} MB  VmHWM {hwm:4d} MB")
+    rss, hwm = _status_mb()
+    print(
+        f"bucket {index} of {buckets}: {result.rows} rows, {len(plan.vehicles)} vehicles,"
+        f" {cpu:.1f} CPU s, peak (VmHWM) {hwm} MB, at the end {rss} MB;"
+        f" parquet {'written' if parquet else 'not written'}; load {os.getloadavg()[0]:.1f}",
+        flush=True,
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("split")
+    s.add_argument("corpus", type=Path)
+    s.add_argument("work", type=Path)
+    b = sub.add_parser("bucket")
+    b.add_argument("work", type=Path)
+    b.add_argument("--buckets", type=int, default=2)
+    b.add_argument("--index", type=int, default=0)
+    b.add_argument("--no-parquet", action="store_true")
+    b.add_argument("--arrow-system-pool", action="store_true")
+    args = parser.parse_args()
+    if args.command == "split":
+        _split(args.corpus, args.work)
+    else:
+        _bucket(args.work, args.buckets, args.index, not args.no_parquet, args.arrow_system_pool)
+
+
+if __name__ == "__main__":
+    main()
