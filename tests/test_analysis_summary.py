@@ -218,3 +218,50 @@ def test_corpus_refuses_bad_parameters(tmp_path: Path) -> None:
         write_corpus(tmp_path, dataclasses.replace(SMALL, intersections=0))
     with pytest.raises(ValueError, match="form"):
         write_corpus(tmp_path, dataclasses.replace(SMALL, form="xml"))
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.floats(min_value=0.0, max_value=200.0).map(lambda x: round(x, 1)),
+            st.floats(min_value=0.0, max_value=90.0).map(lambda x: round(x, 2)),
+            st.sampled_from([1, 2]),
+        ),
+        max_size=60,
+    ),
+    st.lists(st.floats(min_value=1.0, max_value=210.0).map(lambda x: round(x, 1)), max_size=6),
+)
+def test_onsets_seen_while_streaming_count_as_onsets_known_in_advance(
+    fixes: list[tuple[float, float, int]], onsets: list[float]
+) -> None:
+    """Property: a fix waiting for its green onset (the onset arrives later in the stream)
+    is counted as if every onset had been known in advance: the same errors per
+    millisecond per approach, and the same fixes without an actual green at the end."""
+    key = (7, 2)
+    greens = sorted(set(onsets))
+    known = SummaryAccumulator(changes={key: [T0 + g for g in greens]})
+    streamed = SummaryAccumulator()
+    events: list[tuple[float, int, tuple[float, int] | None]] = [
+        (t, 1, (ttg, lane)) for t, ttg, lane in fixes
+    ]
+    events += [(g, 0, None) for g in greens]  # an onset at time g passes before fixes at g
+    for t, _kind, fix in sorted(events, key=lambda e: (e[0], e[1])):
+        if fix is None:
+            streamed.changes.setdefault(key, []).append(T0 + t)
+            streamed._onset(key, T0 + t)
+            continue
+        ttg, lane = fix
+        row = _row("a", T0 + t, time_to_green_s=ttg, lane_id=lane)
+        known.add(row)
+        streamed.add(row)
+    known.finish()
+    streamed.finish()
+    assert streamed.approaches.keys() == known.approaches.keys()
+    for approach, stats in known.approaches.items():
+        mine = streamed.approaches[approach]
+        assert mine.ttg_error_ms == stats.ttg_error_ms
+        assert mine.ttg_without_actual == stats.ttg_without_actual
+    assert sum(s.ttg_without_actual for s in known.approaches.values()) == sum(
+        1 for t, _ttg, _lane in fixes if not any(g > t for g in greens)
+    )

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import bisect
 import csv
+from array import array
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Final, TextIO
@@ -202,7 +203,17 @@ def _quantile(counts: list[tuple[int, int]], n: int, q: float) -> int:
     return counts[-1][0]
 
 
-_Pending = tuple[float, float, ApproachStats]  # fix time, predicted green, where to count
+class _Waiting:
+    """The fixes of one approach waiting for one signal group's next green onset: their
+    times and predicted greens as two arrays of doubles (16 bytes a fix; a tuple of two
+    floats per fix was about 110)."""
+
+    __slots__ = ("predicted", "stats", "times")
+
+    def __init__(self, stats: ApproachStats) -> None:
+        self.stats = stats
+        self.times = array("d")
+        self.predicted = array("d")
 
 
 @dataclass(slots=True)
@@ -220,7 +231,7 @@ class SummaryAccumulator:
     changes: GreenChanges = field(default_factory=dict)
     approaches: dict[ApproachKey, ApproachStats] = field(default_factory=dict)
     _warning: dict[str, bool] = field(default_factory=dict)
-    _pending: dict[tuple[int, int], list[_Pending]] = field(default_factory=dict)
+    _pending: dict[tuple[int, int], dict[ApproachKey, _Waiting]] = field(default_factory=dict)
 
     def watch(
         self, records: Iterable[ReplayRecord], aliases: Mapping[int, int]
@@ -234,13 +245,18 @@ class SummaryAccumulator:
         waiting = self._pending.get(key)
         if not waiting:
             return
-        still = []
-        for t, predicted, stats in waiting:
-            if onset > t:
-                _count_error(stats, predicted, onset)
+        for approach, w in list(waiting.items()):
+            times, predicted = array("d"), array("d")
+            for t, p in zip(w.times, w.predicted, strict=True):
+                if onset > t:
+                    _count_error(w.stats, p, onset)
+                else:
+                    times.append(t)
+                    predicted.append(p)
+            if times:
+                w.times, w.predicted = times, predicted
             else:
-                still.append((t, predicted, stats))
-        self._pending[key] = still
+                del waiting[approach]
 
     def add(self, row: Row) -> None:
         """Count one replay row."""
@@ -272,7 +288,12 @@ class SummaryAccumulator:
             if i < len(onsets):
                 _count_error(stats, t + ttg, onsets[i])
             else:
-                self._pending.setdefault(green_key, []).append((t, t + ttg, stats))
+                by_approach = self._pending.setdefault(green_key, {})
+                w = by_approach.get(key)
+                if w is None:
+                    w = by_approach[key] = _Waiting(stats)
+                w.times.append(t)
+                w.predicted.append(t + ttg)
 
     def tap(self, rows: Iterable[Row]) -> Iterator[Row]:
         """The rows, counted as they pass."""
@@ -283,8 +304,8 @@ class SummaryAccumulator:
     def finish(self) -> None:
         """Count the fixes still waiting for a green as ``ttg_without_actual``."""
         for waiting in self._pending.values():
-            for _t, _predicted, stats in waiting:
-                stats.ttg_without_actual += 1
+            for w in waiting.values():
+                w.stats.ttg_without_actual += len(w.times)
         self._pending.clear()
 
     def merge(self, other: SummaryAccumulator) -> None:
