@@ -10,17 +10,19 @@ Usage::
 ``CORPUS`` is a folder written by ``glosa-core analyze-corpus``. ``split`` runs
 ``split_file`` on every file (two processes) and keeps the splits in ``WORK``;
 ``bucket`` runs ``replay_bucket`` for one bucket of ``plan_buckets(splits, BUCKETS)`` in
-this process and prints its ``VmRSS`` and ``VmHWM`` every 30 s, then its rows, CPU
-seconds and peak. ``--no-parquet`` counts the rows instead of writing them (what the
-Parquet writer holds), ``--arrow-system-pool`` uses Arrow's system allocator instead of
-its default pool. A Dask worker adds its own runtime (about 50 MB on this machine) to
-these figures. Nothing is asserted: these are figures.
+this process (the splits dropped and the peak reset once the plan is made: a worker gets
+its plan and the spill paths only) and prints its ``VmRSS`` and ``VmHWM`` every 30 s,
+then its rows, CPU seconds and peak. ``--no-parquet`` counts the rows instead of writing
+them (what the Parquet writer holds), ``--arrow-system-pool`` uses Arrow's system
+allocator instead of its default pool. A Dask worker adds its own runtime (about 50 MB
+on this machine) to these figures. Nothing is asserted: these are figures.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import gc
 import json
 import os
 import pickle
@@ -47,6 +49,16 @@ def _status_mb() -> tuple[int, int]:
             if key in ("VmRSS", "VmHWM"):
                 found[key] = int(value.split()[0]) // 1024
     return found["VmRSS"], found["VmHWM"]
+
+
+def _reset_peak() -> None:
+    """Start VmHWM afresh from the current RSS (Linux: 5 to ``/proc/self/clear_refs``), so
+    the peak is the bucket's, not the loading of every file's split before it."""
+    try:
+        with open("/proc/self/clear_refs", "w", encoding="ascii") as f:
+            f.write("5")
+    except OSError:
+        print("(could not reset VmHWM: the peak includes loading the splits)")
 
 
 def _split_one(job: tuple[int, str]) -> P.FileSplit:
@@ -84,6 +96,10 @@ def _bucket(work: Path, buckets: int, index: int, parquet: bool, system_pool: bo
         P.write_parquet = _count  # type: ignore[assignment]
     options, splits = pickle.loads((work / "splits.pkl").read_bytes())
     plan = P.plan_buckets(splits, buckets)[index]
+    spills = [s.spills for s in splits]
+    del splits  # a worker gets its plan and the spill paths, not every file's split
+    gc.collect()
+    _reset_peak()
     out = work / f"fixes-{index}"
     out.mkdir(exist_ok=True)
     options = dataclasses.replace(options, fixes_dir=str(out))
@@ -98,7 +114,7 @@ def _bucket(work: Path, buckets: int, index: int, parquet: bool, system_pool: bo
     watcher = threading.Thread(target=sample, daemon=True)
     watcher.start()
     cpu = time.process_time()
-    result = P.replay_bucket(plan, [s.spills for s in splits], options)
+    result = P.replay_bucket(plan, spills, options)
     cpu = time.process_time() - cpu
     done.set()
     watcher.join()
