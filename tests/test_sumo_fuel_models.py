@@ -6,13 +6,20 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from glosa_core.errors import InvalidInputError
 from glosa_core.sumo.metrics import RunMetrics, VehicleResult, summarize
-from glosa_core.sumo.report import format_intervals, format_targets, interval_table, target_rows
+from glosa_core.sumo.report import (
+    format_intervals,
+    format_targets,
+    interval_table,
+    plot_scenarios,
+    target_rows,
+)
 from tests._sumo import needs_sumo_emissions
 
 SHORT_VEHICLES = 10
@@ -136,3 +143,27 @@ def test_in_the_loop_the_recorded_drive_reproduces_sumos_fuel_and_never_costs_le
     plain = run_mode(files, Mode.NONE)
     assert all(v.fuel_no_cutoff_g is None for v in plain.vehicles)
     assert plain.metrics.fuel_no_cutoff_per_car_g is None
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n"
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def test_the_plots_get_a_panel_for_the_second_model_only_where_every_run_has_it(
+    tmp_path: Path,
+) -> None:
+    """Four panels (fuel in both models, stops, travel time) where every run has the
+    fuel without the drop, else three: the figure is 4.2 inches wide per panel."""
+    pytest.importorskip("matplotlib")
+    rows = [_run("none", 1, 75.0, 85.0), _run("glosa_core", 1, 71.0, 80.0)]
+    with_it, without = tmp_path / "with", tmp_path / "without"
+    with_it.mkdir()
+    without.mkdir()
+    (four,) = plot_scenarios(rows, with_it)
+    plain = [dataclasses.replace(r, fuel_no_cutoff_per_car_g=None) for r in rows]
+    (three,) = plot_scenarios(plain, without)
+    (w4, h4), (w3, h3) = _png_size(four), _png_size(three)
+    assert h4 == h3
+    assert w4 / w3 == pytest.approx(4 / 3, rel=0.01)
