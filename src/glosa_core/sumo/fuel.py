@@ -197,7 +197,7 @@ def drive_fuel_g(
             )
     v_all = np.array([x for v, _a in drives for x in v], dtype=np.float64)
     a_all = np.array([x for _v, a in drives for x in a], dtype=np.float64)
-    mg = rates(v_all, a_all) if v_all.size else np.zeros(0)
+    mg = rates(v_all, a_all)  # no drive steps: no call of SUMO (sumo_fuel_rates)
     out: list[float] = []
     start = 0
     for v, _a in drives:

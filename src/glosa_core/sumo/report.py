@@ -101,10 +101,15 @@ def _value(m: RunMetrics, key: str) -> float:
 _NO_CUTOFF: Final = ("fuel no cut-off g/car", "fuel_no_cutoff_per_car_g")
 
 
+def _has_no_cutoff(rows: Sequence[RunMetrics]) -> bool:
+    # Every run computed the fuel without the cut-off's drop (sumo-eval
+    # --other-fuel-models).
+    return bool(rows) and all(m.fuel_no_cutoff_per_car_g is not None for m in rows)
+
+
 def _metrics(rows: Sequence[RunMetrics]) -> tuple[tuple[str, str], ...]:
-    # The metrics every row has: the fuel without the cut-off's drop only where every run
-    # computed it (sumo-eval --other-fuel-models).
-    if rows and all(m.fuel_no_cutoff_per_car_g is not None for m in rows):
+    # The metrics every row has.
+    if _has_no_cutoff(rows):
         return (*_METRICS[:1], _NO_CUTOFF, *_METRICS[1:])
     return _METRICS
 
@@ -205,13 +210,8 @@ class TargetRow:
 
 
 def _mean(group: list[RunMetrics] | None, key: str) -> float | None:
-    if not group:
-        return None
-    return statistics.fmean(_value(m, key) for m in group)
-
-
-def _mean_known(group: list[RunMetrics] | None, key: str) -> float | None:
-    # The mean where every run has the figure, else None.
+    # The mean over the runs; None without runs or where a run lacks the figure (a mean
+    # of fewer runs would not compare with the other mode's).
     if not group or any(getattr(m, key) is None for m in group):
         return None
     return statistics.fmean(_value(m, key) for m in group)
@@ -257,8 +257,8 @@ def target_rows(rows: Sequence[RunMetrics]) -> list[TargetRow]:
                 advised_yellow_crossings=sum(m.advised_yellow_crossings for m in gc),
                 cars_advised_above_limit=sum(m.cars_advised_above_limit for m in gc),
                 fuel_no_cutoff_vs_device_limit=_ratio(
-                    _mean_known(gc, "fuel_no_cutoff_per_car_g"),
-                    _mean_known(dev, "fuel_no_cutoff_per_car_g"),
+                    _mean(gc, "fuel_no_cutoff_per_car_g"),
+                    _mean(dev, "fuel_no_cutoff_per_car_g"),
                 ),
             )
         )
@@ -339,7 +339,7 @@ def plot_scenarios(rows: Sequence[RunMetrics], directory: Path) -> list[Path]:
         ("stops per run", "stops_total"),
         ("travel time s", "mean_travel_time_s"),
     )
-    if _metrics(rows)[1] == _NO_CUTOFF:  # every run has the fuel without the drop
+    if _has_no_cutoff(rows):
         panels = (panels[0], ("fuel g/car, no cut-off", _NO_CUTOFF[1]), *panels[1:])
     for scenario in dict.fromkeys(m.scenario for m in rows):
         modes = [mode for (s, mode) in groups if s == scenario]
