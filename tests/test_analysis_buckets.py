@@ -6,6 +6,7 @@ bucket counts; the plan's rules on their own (reach boxes, shared SPaT messages)
 from __future__ import annotations
 
 import array
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -17,18 +18,21 @@ pq = pytest.importorskip("pyarrow.parquet")
 from glosa_core.analysis.cli import AnalysisResult, analyze  # noqa: E402
 from glosa_core.analysis.corpus import CorpusParams, CorpusWritten, write_corpus  # noqa: E402
 from glosa_core.analysis.partition import (  # noqa: E402
+    SHARED_MAPS_KEPT,
     SPILL_BATCH_RECORDS,
     FileSpills,
     FileSplit,
     ReplayOptions,
     _fixes,
     _read_spill,
+    _shared_maps,
     _Spill,
     plan_buckets,
     split_file,
 )
 from glosa_core.app import AppConfig  # noqa: E402
 from glosa_core.logs import LogCounts, LogReader  # noqa: E402
+from glosa_core.mapdata import MapData  # noqa: E402
 from glosa_core.replay_log import (  # noqa: E402
     FixRecord,
     LogReplaySummary,
@@ -197,6 +201,45 @@ def test_a_spill_gives_back_equal_records_and_shares_repeated_movement_states(
         batch = back[start : start + SPILL_BATCH_RECORDS]
         states = [m for r in batch for s in r.message.intersections for m in s.states]
         assert len({id(m) for m in states}) == len(set(states)) < len(states)
+
+
+def test_a_split_reads_one_object_per_repeated_map_and_otherwise_the_same_records(
+    corpus: CorpusWritten,
+) -> None:
+    """Property of ``_shared_maps`` (what keeps the reorder window small): the records
+    come out in order and value-equal to those read (a MAP's intersections equal), and
+    MAPs with equal intersections are one object, also when two MAPs alternate."""
+    rsu = str(corpus.rsu_files[0])
+    records = list(LogReader().read(rsu))
+    maps = [r for r in records if isinstance(r.message, MapData)]
+    assert len(maps) > 2
+    # Two MAPs alternating: every other one with a second revision of the geometry.
+    first = maps[0].message
+    assert isinstance(first, MapData)
+    other = dataclasses.replace(
+        first,
+        intersections=tuple(
+            dataclasses.replace(g, revision=(g.revision + 1) % 128) for g in first.intersections
+        ),
+    )
+    mixed = [
+        dataclasses.replace(r, message=other) if isinstance(r.message, MapData) and i % 2 else r
+        for i, r in enumerate(records)
+    ]
+    for given in (records, mixed):
+        out = list(_shared_maps(iter(given)))
+        assert len(out) == len(given)
+        for a, b in zip(given, out, strict=True):
+            if isinstance(a.message, MapData):
+                assert isinstance(b.message, MapData)
+                assert b.message.intersections == a.message.intersections
+                assert dataclasses.replace(b, message=a.message) == a
+            else:
+                assert b is a
+        messages = [r.message for r in out if isinstance(r.message, MapData)]
+        distinct = {m.intersections for m in messages}
+        assert len({id(m) for m in messages}) == len(distinct) < len(messages)
+    assert SHARED_MAPS_KEPT >= 2
 
 
 def test_the_plan_knows_each_vehicles_last_record_over_all_files() -> None:

@@ -328,7 +328,7 @@ class _Splitter:
         self.maps = _Spill(f"{stem}.map.pkl")
         self.bsms = _Spill(f"{stem}.bsm.pkl")
         self.spats: dict[int, _Spill] = {}
-        self.last_map: dict[object, MapData] = {}
+        self.last_map: MapData | None = None
         self.boxes: dict[int, set[Box]] = {}
         self.seen_geometry: set[IntersectionGeometry] = set()
         self.vehicles: dict[str, _Extent] = {}
@@ -369,13 +369,10 @@ class _Splitter:
         self.bsms.add((*key, vehicle, record.line, values))
 
     def _map(self, key: _Key, record: LogRecord, message: MapData) -> None:
-        # A MAP repeats (1 Hz): the same object again pickles as a reference.
-        same = self.last_map.get(message.intersections)
-        if same is not None:
-            record = dataclasses.replace(record, message=same)
-        else:
-            self.last_map.clear()
-            self.last_map[message.intersections] = message
+        # A repeated MAP is one object already (_shared_maps): it pickles as a reference
+        # within a batch, and its geometry is looked at once.
+        if message is not self.last_map:
+            self.last_map = message
             for g in message.intersections:
                 if g not in self.seen_geometry:
                     self.seen_geometry.add(g)
@@ -409,6 +406,33 @@ class _Splitter:
             s.close()
 
 
+SHARED_MAPS_KEPT: Final = 8  # distinct recent MAP messages a split reuses
+
+
+def _shared_maps(records: Iterable[LogRecord]) -> Iterator[LogRecord]:
+    """The records, each MAP whose intersections equal those of one of the last
+    :data:`SHARED_MAPS_KEPT` distinct MAPs carrying that MAP's object instead.
+
+    A roadside unit repeats its MAP at 1 Hz; done before the reorder window, this keeps
+    one decoded copy of it in the window instead of one per record (a tenth of an RSU
+    file's records, and most of its decoded size). Equal frozen values are
+    interchangeable, so the replay reads the same values; the message's own
+    ``msg_issue_revision`` and ``moy`` are those of the first copy (the replay reads
+    neither).
+    """
+    recent: list[MapData] = []
+    for record in records:
+        message = record.message
+        if isinstance(message, MapData):
+            same = next((m for m in recent if m.intersections == message.intersections), None)
+            if same is None:
+                recent.insert(0, message)
+                del recent[SHARED_MAPS_KEPT:]
+            elif same is not message:
+                record = dataclasses.replace(record, message=same)
+        yield record
+
+
 def split_file(index: int, source: str, options: ReplayOptions) -> FileSplit:
     """Task 1: read one log file and spill its records (see the module docstring)."""
     reader = LogReader(script_start_unix_s=options.script_start_unix_s)
@@ -416,7 +440,8 @@ def split_file(index: int, source: str, options: ReplayOptions) -> FileSplit:
     late = 0
     latest = float("-inf")
     try:
-        for seq, record in enumerate(in_time_order([reader.read(source)])):
+        records = _shared_maps(reader.read(source))
+        for seq, record in enumerate(in_time_order([records])):
             t = record.receive_unix_s
             if t < latest:
                 late += 1
