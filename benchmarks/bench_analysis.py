@@ -7,8 +7,9 @@ Usage::
     python benchmarks/bench_analysis.py --vehicles 60000 --duration-s 3600 --skip-serial
                                                               # about 1e7 fixes
 
-A seeded corpus (:mod:`glosa_core.analysis.corpus`) is written to ``--corpus`` (reused if
-its manifest matches). Then, each timed once, in this order: the serial replay (one
+A seeded corpus (:mod:`glosa_core.analysis.corpus`) is written to ``--corpus``; a folder
+that already holds a corpus is used as it is, with its own parameters (printed), and
+never deleted. Then, each timed once, in this order: the serial replay (one
 process: ``replay_records`` to Parquet, as ``replay --log --format parquet``), and the
 analysis on a LocalCluster of 1, 2, ... worker processes (cluster started before the
 clock). Wall time is the figure asked for; on a shared machine the CPU seconds of each
@@ -67,12 +68,17 @@ def _mb(kib: int) -> str:
 
 
 def _corpus(folder: Path, params: CorpusParams) -> list[str]:
+    # A folder that holds a corpus is used as it is, whatever its parameters (never
+    # deleted: corpora of 1e7 fixes take long to write); otherwise one is written there.
     manifest = folder / "manifest.json"
     wanted = json.loads(json.dumps(dataclasses.asdict(params)))
-    if manifest.exists() and json.loads(manifest.read_text())["params"] == wanted:
-        print(f"corpus: reused {folder}")
+    if manifest.exists():
+        found = json.loads(manifest.read_text())["params"]
+        note = "" if found == wanted else " (its own parameters, not the command line's)"
+        print(f"corpus: reused {folder}{note}: {found}")
+    elif folder.exists() and any(folder.iterdir()):
+        raise SystemExit(f"{folder} is not empty and holds no corpus manifest: not written")
     else:
-        shutil.rmtree(folder, ignore_errors=True)
         t = time.perf_counter()
         written = write_corpus(folder, params)
         print(

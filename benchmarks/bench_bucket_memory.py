@@ -4,6 +4,7 @@ one bucket, with its RSS sampled while it replays.
 Usage::
 
     python benchmarks/bench_bucket_memory.py split CORPUS WORK         # once per corpus
+    python benchmarks/bench_bucket_memory.py split-peak FILE [--head N [N ...]]
     python benchmarks/bench_bucket_memory.py bucket WORK [--buckets 2] [--index 0]
                                                  [--no-parquet] [--arrow-system-pool]
 
@@ -12,10 +13,14 @@ Usage::
 ``bucket`` runs ``replay_bucket`` for one bucket of ``plan_buckets(splits, BUCKETS)`` in
 this process (the splits dropped and the peak reset once the plan is made: a worker gets
 its plan and the spill paths only) and prints its ``VmRSS`` and ``VmHWM`` every 30 s,
-then its rows, CPU seconds and peak. ``--no-parquet`` counts the rows instead of writing
-them (what the Parquet writer holds), ``--arrow-system-pool`` uses Arrow's system
-allocator instead of its default pool. A Dask worker adds its own runtime (about 50 MB
-on this machine) to these figures. Nothing is asserted: these are figures.
+then its rows, CPU seconds and peak. ``split-peak`` runs ``split_file`` on one log file
+(or on its first ``N`` lines, for each ``N``) in a fresh process each and prints the
+process's peak (``VmHWM``) and CPU seconds: how the split's memory follows the file's
+length (the reorder window of ``REORDER_WINDOW`` records fills, then stays).
+``--no-parquet`` counts the rows instead of writing them (what the Parquet writer
+holds), ``--arrow-system-pool`` uses Arrow's system allocator instead of its default
+pool. A Dask worker adds its own runtime (about 50 MB on this machine) to these figures.
+Nothing is asserted: these are figures.
 """
 
 from __future__ import annotations
@@ -23,10 +28,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import gc
+import itertools
 import json
+import multiprocessing
 import os
 import pickle
 import shutil
+import tempfile
 import threading
 import time
 from collections.abc import Iterable
@@ -81,6 +89,39 @@ def _split(corpus: Path, work: Path) -> None:
         splits = pool.map(_split_one, jobs, chunksize=1)
     (work / "splits.pkl").write_bytes(pickle.dumps((_OPTIONS, splits)))
     print(f"split {len(splits)} files in {time.perf_counter() - t:.1f} s", flush=True)
+
+
+def _split_peak_one(path: str) -> tuple[int, int, float, int]:
+    # In a fresh (spawned) process: (VmRSS at start, VmHWM at the end, CPU s, records).
+    start, _ = _status_mb()
+    with tempfile.TemporaryDirectory() as work:
+        options = P.ReplayOptions(work_dir=work, fixes_dir=work, buckets=1, config=AppConfig())
+        cpu = time.process_time()
+        split = P.split_file(0, path, options)
+        cpu = time.process_time() - cpu
+    _, peak = _status_mb()
+    return start, peak, cpu, split.counts.read
+
+
+def _split_peak(path: Path, heads: list[int]) -> None:
+    context = multiprocessing.get_context("spawn")
+    with tempfile.TemporaryDirectory() as tmp:
+        jobs: list[tuple[str, str]] = []
+        for n in heads:
+            cut = Path(tmp) / f"head-{n}{path.suffix}"
+            with path.open(encoding="utf-8") as src, cut.open("w", encoding="utf-8") as dst:
+                dst.writelines(itertools.islice(src, n))
+            jobs.append((f"first {n} lines", str(cut)))
+        if not heads:
+            jobs.append(("whole file", str(path)))
+        for label, job in jobs:
+            with context.Pool(1) as pool:
+                start, peak, cpu, records = pool.apply(_split_peak_one, (job,))
+            print(
+                f"{path.name}, {label}: {records} records read, peak (VmHWM) {peak} MB"
+                f" from {start} MB at start, {cpu:.1f} CPU s; load {os.getloadavg()[0]:.1f}",
+                flush=True,
+            )
 
 
 def _count(rows: Iterable[Row], _path: str) -> int:
@@ -141,9 +182,14 @@ def main() -> None:
     b.add_argument("--index", type=int, default=0)
     b.add_argument("--no-parquet", action="store_true")
     b.add_argument("--arrow-system-pool", action="store_true")
+    k = sub.add_parser("split-peak")
+    k.add_argument("file", type=Path)
+    k.add_argument("--head", type=int, nargs="+", default=[])
     args = parser.parse_args()
     if args.command == "split":
         _split(args.corpus, args.work)
+    elif args.command == "split-peak":
+        _split_peak(args.file, args.head)
     else:
         _bucket(args.work, args.buckets, args.index, not args.no_parquet, args.arrow_system_pool)
 
