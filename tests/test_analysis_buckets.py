@@ -11,6 +11,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
@@ -31,6 +33,7 @@ from glosa_core.analysis.partition import (  # noqa: E402
     split_file,
 )
 from glosa_core.app import AppConfig  # noqa: E402
+from glosa_core.errors import InvalidInputError  # noqa: E402
 from glosa_core.logs import LogCounts, LogReader  # noqa: E402
 from glosa_core.mapdata import MapData  # noqa: E402
 from glosa_core.replay_log import (  # noqa: E402
@@ -164,6 +167,68 @@ def test_plan_groups_vehicles_by_the_reach_boxes_their_fixes_overlap() -> None:
     assert by_vehicle["b"].spat_intersections == {2}
 
 
+_BOX = st.tuples(*[st.floats(0.0, 10.0)] * 4).map(
+    lambda b: (min(b[0], b[1]), max(b[0], b[1]), min(b[2], b[3]), max(b[2], b[3]))
+)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    extents=st.lists(st.tuples(st.none() | _BOX, st.integers(1, 50)), max_size=60),
+    buckets=st.integers(1, 6),
+    max_vehicles=st.integers(1, 25),
+)
+def test_plan_puts_every_vehicle_in_one_bucket_of_at_most_max_vehicles(
+    extents: list[tuple[tuple[float, float, float, float] | None, int]],
+    buckets: int,
+    max_vehicles: int,
+) -> None:
+    """Property of ``plan_buckets``' cap: every vehicle is in exactly one bucket, no bucket
+    holds more than ``max_vehicles``, there are at least ``buckets`` buckets and at least
+    as many as the vehicles need; with a cap no bucket reaches, the plan is the uncapped
+    one (same vehicles and SPaTs per bucket)."""
+    boxes = {
+        1: frozenset({(0.0, 3.0, 0.0, 3.0)}),
+        2: frozenset({(4.0, 7.0, 4.0, 7.0)}),
+        3: frozenset({(6.0, 10.0, 0.0, 2.0)}),
+    }
+    vehicles = {f"v{i:03d}": e for i, e in enumerate(extents)}
+    split = _split(0, vehicles, boxes)
+    plans = plan_buckets([split], buckets, max_vehicles=max_vehicles)
+    assert [p.bucket for p in plans] == list(range(len(plans)))
+    assert len(plans) >= max(buckets, -(-len(vehicles) // max_vehicles))
+    assert all(len(p.vehicles) <= max_vehicles for p in plans)
+    members = [v for p in plans for v in p.vehicles]
+    assert sorted(members) == sorted(vehicles)
+    assert sum(p.fixes for p in plans) == sum(n for _box, n in extents)
+    uncapped = plan_buckets([split], buckets, max_vehicles=10**9)
+    if all(len(p.vehicles) <= max_vehicles for p in uncapped):
+        assert [(p.vehicles, p.spat_intersections) for p in plans] == [
+            (p.vehicles, p.spat_intersections) for p in uncapped
+        ]
+
+
+def test_plan_refuses_no_buckets_and_no_vehicles_per_bucket() -> None:
+    split = _split(0, {"a": (None, 1)}, {})
+    with pytest.raises(InvalidInputError, match="buckets"):
+        plan_buckets([split], 0)
+    with pytest.raises(InvalidInputError, match="max_vehicles"):
+        plan_buckets([split], 1, max_vehicles=0)
+
+
+def test_buckets_capped_by_vehicles_give_the_serial_rows(
+    corpus: CorpusWritten, serial: Any, tmp_path: Path
+) -> None:
+    """One bucket asked for, at most 5 vehicles each: the corpus's 24 vehicles make at
+    least 5 buckets, and the rows and summary stay the serial replay's."""
+    table, summary = serial
+    result = analyze(_logs(corpus), tmp_path, buckets=1, max_bucket_vehicles=5)
+    assert len(result.plans) >= 5
+    assert all(len(p.vehicles) <= 5 for p in result.plans)
+    assert _table(result).equals(table)
+    assert result.summary.lines() == summary.lines()
+
+
 def test_plan_merges_a_vehicles_extent_over_files_and_takes_shared_spats_together() -> None:
     """A vehicle seen in two files near intersections 1 and 3: its bucket replays both,
     and intersection 4, which shares SPaT messages with 3 (a message replaced under 4
@@ -226,10 +291,10 @@ def test_a_split_reads_one_object_per_repeated_map_and_otherwise_the_same_record
         dataclasses.replace(r, message=other) if isinstance(r.message, MapData) and i % 2 else r
         for i, r in enumerate(records)
     ]
-    for given in (records, mixed):
-        out = list(_shared_maps(iter(given)))
-        assert len(out) == len(given)
-        for a, b in zip(given, out, strict=True):
+    for read in (records, mixed):
+        out = list(_shared_maps(iter(read)))
+        assert len(out) == len(read)
+        for a, b in zip(read, out, strict=True):
             if isinstance(a.message, MapData):
                 assert isinstance(b.message, MapData)
                 assert b.message.intersections == a.message.intersections

@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Final, TextIO, final
 
 from glosa_core.analysis.partition import (
+    MAX_BUCKET_VEHICLES,
     BucketPlan,
     BucketResult,
     FileSplit,
@@ -118,12 +119,15 @@ def analyze(
     config: AppConfig | None = None,
     aliases: dict[int, int] | None = None,
     buckets: int = BUCKETS_PER_WORKER,
+    max_bucket_vehicles: int = MAX_BUCKET_VEHICLES,
     script_start_unix_s: float = 0.0,
     client: Client | None = None,
     progress: TextIO | None = None,
 ) -> AnalysisResult:
     """Replay ``logs`` into ``out_dir/fixes`` and return the combined result.
 
+    ``buckets``: the vehicle buckets, at least (more where one would hold more than
+    ``max_bucket_vehicles`` vehicles, :func:`~glosa_core.analysis.partition.plan_buckets`).
     ``client``: a Dask client to run the tasks on (``None``: in this process, in
     order). ``progress``: where Dask's progress bar goes (``None``: nowhere).
     """
@@ -147,11 +151,13 @@ def analyze(
     try:
         if client is None:
             splits = [split_file(i, p, options) for i, p in enumerate(sources)]
-            plans = plan_buckets(splits, buckets)
+            plans = plan_buckets(splits, buckets, max_vehicles=max_bucket_vehicles)
             spills = [s.spills for s in splits]
             results = [replay_bucket(plan, spills, options) for plan in plans]
         else:
-            splits, plans, results = _on_dask(client, sources, options, progress)
+            splits, plans, results = _on_dask(
+                client, sources, options, max_bucket_vehicles, progress
+            )
         remove_spills(s.spills for s in splits)
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -159,7 +165,11 @@ def analyze(
 
 
 def _on_dask(
-    client: Client, sources: Sequence[str], options: ReplayOptions, progress: TextIO | None
+    client: Client,
+    sources: Sequence[str],
+    options: ReplayOptions,
+    max_bucket_vehicles: int,
+    progress: TextIO | None,
 ) -> tuple[list[FileSplit], list[BucketPlan], list[BucketResult]]:
     from distributed import progress as dask_progress
 
@@ -174,7 +184,7 @@ def _on_dask(
     ]
     wait(split_futures)
     splits: list[FileSplit] = client.gather(split_futures)  # type: ignore[no-untyped-call]
-    plans = plan_buckets(splits, options.buckets)
+    plans = plan_buckets(splits, options.buckets, max_vehicles=max_bucket_vehicles)
     spills = [s.spills for s in splits]
     bucket_futures = [
         client.submit(replay_bucket, plan, spills, options, pure=False) for plan in plans
@@ -239,7 +249,8 @@ def add_analyze_arguments(parser: argparse.ArgumentParser) -> None:
         "--partitions",
         type=int,
         metavar="P",
-        help=f"vehicle buckets (default {BUCKETS_PER_WORKER} per worker)",
+        help=f"vehicle buckets (default {BUCKETS_PER_WORKER} per worker; more where one"
+        f" would hold more than {MAX_BUCKET_VEHICLES} vehicles)",
     )
     parser.add_argument("--plot", action="store_true", help="plots in DIR/plots (plot extra)")
     parser.add_argument(

@@ -61,7 +61,7 @@ from typing import Any, BinaryIO, Final, final
 from glosa_core.analysis.summary import SummaryAccumulator
 from glosa_core.app import AppConfig, Fix, PreparedMap
 from glosa_core.bsm import BasicSafetyMessage, fix_from_bsm
-from glosa_core.errors import GlosaError
+from glosa_core.errors import GlosaError, InvalidInputError
 from glosa_core.geometry import compile_intersection
 from glosa_core.logs import MAX_PROBLEMS_KEPT, LogCounts, LogReader, LogRecord
 from glosa_core.mapdata import IntersectionGeometry, MapData
@@ -78,6 +78,7 @@ from glosa_core.replay_log import (
 from glosa_core.spat import MovementState, Spat
 
 __all__ = [
+    "MAX_BUCKET_VEHICLES",
     "SPAT_GROUPS",
     "SPILL_BATCH_RECORDS",
     "BucketPlan",
@@ -93,6 +94,7 @@ __all__ = [
 
 SPILL_BATCH_RECORDS: Final = 500  # records pickled together (a merge holds one per spill)
 SPAT_GROUPS: Final = 64  # SPaT spills per file: intersection id mod SPAT_GROUPS
+MAX_BUCKET_VEHICLES: Final = 20_000  # vehicles per bucket at most (plan_buckets)
 
 _Key = tuple[float, int, int]
 _SortKey = tuple[float, ...]  # a _Key, or a _Key and 1 (VehicleDone right after it)
@@ -514,15 +516,28 @@ def _linked(shared: Iterable[tuple[int, ...]]) -> dict[int, frozenset[int]]:
     return {i: frozenset(members[root(i)]) for i in parent}
 
 
-def plan_buckets(splits: Sequence[FileSplit], buckets: int) -> list[BucketPlan]:
+def plan_buckets(
+    splits: Sequence[FileSplit], buckets: int, *, max_vehicles: int = MAX_BUCKET_VEHICLES
+) -> list[BucketPlan]:
     """The buckets of an analysis (see the module docstring).
 
     Vehicles are sorted by the intersections whose reach boxes their fixes' extent
     overlaps (then by id) and cut into ``buckets`` runs of about equal fixes, so a
     bucket's vehicles share intersections; each bucket then replays the SPaTs of those
     intersections (and of any intersection that shares a SPaT message with them).
-    Deterministic: the same splits give the same plan.
+
+    No bucket has more than ``max_vehicles`` vehicles: where ``buckets`` runs would hold
+    more on average, there are as many runs as that takes, and a run still above it is
+    cut into consecutive runs of at most ``max_vehicles``. A bucket's plan and its
+    counters hold a few hundred bytes per vehicle of the bucket, so this bounds a
+    task's memory whatever the number of vehicles in the logs. So there can be more
+    buckets than asked for, never fewer. Deterministic: the same splits give the same
+    plan.
     """
+    if buckets < 1:
+        raise InvalidInputError("buckets", ">= 1", buckets)
+    if max_vehicles < 1:
+        raise InvalidInputError("max_vehicles", ">= 1", max_vehicles)
     ordered = sorted(splits, key=lambda s: s.index)
     boxes: dict[int, set[Box]] = {}
     for s in ordered:
@@ -541,6 +556,7 @@ def plan_buckets(splits: Sequence[FileSplit], buckets: int) -> list[BucketPlan]:
     near = {v: _near(box, frozen) for v, (box, _n) in extents.items()}
     order = sorted(extents, key=lambda v: (near[v], v))
     total = sum(n for _box, n in extents.values())
+    buckets = max(buckets, -(-len(order) // max_vehicles))
     chosen: list[list[str]] = [[] for _ in range(buckets)]
     seen = 0
     for i, v in enumerate(order):
@@ -551,6 +567,12 @@ def plan_buckets(splits: Sequence[FileSplit], buckets: int) -> list[BucketPlan]:
             b = i * buckets // len(order)
         seen += n
         chosen[b].append(v)
+    # A run above the cap (vehicles with few fixes among many with more) is cut further.
+    chosen = [
+        run[i : i + max_vehicles]
+        for run in chosen
+        for i in range(0, max(len(run), 1), max_vehicles)  # an empty run stays a bucket
+    ]
     linked = _linked(t for s in ordered for t in s.shared_spats)
     firsts = [s.first_spat for s in ordered if s.first_spat is not None]
     first = min(firsts, key=itemgetter(0)) if firsts else None
