@@ -5,6 +5,7 @@ Usage::
 
     python benchmarks/bench_bucket_memory.py split CORPUS WORK         # once per corpus
     python benchmarks/bench_bucket_memory.py split-peak FILE [--head N [N ...]]
+    python benchmarks/bench_bucket_memory.py plan-size [--vehicles N]
     python benchmarks/bench_bucket_memory.py bucket WORK [--buckets 2] [--index 0]
                                                  [--no-parquet] [--arrow-system-pool]
 
@@ -17,6 +18,9 @@ then its rows, CPU seconds and peak. ``split-peak`` runs ``split_file`` on one l
 (or on its first ``N`` lines, for each ``N``) in a fresh process each and prints the
 process's peak (``VmHWM``) and CPU seconds: how the split's memory follows the file's
 length (the reorder window of ``REORDER_WINDOW`` records fills, then stays).
+``plan-size`` makes the plan of one bucket of ``N`` vehicles (one file, one
+intersection) and prints its pickled size and what it takes unpickled (``tracemalloc``):
+what a bucket task holds per vehicle of its bucket before it reads a record.
 ``--no-parquet`` counts the rows instead of writing them (what the Parquet writer
 holds), ``--arrow-system-pool`` uses Arrow's system allocator instead of its default
 pool. A Dask worker adds its own runtime (about 50 MB on this machine) to these figures.
@@ -26,6 +30,7 @@ Nothing is asserted: these are figures.
 from __future__ import annotations
 
 import argparse
+import array
 import dataclasses
 import gc
 import itertools
@@ -37,12 +42,14 @@ import shutil
 import tempfile
 import threading
 import time
+import tracemalloc
 from collections.abc import Iterable
 from multiprocessing import Pool
 from pathlib import Path
 
 from glosa_core.analysis import partition as P  # noqa: N812
 from glosa_core.app import AppConfig
+from glosa_core.logs import LogCounts
 from glosa_core.sim.output import Row
 
 _OPTIONS: P.ReplayOptions | None = None
@@ -124,6 +131,38 @@ def _split_peak(path: Path, heads: list[int]) -> None:
             )
 
 
+def _plan_size(vehicles: int) -> None:
+    ids = [f"obu-{i:06d}" for i in range(vehicles)]
+    split = P.FileSplit(
+        index=0,
+        source="f0",
+        counts=LogCounts(),
+        spills=P.FileSpills(index=0, source="f0", map_path="", spat_paths={}, bsm_path=""),
+        bsm_records=0,
+        late_after_window=0,
+        vehicles=dict.fromkeys(ids, ((40.0, 40.001, -83.0, -82.999), 165)),
+        last_keys={v: (1.78e9 + 0.1 * i, 0, i) for i, v in enumerate(ids)},
+        reach_boxes={1: frozenset({(39.0, 41.0, -84.0, -82.0)})},
+        shared_spats=frozenset(),
+        first_spat=None,
+        spat_ids=frozenset(),
+        spat_ages_s=array.array("d"),
+        spat_age_receive_s=array.array("d"),
+    )
+    (plan,) = P.plan_buckets([split], 1, max_vehicles=max(vehicles, 1))
+    blob = pickle.dumps(plan)
+    del plan, split, ids
+    gc.collect()
+    tracemalloc.start()
+    plan = pickle.loads(blob)
+    held, _ = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    print(
+        f"plan of one bucket of {len(plan.vehicles)} vehicles: {len(blob) / 1e6:.2f} MB"
+        f" pickled, {held / 1e6:.2f} MB unpickled, {held / max(vehicles, 1):.0f} B per vehicle"
+    )
+
+
 def _count(rows: Iterable[Row], _path: str) -> int:
     return sum(1 for _ in rows)
 
@@ -185,8 +224,12 @@ def main() -> None:
     k = sub.add_parser("split-peak")
     k.add_argument("file", type=Path)
     k.add_argument("--head", type=int, nargs="+", default=[])
+    z = sub.add_parser("plan-size")
+    z.add_argument("--vehicles", type=int, default=P.MAX_BUCKET_VEHICLES)
     args = parser.parse_args()
-    if args.command == "split":
+    if args.command == "plan-size":
+        _plan_size(args.vehicles)
+    elif args.command == "split":
         _split(args.corpus, args.work)
     elif args.command == "split-peak":
         _split_peak(args.file, args.head)
