@@ -337,6 +337,7 @@ class _Splitter:
         self.shared: set[tuple[int, ...]] = set()
         self.first_spat: tuple[_Key, LogRecord] | None = None
         self.stats = LogReplaySummary()
+        self.ages = array.array("d")  # 8 bytes an age, not a float object and a slot
         self.age_receive = array.array("d")
 
     def add(self, key: _Key, record: LogRecord) -> None:
@@ -384,9 +385,12 @@ class _Splitter:
         self.maps.add((key, record))
 
     def _spat(self, key: _Key, record: LogRecord, message: Spat) -> None:
-        before = len(self.stats.spat_ages_s)
+        noted = self.stats.spat_ages_s  # this SPaT's ages, moved to the arrays at once
         note_spat(self.stats, message, record.receive_unix_s)
-        self.age_receive.extend([record.receive_unix_s] * (len(self.stats.spat_ages_s) - before))
+        if noted:
+            self.ages.extend(noted)
+            self.age_receive.extend([record.receive_unix_s] * len(noted))
+            noted.clear()
         ids = _spat_ids(message, self.options.aliases)
         if not ids:
             return  # held under no intersection: no row reads it
@@ -471,7 +475,7 @@ def split_file(index: int, source: str, options: ReplayOptions) -> FileSplit:
         shared_spats=frozenset(splitter.shared),
         first_spat=splitter.first_spat,
         spat_ids=frozenset(splitter.stats.spat_ids),
-        spat_ages_s=array.array("d", splitter.stats.spat_ages_s),
+        spat_ages_s=splitter.ages,
         spat_age_receive_s=splitter.age_receive,
     )
 
