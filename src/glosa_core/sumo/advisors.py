@@ -41,7 +41,12 @@ from glosa_core.app import AppConfig, AppState, Fix, PreparedMap, ReceivedSpat, 
 from glosa_core.errors import InvalidInputError
 from glosa_core.follow import NOT_OBSERVED, FollowMemory, follow_update, planning_limit_mps
 from glosa_core.glosa import GlosaOptions, SpeedAdvice, glosa_advice
-from glosa_core.profile import SpeedProfile, profile_for_advice, profile_speed_at_time
+from glosa_core.profile import (
+    SpeedProfile,
+    profile_for_advice,
+    profile_speed_at_distance,
+    profile_speed_at_time,
+)
 from glosa_core.signal import SignalColor
 from glosa_core.sumo.spat_adapter import DecodedEvent, SignalTiming
 
@@ -70,6 +75,8 @@ DEFAULT_ARRIVAL_MARGIN_S: Final = 0.0
 _HELD_BACK_GAP_M: Final = 10.0  # within this gap a vehicle is held back at any speed
 _HELD_BACK_SLOWER_MPS: Final = 1.0  # ... unless this much slower than the one ahead
 _HELD_BACK_MARGIN_MPS: Final = 0.5  # planned for the speed ahead plus this, held back
+_PLAN_AGE_STEPS: Final = 1.5  # the plan of the car ahead is used up to this many steps old
+_DETECTOR_SPARE_S: Final = 0.25  # a pass from the detector to the line within max-gap less this
 # Without a band after one was shown (``stop_without_band``): never faster than a stop at
 # the line at this deceleration allows (gentler than the options' comfortable 1.5 m/s^2,
 # so that the loop's rate limit can hold the car on the curve), the line this far ahead,
@@ -143,6 +150,9 @@ class VehicleObservation:
     leader_speed_mps: float | None = None
     """The gap to the vehicle directly ahead (back bumper to front bumper), m, and its
     speed, m/s, as the vehicle's own sensors measure them; ``None``: none in range."""
+    leader_id: str | None = None
+    """Which vehicle that is, as V2V names it (for its planned arrival at the line,
+    :attr:`GlosaCoreAdvisor.plans`); ``None``: not known."""
 
     def __post_init__(self) -> None:
         check_finite("distance_m", self.distance_m)
@@ -403,6 +413,25 @@ class GlosaCoreAdvisor:
         not clear the line on green, is driven no faster than it can stop at the line
         from (:meth:`stop_target`), instead of being handed to SUMO's driver, who may go
         through on yellow. Default ``False``.
+    detector_m : float or None
+        An actuated controller's detector, this far before the line, m: it holds a
+        green while vehicles keep passing the detector, each for ``max_gap_s`` after
+        the pass. On a green whose end is uncertain (``minEndTime < maxEndTime``; the
+        current one or one announced later) a vehicle that reaches the line no later
+        than the detector's distance at the limit after the green's earliest end has
+        passed the detector before that end and so extends the green itself: the
+        vehicle is planned and its stop decided for that later end, never past
+        ``maxEndTime`` (:meth:`extended`), where its plan passes from the detector to
+        the line in ``max_gap_s`` less 0.25 s (:meth:`detector_pass_s`; else the
+        announced end). Default ``None``: the announced earliest end.
+    max_gap_s : float
+        With ``detector_m``: how long the controller holds the green after a pass of
+        its detector, s (SUMO's default ``max-gap``, 3 s).
+    leader_plan : bool
+        With ``detector_m``: such a green also lasts ``max_gap_s`` after the car ahead
+        passes the detector, by the plan it sends over V2V (:attr:`plans`, the
+        observation's ``leader_id``: when it reaches the line, and its pass from the
+        detector). Default ``False``.
 
     Examples
     --------
@@ -432,10 +461,17 @@ class GlosaCoreAdvisor:
     blocked_headway_s: float | None = None
     blocked_cap: bool = False
     stop_without_band: bool = False
+    detector_m: float | None = None
+    max_gap_s: float = 3.0
+    leader_plan: bool = False
     follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
     """Per vehicle: its follow memory and the lower band edge shown at the last step."""
     banded: set[str] = field(default_factory=set)
     """The vehicles shown a band on their current approach (with ``stop_without_band``)."""
+    plans: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    """With ``leader_plan``, per vehicle with a band at its last step: that step's time
+    and when it then planned to reach the line, both simulation time, s, and how long
+    its plan takes from the detector to the line, s (what it sends over V2V)."""
 
     def __post_init__(self) -> None:
         check_positive("range_m", self.range_m)
@@ -455,6 +491,9 @@ class GlosaCoreAdvisor:
             raise InvalidInputError("options", "a GlosaOptions", self.options)
         if self.blocked_headway_s is not None:
             check_positive("blocked_headway_s", self.blocked_headway_s)
+        if self.detector_m is not None:
+            check_positive("detector_m", self.detector_m)
+        check_positive("max_gap_s", self.max_gap_s)
         if not isinstance(self.target, BandTarget):
             raise InvalidInputError("target", "a BandTarget", self.target)
 
@@ -571,21 +610,60 @@ class GlosaCoreAdvisor:
             assert observation.leader_speed_mps is not None
             own = observation.speed_limit_mps if limit is None else limit
             limit = min(own, observation.leader_speed_mps + _HELD_BACK_MARGIN_MPS)
+        # The timing as the vehicle's own pass of the detector extends it (for the
+        # advice with the end margin it takes off again); where its plan then passes
+        # from the detector to the line too slowly to be covered, the announced timing.
+        seen = self.extended(observation)
+        plan = self._plan(self.extended(observation, self.options.arrival_margin_end_s), limit)
+        if (
+            seen is not observation
+            and plan is not None
+            and plan[4] > self.max_gap_s - _DETECTOR_SPARE_S
+        ):
+            seen = observation
+            plan = self._plan(observation, limit)
+        if plan is None:
+            self.plans.pop(vid, None)
+            if self.follow_check and observation.time_s is not None:
+                self.follow[vid] = (memory, None)
+            if self.stop_without_band and vid in self.banded:
+                return self.stop_target(seen, limit)
+            return None
+        if self.stop_without_band:
+            self.banded.add(vid)
+        advice, target, shown_min, arrival_s, pass_s = plan
+        if self.follow_check and observation.time_s is not None:
+            self.follow[vid] = (memory, shown_min)
+        if self.leader_plan and observation.time_s is not None:
+            self.plans[vid] = (observation.time_s, observation.time_s + arrival_s, pass_s)
+        if self.target is BandTarget.CLOSEST_TO_CURRENT:
+            assert advice.min_speed_mps is not None
+            assert advice.max_speed_mps is not None
+            return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
+        return target
+
+    def _plan(
+        self, observation: VehicleObservation, limit: float | None
+    ) -> tuple[SpeedAdvice, float, float, float, float] | None:
+        # The band for the observation and what is driven on it: the advice, the target
+        # speed, the lowest speed shown (for the follow check), the planned arrival at
+        # the line (s from now) and the pass from the detector to the line (s). None
+        # without a band.
         advice = None
         if limit is None or limit >= self.options.min_advisory_speed_mps:
             advice = glosa_core_advice(
                 observation, margin_s=self.margin_s, options=self.options, limit_mps=limit
             )
         if advice is None or advice.min_speed_mps is None or advice.max_speed_mps is None:
-            if self.follow_check and observation.time_s is not None:
-                self.follow[vid] = (memory, None)
-            if self.stop_without_band and vid in self.banded:
-                return self.stop_target(observation, limit)
             return None
-        if self.stop_without_band:
-            self.banded.add(vid)
         shown_min = advice.min_speed_mps
         target = advice.advised_speed_mps
+        assert target is not None  # a band has its advised speed
+        o = self.options
+        arrival_s = arrival_time_s(
+            observation.distance_m, observation.speed_mps, target, o.accel_mps2, o.decel_mps2
+        )
+        profile = None
         if self.target is BandTarget.PROFILE:
             v_lim = _planned_limit(observation, limit)
             timing = observation.timing
@@ -595,22 +673,113 @@ class GlosaCoreAdvisor:
             if cap is ProfileLineSpeed.ADVISED or (
                 cap is ProfileLineSpeed.ADVISED_WITH_QUEUE and queued
             ):
-                assert target is not None  # a band has its advised speed
                 v_lim = min(v_lim, target)
             band_only = cap is ProfileLineSpeed.BAND_WITH_QUEUE and queued
             profile = None if band_only else self._profile(advice, observation, v_lim)
-            if profile is not None:
-                # A profile cruises below the band to cross faster: that is following.
-                shown_min = min(shown_min, profile.cruise_speed_mps)
-                # Never above the limit, even for a car that drives faster (it slows).
-                target = min(
-                    profile_speed_at_time(profile, self.step_s), observation.speed_limit_mps
-                )
-        if self.follow_check and observation.time_s is not None:
-            self.follow[vid] = (memory, shown_min)
-        if self.target is BandTarget.CLOSEST_TO_CURRENT:
-            return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
-        return target
+        pass_s = self.detector_pass_s(observation, profile, target)
+        if profile is not None:
+            arrival_s = profile.arrival_s
+            # A profile cruises below the band to cross faster: that is following.
+            shown_min = min(shown_min, profile.cruise_speed_mps)
+            # Never above the limit, even for a car that drives faster (it slows).
+            target = min(profile_speed_at_time(profile, self.step_s), observation.speed_limit_mps)
+        return advice, target, shown_min, arrival_s, pass_s
+
+    def detector_pass_s(
+        self, obs: VehicleObservation, profile: SpeedProfile | None, speed_mps: float
+    ) -> float:
+        """How long a plan takes from the detector (``detector_m``) to the line at most,
+        s: the detector's distance at the lowest speed it drives there (the profile's,
+        else ``speed_mps`` held, and no faster than now once past the detector); 0
+        without ``detector_m``, infinite where that speed is 0.
+
+        >>> obs = VehicleObservation(vehicle_id="v", distance_m=100.0, speed_mps=13.9,
+        ...     speed_limit_mps=13.9, timing=None)
+        >>> GlosaCoreAdvisor(detector_m=27.8).detector_pass_s(obs, None, 13.9)
+        2.0
+        >>> GlosaCoreAdvisor(detector_m=27.8).detector_pass_s(obs, None, 6.95)
+        4.0
+        """
+        d_det = self.detector_m
+        if d_det is None:
+            return 0.0
+        slowest = speed_mps
+        if profile is not None:
+            at = min(d_det, profile.start_distance_m)
+            slowest = min(profile_speed_at_distance(profile, at), profile.line_speed_mps)
+            if profile.cruise_from_m < d_det:
+                slowest = min(slowest, profile.cruise_speed_mps)
+        if obs.distance_m <= d_det:
+            slowest = min(slowest, obs.speed_mps)
+        return d_det / slowest if slowest > 0.0 else math.inf
+
+    def leader_detected_s(self, obs: VehicleObservation) -> float | None:
+        """When the car ahead (the observation's ``leader_id``) plans to pass the
+        detector, s from now (negative: passed), by the plan it sent at this step or
+        the one before (:attr:`plans`: its arrival at the line less its pass from the
+        detector); ``None`` without ``leader_plan``, the observation's time, the car
+        ahead or a plan of it that recent.
+
+        >>> adv = GlosaCoreAdvisor(detector_m=27.8, leader_plan=True)
+        >>> adv.plans["a"] = (100.0, 112.0, 2.0)  # at 100 s: line at 112 s, 2 s before it
+        >>> obs = VehicleObservation(vehicle_id="b", distance_m=200.0, speed_mps=8.0,
+        ...     speed_limit_mps=13.9, timing=None, time_s=100.5, leader_id="a")
+        >>> adv.leader_detected_s(obs)
+        9.5
+        >>> adv.leader_detected_s(dataclasses.replace(obs, time_s=102.0)) is None  # stale
+        True
+        """
+        now, lead = obs.time_s, obs.leader_id
+        if not self.leader_plan or now is None or lead is None:
+            return None
+        plan = self.plans.get(lead)
+        if plan is None or now - plan[0] > _PLAN_AGE_STEPS * self.step_s:
+            return None
+        return plan[1] - plan[2] - now
+
+    def extended(self, obs: VehicleObservation, margin_s: float = 0.0) -> VehicleObservation:
+        """The observation with every green of uncertain end (``end_min_s < end_max_s``)
+        ending no earlier than the detector's distance at the limit plus ``margin_s``
+        after its earliest end: the announced one, or ``max_gap_s`` after the car ahead
+        passes the detector where it plans to cross in this green
+        (:meth:`leader_detected_s`), whichever is later; never past the latest end
+        (likelyTime no earlier than the new earliest end). The same observation without
+        ``detector_m``, timing or such a green.
+
+        >>> from glosa_core.signal import MovementPhaseState as S, signal_color
+        >>> g = DecodedEvent(state=S.PROTECTED_MOVEMENT_ALLOWED, color=SignalColor.GREEN,
+        ...                  end_min_s=3.0, end_max_s=40.0, end_likely_s=3.0)
+        >>> obs = VehicleObservation(vehicle_id="v", distance_m=100.0, speed_mps=13.9,
+        ...     speed_limit_mps=13.9, timing=SignalTiming(signal_group=1, events=(g,)))
+        >>> GlosaCoreAdvisor(detector_m=27.8).extended(obs, 2.0).timing.events[0].end_min_s
+        7.0
+        >>> GlosaCoreAdvisor().extended(obs) is obs
+        True
+        """
+        d_det, timing = self.detector_m, obs.timing
+        if d_det is None or timing is None:
+            return obs
+        after = d_det / obs.speed_limit_mps + margin_s
+        detected = self.leader_detected_s(obs)
+        events: list[DecodedEvent] = []
+        changed = False
+        start = 0.0  # when the event starts, s from now
+        for ev in timing.events:
+            lo, hi = ev.end_min_s, ev.end_max_s
+            if ev.color is SignalColor.GREEN and lo is not None and hi is not None and hi > lo:
+                base = lo
+                if detected is not None and start <= detected <= hi:
+                    base = max(base, detected + self.max_gap_s)  # the car ahead passes
+                end = min(base + after, hi)
+                likely = None if ev.end_likely_s is None else max(ev.end_likely_s, end)
+                ev = dataclasses.replace(ev, end_min_s=end, end_likely_s=likely)
+                changed = True
+            events.append(ev)
+            if lo is not None:
+                start = lo
+        if not changed:
+            return obs
+        return dataclasses.replace(obs, timing=dataclasses.replace(timing, events=tuple(events)))
 
     def new_approach(self, vehicle_id: str) -> None:
         """The vehicle has reached the next intersection's approach (a corridor): its
@@ -623,6 +792,7 @@ class GlosaCoreAdvisor:
         """
         self.follow.pop(vehicle_id, None)
         self.banded.discard(vehicle_id)
+        self.plans.pop(vehicle_id, None)
 
 
 @final

@@ -103,6 +103,7 @@ __all__ = [
     "HALT_SPEED_MPS",
     "PROFILE_BLOCKED_HEADWAY_S",
     "PROFILE_DECELS_MPS2",
+    "PROFILE_DETECTOR_M",
     "PROFILE_LINE_SPEED",
     "PROFILE_MIN_SPEED_MPS",
     "SPEEDING_TOLERANCE_MPS",
@@ -135,6 +136,11 @@ PROFILE_LINE_SPEED: Final = ProfileLineSpeed.ADVISED_WITH_QUEUE
 # (chosen from the loop: docs/sumo.md, "Queues and slow drivers").
 PROFILE_MIN_SPEED_MPS: Final = 3.0
 PROFILE_BLOCKED_HEADWAY_S: Final = 3.0
+# On an actuated green the profile's vehicle counts on its own pass of the controller's
+# detector, and on the car ahead's by that car's plan over V2V, holding the green for
+# SUMO's default max-gap (3 s); SUMO puts the detector its default detector-gap (2 s) at
+# the lane's limit (13.89 m/s) before the line (docs/sumo.md).
+PROFILE_DETECTOR_M: Final = 27.8
 
 
 @enum.unique
@@ -271,6 +277,8 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
             blocked_headway_s=PROFILE_BLOCKED_HEADWAY_S,
             blocked_cap=True,
             stop_without_band=True,
+            detector_m=PROFILE_DETECTOR_M,
+            leader_plan=True,
             target=BandTarget.PROFILE,
             name=Mode.GLOSA_CORE_PROFILE.value,
             step_s=config.step_length_s,
@@ -588,6 +596,7 @@ def run_mode(
                             time_s=now,
                             leader_gap_m=gap_m,
                             leader_speed_mps=lead_mps,
+                            leader_id=str(found[0]) if found and found[0] else None,
                         )
                         target = adv.advise(obs)
                 if target is not None and target > limit_mps + SPEEDING_TOLERANCE_MPS:
