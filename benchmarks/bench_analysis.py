@@ -34,7 +34,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from glosa_core.analysis.cli import BUCKETS_PER_WORKER, analyze
+from glosa_core.analysis.cli import BUCKETS_PER_WORKER, analyze, local_cluster
 from glosa_core.analysis.corpus import CorpusParams, write_corpus
 from glosa_core.app import AppConfig
 from glosa_core.logs import LogReader
@@ -110,7 +110,7 @@ def main() -> None:
     parser.add_argument("--no-compare", action="store_true", help="skip the table comparison")
     args = parser.parse_args()
 
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     params = CorpusParams(
         vehicles=args.vehicles,
@@ -150,9 +150,7 @@ def main() -> None:
     first_table = None
     for n in [int(w) for w in args.workers.split(",")]:
         with (
-            LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0"
-            ) as cluster,
+            local_cluster(n) as cluster,  # analyze's own: Dask's profiler off
             Client(cluster) as client,
         ):
             client.wait_for_workers(n)

@@ -8,6 +8,7 @@ Usage::
     python benchmarks/bench_bucket_memory.py plan-size [--vehicles N]
     python benchmarks/bench_bucket_memory.py bucket WORK [--buckets 2] [--index 0]
                                                  [--no-parquet] [--arrow-system-pool]
+                                                 [--thread]
 
 ``CORPUS`` is a folder written by ``glosa-core analyze-corpus``. ``split`` runs
 ``split_file`` on every file (two processes) and keeps the splits in ``WORK``;
@@ -21,6 +22,7 @@ length (the reorder window of ``REORDER_WINDOW`` records fills, then stays).
 ``plan-size`` makes the plan of one bucket of ``N`` vehicles (one file, one
 intersection) and prints its pickled size and what it takes unpickled (``tracemalloc``):
 what a bucket task holds per vehicle of its bucket before it reads a record.
+``--thread`` runs the bucket in a thread of a pool, as a Dask worker runs its tasks.
 ``--no-parquet`` counts the rows instead of writing them (what the Parquet writer
 holds), ``--arrow-system-pool`` uses Arrow's system allocator instead of its default
 pool. A Dask worker adds its own runtime (about 50 MB on this machine) to these figures.
@@ -31,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import array
+import concurrent.futures
 import dataclasses
 import gc
 import itertools
@@ -167,7 +170,9 @@ def _count(rows: Iterable[Row], _path: str) -> int:
     return sum(1 for _ in rows)
 
 
-def _bucket(work: Path, buckets: int, index: int, parquet: bool, system_pool: bool) -> None:
+def _bucket(
+    work: Path, buckets: int, index: int, parquet: bool, system_pool: bool, in_thread: bool
+) -> None:
     if system_pool:
         import pyarrow as pa
 
@@ -194,7 +199,11 @@ def _bucket(work: Path, buckets: int, index: int, parquet: bool, system_pool: bo
     watcher = threading.Thread(target=sample, daemon=True)
     watcher.start()
     cpu = time.process_time()
-    result = P.replay_bucket(plan, spills, options)
+    if in_thread:  # as a Dask worker runs a task: in a thread of its pool
+        with concurrent.futures.ThreadPoolExecutor(1) as pool:
+            result = pool.submit(P.replay_bucket, plan, spills, options).result()
+    else:
+        result = P.replay_bucket(plan, spills, options)
     cpu = time.process_time() - cpu
     done.set()
     watcher.join()
@@ -221,6 +230,7 @@ def main() -> None:
     b.add_argument("--index", type=int, default=0)
     b.add_argument("--no-parquet", action="store_true")
     b.add_argument("--arrow-system-pool", action="store_true")
+    b.add_argument("--thread", action="store_true", help="replay in a thread, as Dask does")
     k = sub.add_parser("split-peak")
     k.add_argument("file", type=Path)
     k.add_argument("--head", type=int, nargs="+", default=[])
@@ -234,7 +244,14 @@ def main() -> None:
     elif args.command == "split-peak":
         _split_peak(args.file, args.head)
     else:
-        _bucket(args.work, args.buckets, args.index, not args.no_parquet, args.arrow_system_pool)
+        _bucket(
+            args.work,
+            args.buckets,
+            args.index,
+            not args.no_parquet,
+            args.arrow_system_pool,
+            args.thread,
+        )
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
 distributed = pytest.importorskip("distributed")
 
-from glosa_core.analysis.cli import AnalysisResult, analyze  # noqa: E402
+from glosa_core.analysis.cli import AnalysisResult, analyze, local_cluster  # noqa: E402
 from glosa_core.analysis.corpus import CorpusParams, CorpusWritten, write_corpus  # noqa: E402
 from glosa_core.app import AppConfig  # noqa: E402
 from glosa_core.cli import main  # noqa: E402
@@ -169,6 +169,23 @@ def test_cli_on_a_worker_process_writes_identical_fixes_and_summary(
     err = capsys.readouterr().err
     assert "summary: fixes:" in err
     assert "[#" not in err  # no progress bar: stderr is not a terminal
+
+
+def _profiler_enabled() -> bool:
+    import dask
+
+    return bool(dask.config.get("distributed.worker.profile.enabled"))
+
+
+def test_analyze_own_cluster_runs_its_workers_without_dasks_profiler() -> None:
+    """``local_cluster`` (what ``analyze --workers N`` starts): its worker process runs
+    with Dask's profiler off, whose history grew a worker's memory with its run time;
+    the caller's own setting is back after it."""
+    before = _profiler_enabled()
+    with local_cluster(1) as cluster, distributed.Client(cluster) as client:
+        enabled = client.run(_profiler_enabled)
+        assert list(enabled.values()) == [False]
+    assert _profiler_enabled() == before
 
 
 def test_summary_json_and_csv_name_every_approach(cli_serial: Path) -> None:

@@ -24,7 +24,7 @@ import json
 import os
 import shutil
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Final, TextIO, final
@@ -48,7 +48,7 @@ from glosa_core.errors import GlosaError
 from glosa_core.replay_log import LogReplayInputError, LogReplaySummary, parse_alias
 
 if TYPE_CHECKING:
-    from distributed import Client
+    from distributed import Client, LocalCluster
 
 __all__ = [
     "BUCKETS_PER_WORKER",
@@ -56,6 +56,7 @@ __all__ = [
     "add_analyze_parser",
     "analyze",
     "analyze_main",
+    "local_cluster",
 ]
 
 BUCKETS_PER_WORKER: Final = 1  # vehicle buckets per worker (each replays every MAP)
@@ -184,6 +185,10 @@ def _on_dask(
     ]
     wait(split_futures)
     splits: list[FileSplit] = client.gather(split_futures)  # type: ignore[no-untyped-call]
+    # The workers need not keep the splits (every vehicle's extent, every SPaT age) while
+    # they replay the buckets: released here, not when this function returns.
+    client.cancel(split_futures)  # type: ignore[no-untyped-call]
+    del split_futures
     plans = plan_buckets(splits, options.buckets, max_vehicles=max_bucket_vehicles)
     spills = [s.spills for s in splits]
     bucket_futures = [
@@ -351,18 +356,39 @@ def _start(args: argparse.Namespace, stack: contextlib.ExitStack) -> tuple[Clien
     """The Dask client the arguments ask for (closed by ``stack``) and its worker count."""
     if args.workers == 0:
         return None, 1
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if args.scheduler:
         client = stack.enter_context(Client(args.scheduler))  # type: ignore[no-untyped-call]
         return client, max(len(client.nthreads()), 1)
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
-    cluster = stack.enter_context(
+    cluster = stack.enter_context(local_cluster(workers))
+    return stack.enter_context(Client(cluster)), workers  # type: ignore[no-untyped-call]
+
+
+@contextlib.contextmanager
+def local_cluster(workers: int) -> Iterator[LocalCluster]:
+    """A LocalCluster of ``workers`` single-threaded worker processes for the analysis,
+    with Dask's worker profiler off (``distributed.worker.profile.enabled``).
+
+    The profiler samples the running task's stack every 10 ms and keeps one profile a
+    second for the last ``distributed.admin.low-level-log-length`` seconds (1000): a
+    worker's memory then grows with how long it has been running, about 5 MB a split
+    task of an RSU file on this machine, until that history is full
+    (``docs/analysis.md``, fifth round). The analysis never reads it; without it a
+    worker's memory is its tasks'. A cluster of one's own (``--scheduler``) keeps its
+    own setting.
+    """
+    import dask
+    from distributed import LocalCluster
+
+    with (
+        dask.config.set({"distributed.worker.profile.enabled": False}),
         LocalCluster(  # type: ignore[no-untyped-call]
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
-        )
-    )
-    return stack.enter_context(Client(cluster)), workers  # type: ignore[no-untyped-call]
+        ) as cluster,
+    ):
+        yield cluster
 
 
 def analyze_main(argv: Sequence[str] | None = None) -> int:
