@@ -185,8 +185,8 @@ def test_plan_puts_every_vehicle_in_one_bucket_of_at_most_max_vehicles(
 ) -> None:
     """Property of ``plan_buckets``' cap: every vehicle is in exactly one bucket, no bucket
     holds more than ``max_vehicles``, there are at least ``buckets`` buckets and at least
-    as many as the vehicles need; with a cap no bucket reaches, the plan is the uncapped
-    one (same vehicles and SPaTs per bucket)."""
+    the smallest multiple of it the vehicles need; with a cap no bucket reaches, the plan
+    is the uncapped one (same vehicles and SPaTs per bucket)."""
     boxes = {
         1: frozenset({(0.0, 3.0, 0.0, 3.0)}),
         2: frozenset({(4.0, 7.0, 4.0, 7.0)}),
@@ -197,6 +197,8 @@ def test_plan_puts_every_vehicle_in_one_bucket_of_at_most_max_vehicles(
     plans = plan_buckets([split], buckets, max_vehicles=max_vehicles)
     assert [p.bucket for p in plans] == list(range(len(plans)))
     assert len(plans) >= max(buckets, -(-len(vehicles) // max_vehicles))
+    runs = buckets * max(1, -(-len(vehicles) // (buckets * max_vehicles)))  # a multiple
+    assert len(plans) >= runs
     assert all(len(p.vehicles) <= max_vehicles for p in plans)
     members = [v for p in plans for v in p.vehicles]
     assert sorted(members) == sorted(vehicles)

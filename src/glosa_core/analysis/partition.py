@@ -531,8 +531,9 @@ def plan_buckets(
     intersections (and of any intersection that shares a SPaT message with them).
 
     No bucket has more than ``max_vehicles`` vehicles: where ``buckets`` runs would hold
-    more on average, there are as many runs as that takes, and a run still above it is
-    cut into consecutive runs of at most ``max_vehicles``. A bucket's plan and its
+    more on average, there are the smallest multiple of ``buckets`` runs that does not
+    (so that the workers the number was chosen for stay evenly loaded), and a run still
+    above it is cut into consecutive runs of at most ``max_vehicles``. A bucket's plan and its
     counters hold a few hundred bytes per vehicle of the bucket, so this bounds a
     task's memory whatever the number of vehicles in the logs. So there can be more
     buckets than asked for, never fewer. Deterministic: the same splits give the same
@@ -560,7 +561,9 @@ def plan_buckets(
     near = {v: _near(box, frozen) for v, (box, _n) in extents.items()}
     order = sorted(extents, key=lambda v: (near[v], v))
     total = sum(n for _box, n in extents.values())
-    buckets = max(buckets, -(-len(order) // max_vehicles))
+    # Too many vehicles for the buckets asked for: a multiple of that number (the workers
+    # it was chosen for stay evenly loaded), enough for the cap on average.
+    buckets *= -(-len(order) // (buckets * max_vehicles)) or 1
     chosen: list[list[str]] = [[] for _ in range(buckets)]
     seen = 0
     for i, v in enumerate(order):
