@@ -79,6 +79,7 @@ from glosa_core.spat import MovementState, Spat
 
 __all__ = [
     "MAX_BUCKET_VEHICLES",
+    "SHARED_MAPS_KEPT",
     "SPAT_GROUPS",
     "SPILL_BATCH_RECORDS",
     "BucketPlan",
