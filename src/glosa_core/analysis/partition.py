@@ -96,6 +96,7 @@ __all__ = [
 SPILL_BATCH_RECORDS: Final = 500  # records pickled together (a merge holds one per spill)
 SPAT_GROUPS: Final = 64  # SPaT spills per file: intersection id mod SPAT_GROUPS
 MAX_BUCKET_VEHICLES: Final = 20_000  # vehicles per bucket at most (plan_buckets)
+SHARED_MAPS_KEPT: Final = 8  # distinct recent MAP messages a split reuses (_shared_maps)
 
 _Key = tuple[float, int, int]
 _SortKey = tuple[float, ...]  # a _Key, or a _Key and 1 (VehicleDone right after it)
@@ -411,9 +412,6 @@ class _Splitter:
         self.bsms.close()
         for s in self.spats.values():
             s.close()
-
-
-SHARED_MAPS_KEPT: Final = 8  # distinct recent MAP messages a split reuses
 
 
 def _shared_maps(records: Iterable[LogRecord]) -> Iterator[LogRecord]:
