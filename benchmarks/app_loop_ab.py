@@ -31,7 +31,7 @@ from pathlib import Path
 
 from glosa_core.app import AppConfig
 from glosa_core.glosa import GlosaOptions
-from glosa_core.sumo.advisors import ApplicationLayerAdvisor
+from glosa_core.sumo.app_advisor import ApplicationLayerAdvisor
 from glosa_core.sumo.metrics import RunMetrics
 from glosa_core.sumo.run import Mode, RunConfig, run_mode
 from glosa_core.sumo.scenario import SCENARIOS, write_scenario

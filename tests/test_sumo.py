@@ -639,7 +639,7 @@ def test_application_layer_in_the_loop(short_files: ScenarioFiles) -> None:
     """The whole OBU layer (glosa_core.app.evaluate on lat/lon fixes, the MAP and the
     SPaT) runs in the loop: it matches the lane, trusts the timing, and its advice never
     makes a car run a red or exceed the limit, nor stop more often than without advice."""
-    from glosa_core.sumo.advisors import ApplicationLayerAdvisor
+    from glosa_core.sumo.app_advisor import ApplicationLayerAdvisor
     from glosa_core.sumo.run import Mode, RunConfig, advisor_for, run_mode
 
     cfg = RunConfig()

@@ -27,7 +27,6 @@ See ``docs/sumo.md`` for the scenario, the modes, the metric definitions and res
 
 from glosa_core.sumo.advisors import (
     Advisor,
-    ApplicationLayerAdvisor,
     BandTarget,
     GlosaCoreAdvisor,
     NoAdvice,
@@ -36,6 +35,7 @@ from glosa_core.sumo.advisors import (
     VehicleObservation,
     glosa_core_advice,
 )
+from glosa_core.sumo.app_advisor import ApplicationLayerAdvisor
 from glosa_core.sumo.cli import sumo_eval_main
 from glosa_core.sumo.metrics import RunMetrics, VehicleResult
 from glosa_core.sumo.run import (

@@ -75,7 +75,6 @@ from glosa_core.sumo.advisors import (
     DEFAULT_ARRIVAL_MARGIN_S,
     DEFAULT_RANGE_M,
     Advisor,
-    ApplicationLayerAdvisor,
     BandTarget,
     GlosaCoreAdvisor,
     NoAdvice,
@@ -84,6 +83,7 @@ from glosa_core.sumo.advisors import (
     SpeedLimitAdvisor,
     VehicleObservation,
 )
+from glosa_core.sumo.app_advisor import ApplicationLayerAdvisor
 from glosa_core.sumo.fuel import drive_fuel_g
 from glosa_core.sumo.geometry import distance_to_stop_line_m
 from glosa_core.sumo.metrics import RunMetrics, VehicleResult, summarize
