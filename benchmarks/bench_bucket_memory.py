@@ -6,6 +6,8 @@ Usage::
     python benchmarks/bench_bucket_memory.py split CORPUS WORK         # once per corpus
     python benchmarks/bench_bucket_memory.py split-peak FILE [--head N [N ...]]
     python benchmarks/bench_bucket_memory.py plan-size [--vehicles N]
+    python benchmarks/bench_bucket_memory.py splits-in-a-row CORPUS [--files K] [--prefix rsu]
+                                                 [--dask] [--profiler]
     python benchmarks/bench_bucket_memory.py bucket WORK [--buckets 2] [--index 0]
                                                  [--no-parquet] [--arrow-system-pool]
                                                  [--thread]
@@ -22,6 +24,11 @@ length (the reorder window of ``REORDER_WINDOW`` records fills, then stays).
 ``plan-size`` makes the plan of one bucket of ``N`` vehicles (one file, one
 intersection) and prints its pickled size and what it takes unpickled (``tracemalloc``):
 what a bucket task holds per vehicle of its bucket before it reads a record.
+``splits-in-a-row`` runs the split tasks of the corpus's first ``K`` files named
+``PREFIX*`` one after the other and prints the process's ``VmRSS`` and ``VmHWM`` after
+each (the result dropped): in this process, or with ``--dask`` as tasks of a one-worker
+LocalCluster with Dask's profiler off (as in ``analyze``'s own cluster), or on with
+``--profiler`` (what grew a worker with its run time).
 ``--thread`` runs the bucket in a thread of a pool, as a Dask worker runs its tasks.
 ``--no-parquet`` counts the rows instead of writing them (what the Parquet writer
 holds), ``--arrow-system-pool`` uses Arrow's system allocator instead of its default
@@ -166,6 +173,44 @@ def _plan_size(vehicles: int) -> None:
     )
 
 
+def _status_after_gc() -> tuple[int, int]:
+    gc.collect()
+    return _status_mb()
+
+
+def _splits_in_a_row(corpus: Path, files: int, prefix: str, dask: bool, profiler: bool) -> None:
+    names = json.loads((corpus / "manifest.json").read_text())["files"]
+    paths = [str(corpus / f) for f in names if f.startswith(prefix)][:files]
+    with tempfile.TemporaryDirectory() as work:
+        options = P.ReplayOptions(work_dir=work, fixes_dir=work, buckets=1, config=AppConfig())
+        if not dask:
+            print(f"in this process: VmRSS, VmHWM at the start {_status_after_gc()} MB")
+            for i, path in enumerate(paths):
+                P.split_file(i, path, options)  # the result dropped
+                rss, hwm = _status_after_gc()
+                print(f"after {Path(path).name}: VmRSS {rss} MB, VmHWM {hwm} MB", flush=True)
+            return
+        import dask as dask_config
+        from distributed import Client, LocalCluster
+
+        settings = {"distributed.worker.profile.enabled": profiler}
+        with (
+            dask_config.config.set(settings),
+            LocalCluster(n_workers=1, threads_per_worker=1, processes=True) as cluster,
+            Client(cluster) as client,
+        ):
+            (idle,) = client.run(_status_after_gc).values()
+            print(f"one Dask worker, profiler {'on' if profiler else 'off'}: idle {idle} MB")
+            for i, path in enumerate(paths):
+                future = client.submit(P.split_file, i, path, options, pure=False)
+                future.result()
+                client.cancel(future)
+                del future
+                time.sleep(1.0)  # the worker forgets the result
+                ((rss, hwm),) = client.run(_status_after_gc).values()
+                print(f"after {Path(path).name}: VmRSS {rss} MB, VmHWM {hwm} MB", flush=True)
+
+
 def _count(rows: Iterable[Row], _path: str) -> int:
     return sum(1 for _ in rows)
 
@@ -236,8 +281,16 @@ def main() -> None:
     k.add_argument("--head", type=int, nargs="+", default=[])
     z = sub.add_parser("plan-size")
     z.add_argument("--vehicles", type=int, default=P.MAX_BUCKET_VEHICLES)
+    r = sub.add_parser("splits-in-a-row")
+    r.add_argument("corpus", type=Path)
+    r.add_argument("--files", type=int, default=3)
+    r.add_argument("--prefix", default="rsu")
+    r.add_argument("--dask", action="store_true")
+    r.add_argument("--profiler", action="store_true", help="with --dask: Dask's profiler on")
     args = parser.parse_args()
-    if args.command == "plan-size":
+    if args.command == "splits-in-a-row":
+        _splits_in_a_row(args.corpus, args.files, args.prefix, args.dask, args.profiler)
+    elif args.command == "plan-size":
         _plan_size(args.vehicles)
     elif args.command == "split":
         _split(args.corpus, args.work)
