@@ -27,8 +27,8 @@ what a bucket task holds per vehicle of its bucket before it reads a record.
 ``splits-in-a-row`` runs the split tasks of the corpus's first ``K`` files named
 ``PREFIX*`` one after the other and prints the process's ``VmRSS`` and ``VmHWM`` after
 each (the result dropped): in this process, or with ``--dask`` as tasks of a one-worker
-LocalCluster with Dask's profiler off (as in ``analyze``'s own cluster), or on with
-``--profiler`` (what grew a worker with its run time).
+LocalCluster (``analyze``'s own, :func:`~glosa_core.analysis.cli.local_cluster`, Dask's
+profiler off), or with ``--profiler`` on (what grew a worker with its run time).
 ``--thread`` runs the bucket in a thread of a pool, as a Dask worker runs its tasks.
 ``--no-parquet`` counts the rows instead of writing them (what the Parquet writer
 holds), ``--arrow-system-pool`` uses Arrow's system allocator instead of its default
@@ -58,6 +58,7 @@ from multiprocessing import Pool
 from pathlib import Path
 
 from glosa_core.analysis import partition as P  # noqa: N812
+from glosa_core.analysis.cli import local_cluster
 from glosa_core.app import AppConfig
 from glosa_core.logs import LogCounts
 from glosa_core.sim.output import Row
@@ -190,15 +191,9 @@ def _splits_in_a_row(corpus: Path, files: int, prefix: str, dask: bool, profiler
                 rss, hwm = _status_after_gc()
                 print(f"after {Path(path).name}: VmRSS {rss} MB, VmHWM {hwm} MB", flush=True)
             return
-        import dask as dask_config
-        from distributed import Client, LocalCluster
+        from distributed import Client
 
-        settings = {"distributed.worker.profile.enabled": profiler}
-        with (
-            dask_config.config.set(settings),
-            LocalCluster(n_workers=1, threads_per_worker=1, processes=True) as cluster,
-            Client(cluster) as client,
-        ):
+        with local_cluster(1, profiler=profiler) as cluster, Client(cluster) as client:
             (idle,) = client.run(_status_after_gc).values()
             print(f"one Dask worker, profiler {'on' if profiler else 'off'}: idle {idle} MB")
             for i, path in enumerate(paths):

@@ -182,10 +182,11 @@ def test_analyze_own_cluster_runs_its_workers_without_dasks_profiler() -> None:
     with Dask's profiler off, whose history grew a worker's memory with its run time;
     the caller's own setting is back after it."""
     before = _profiler_enabled()
-    with local_cluster(1) as cluster, distributed.Client(cluster) as client:
-        enabled = client.run(_profiler_enabled)
-        assert list(enabled.values()) == [False]
-    assert _profiler_enabled() == before
+    for profiler in (False, True):  # on only where asked (the benchmark's comparison)
+        with local_cluster(1, profiler=profiler) as cluster, distributed.Client(cluster) as c:
+            enabled = c.run(_profiler_enabled)
+            assert list(enabled.values()) == [profiler]
+        assert _profiler_enabled() == before
 
 
 def test_summary_json_and_csv_name_every_approach(cli_serial: Path) -> None:

@@ -367,9 +367,10 @@ def _start(args: argparse.Namespace, stack: contextlib.ExitStack) -> tuple[Clien
 
 
 @contextlib.contextmanager
-def local_cluster(workers: int) -> Iterator[LocalCluster]:
+def local_cluster(workers: int, *, profiler: bool = False) -> Iterator[LocalCluster]:
     """A LocalCluster of ``workers`` single-threaded worker processes for the analysis,
-    with Dask's worker profiler off (``distributed.worker.profile.enabled``).
+    with Dask's worker profiler off (``distributed.worker.profile.enabled``; ``profiler``
+    turns it on, for the benchmark that measures what it costs).
 
     The profiler samples the running task's stack every 10 ms and keeps one profile a
     second for the last ``distributed.admin.low-level-log-length`` seconds (1000): a
@@ -383,7 +384,7 @@ def local_cluster(workers: int) -> Iterator[LocalCluster]:
     from distributed import LocalCluster
 
     with (
-        dask.config.set({"distributed.worker.profile.enabled": False}),
+        dask.config.set({"distributed.worker.profile.enabled": profiler}),
         LocalCluster(  # type: ignore[no-untyped-call]
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
         ) as cluster,
