@@ -31,6 +31,7 @@ COMPILED_MODULES = (
     "_app_model",
     "_app_trust",
     "_check",
+    "_glosa_model",
     "_kinematics",
     "_map_index",
     "_match",

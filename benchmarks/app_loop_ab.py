@@ -34,7 +34,8 @@ from glosa_core.glosa import GlosaOptions
 from glosa_core.sumo.app_advisor import ApplicationLayerAdvisor
 from glosa_core.sumo.metrics import RunMetrics
 from glosa_core.sumo.run import Mode, RunConfig, run_mode
-from glosa_core.sumo.scenario import SCENARIOS, write_scenario
+from glosa_core.sumo.scenario import SCENARIOS
+from glosa_core.sumo.scenario_files import write_scenario
 
 
 def _variants() -> dict[str, AppConfig]:

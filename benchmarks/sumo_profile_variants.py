@@ -23,7 +23,7 @@ from glosa_core.sumo.advisors import Advisor, BandTarget, GlosaCoreAdvisor, Prof
 from glosa_core.sumo.cli import _scenarios
 from glosa_core.sumo.metrics import RunMetrics
 from glosa_core.sumo.run import Mode, RunConfig, run_mode
-from glosa_core.sumo.scenario import write_scenario
+from glosa_core.sumo.scenario_files import write_scenario
 
 _L, _Q = ProfileLineSpeed.LIMIT, ProfileLineSpeed.ADVISED_WITH_QUEUE
 

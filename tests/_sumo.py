@@ -12,7 +12,7 @@ def _have_sumo(*tools: str) -> bool:
     try:
         import libsumo  # noqa: F401
 
-        from glosa_core.sumo.scenario import netconvert_binary, sumo_binary
+        from glosa_core.sumo.scenario_files import netconvert_binary, sumo_binary
 
         netconvert_binary()
         for tool in tools:

@@ -39,14 +39,12 @@ from glosa_core.sumo.scenario import (
     APPROACH_LANE,
     MIN_HEADWAY_S,
     PlanKind,
-    ScenarioFiles,
     SignalPlan,
     actuated_scenario,
     demand,
     fixed_time_scenario,
-    program_xml,
-    write_scenario,
 )
+from glosa_core.sumo.scenario_files import ScenarioFiles, program_xml, write_scenario
 from glosa_core.sumo.spat_adapter import (
     DecodedEvent,
     ProgramPhase,

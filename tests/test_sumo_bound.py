@@ -260,7 +260,8 @@ def test_fuel_table_reproduces_sumo_on_a_driving_cycle(tmp_path: Path) -> None:
     import libsumo
 
     from glosa_core.sumo.fuel import fuel_table
-    from glosa_core.sumo.scenario import PlanKind, SignalPlan, write_scenario
+    from glosa_core.sumo.scenario import PlanKind, SignalPlan
+    from glosa_core.sumo.scenario_files import write_scenario
     from glosa_core.sumo.sweep import single_car_scenario
 
     scenario = single_car_scenario(SignalPlan(kind=PlanKind.FIXED), 0.0, name="cycle")

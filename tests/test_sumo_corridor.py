@@ -31,15 +31,13 @@ from glosa_core.sumo.scenario import (
     TLS_ID,
     PlanKind,
     Scenario,
-    ScenarioFiles,
     SignalPlan,
     corridor_scenario,
     demand,
     fixed_time_scenario,
-    program_xml,
     signal_sites,
-    write_scenario,
 )
+from glosa_core.sumo.scenario_files import ScenarioFiles, program_xml, write_scenario
 from glosa_core.sumo.spat_adapter import SignalTiming
 from tests._sumo import HAVE_SUMO, needs_sumo
 

@@ -119,7 +119,8 @@ def test_in_the_loop_the_recorded_drive_reproduces_sumos_fuel_and_never_costs_le
     those SUMO used); and the model without the drop is never below SUMO's (its rate is
     at least SUMO's at every speed and acceleration). Without the switch: no figures."""
     from glosa_core.sumo.run import Mode, RunConfig, run_mode
-    from glosa_core.sumo.scenario import fixed_time_scenario, write_scenario
+    from glosa_core.sumo.scenario import fixed_time_scenario
+    from glosa_core.sumo.scenario_files import write_scenario
 
     files = write_scenario(
         fixed_time_scenario(main_vehicles=SHORT_VEHICLES, cross_vehicles=4),

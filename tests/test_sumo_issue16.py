@@ -151,7 +151,8 @@ def test_in_the_loop_drivers_who_do_not_follow_are_replanned_and_never_cross_on_
     tmp_path: Path,
 ) -> None:
     from glosa_core.sumo.run import Mode, run_mode
-    from glosa_core.sumo.scenario import slow_driver_scenario, write_scenario
+    from glosa_core.sumo.scenario import slow_driver_scenario
+    from glosa_core.sumo.scenario_files import write_scenario
 
     scenario = dataclasses.replace(
         slow_driver_scenario(main_vehicles=12, cross_vehicles=4), slow_driver_every=2

@@ -9,9 +9,9 @@ from typing import final
 import numpy as np
 import numpy.typing as npt
 
+from glosa_core._glosa_model import _DEFAULT_OPTIONS, GlosaOptions, _check_options
 from glosa_core._kinematics import check_array
 from glosa_core.errors import InvalidInputError
-from glosa_core.glosa import _DEFAULT_OPTIONS, GlosaOptions, _check_options
 
 __all__ = ["SpeedBandArrays", "glosa_band_array"]
 

@@ -38,9 +38,10 @@ from dataclasses import dataclass
 from typing import Final, final
 
 from glosa_core._check import check_finite, check_nonnegative, check_positive
+from glosa_core._glosa_model import _check_options
 from glosa_core._kinematics import arrival_time_s, target_speed_for_arrival_mps
 from glosa_core.errors import InvalidInputError
-from glosa_core.glosa import GlosaOptions, SpeedAdvice, _check_options
+from glosa_core.glosa import GlosaOptions, SpeedAdvice
 
 __all__ = [
     "PROFILE_DISTANCE_TOLERANCE_M",

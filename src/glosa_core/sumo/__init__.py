@@ -48,12 +48,11 @@ from glosa_core.sumo.run import (
 from glosa_core.sumo.scenario import (
     PlanKind,
     Scenario,
-    ScenarioFiles,
     SignalPlan,
     actuated_scenario,
     fixed_time_scenario,
-    write_scenario,
 )
+from glosa_core.sumo.scenario_files import ScenarioFiles, write_scenario
 
 __all__ = [
     "Advisor",

@@ -32,7 +32,8 @@ from glosa_core.sumo.report import (
     target_rows,
 )
 from glosa_core.sumo.run import Mode, RunConfig, run_mode
-from glosa_core.sumo.scenario import SCENARIOS, Scenario, demand, write_scenario
+from glosa_core.sumo.scenario import SCENARIOS, Scenario, demand
+from glosa_core.sumo.scenario_files import write_scenario
 
 __all__ = ["Row", "format_table", "mean_rows", "sumo_eval_main"]
 

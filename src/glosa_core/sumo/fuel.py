@@ -39,7 +39,8 @@ import numpy.typing as npt
 
 from glosa_core._check import check_int, check_positive, check_range
 from glosa_core.errors import InvalidInputError
-from glosa_core.sumo.scenario import EMISSION_CLASS, sumo_binary
+from glosa_core.sumo.scenario import EMISSION_CLASS
+from glosa_core.sumo.scenario_files import sumo_binary
 
 __all__ = [
     "FUEL_MODELS",
@@ -71,7 +72,7 @@ def sumo_fuel_rates(
     """SUMO's fuel rate (mg/s) at each (speed, acceleration) pair, flat road.
 
     Runs SUMO's ``emissionsDrivingCycle`` (found like ``netconvert``,
-    :func:`~glosa_core.sumo.scenario.sumo_binary`) on the pairs as a driving cycle whose
+    :func:`~glosa_core.sumo.scenario_files.sumo_binary`) on the pairs as a driving cycle whose
     acceleration column is given, not computed.
 
     Parameters

@@ -87,7 +87,8 @@ from glosa_core.sumo.app_advisor import ApplicationLayerAdvisor
 from glosa_core.sumo.fuel import drive_fuel_g
 from glosa_core.sumo.geometry import distance_to_stop_line_m
 from glosa_core.sumo.metrics import RunMetrics, VehicleResult, summarize
-from glosa_core.sumo.scenario import PlanKind, ScenarioFiles
+from glosa_core.sumo.scenario import PlanKind
+from glosa_core.sumo.scenario_files import ScenarioFiles
 from glosa_core.sumo.sites import (
     SiteState,
     plane_frame,
@@ -406,7 +407,7 @@ def run_mode(
     Parameters
     ----------
     files : ScenarioFiles
-        From :func:`~glosa_core.sumo.scenario.write_scenario`.
+        From :func:`~glosa_core.sumo.scenario_files.write_scenario`.
     mode : Mode
     config : RunConfig, optional
     advisor : Advisor, optional

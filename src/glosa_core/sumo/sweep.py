@@ -43,12 +43,11 @@ from glosa_core.sumo.scenario import (
     EXIT_EDGE,
     PlanKind,
     Scenario,
-    ScenarioFiles,
     SignalPlan,
     fixed_40_scenario,
     fixed_time_scenario,
-    write_scenario,
 )
+from glosa_core.sumo.scenario_files import ScenarioFiles, write_scenario
 
 __all__ = [
     "DEFAULT_AFTER_LINE_M",
