@@ -220,3 +220,82 @@ def test_every_line_is_a_record_a_counted_skip_or_a_counted_blank(lines: list[st
     assert sum(c.skipped_by_kind.values()) == c.skipped == len(seen)
     lines_seen = sorted([r.line for r in records] + [p.line for p in seen])
     assert len(set(lines_seen)) == len(lines_seen)
+
+
+# ---------------------------------------------------------------- the MAP memo
+
+
+def _map_line(receive: str, body: dict[str, object], *, script: bool = False) -> str:
+    envelope = {
+        "metadata": {"odeReceivedAt": receive, "schemaVersion": 8},
+        "payload": {"dataType": "us.dot.its.jpo.ode.plugin.j2735.J2735MAP", "data": body},
+    }
+    return ("MAP,250," if script else "") + json.dumps(envelope)
+
+
+def _map_lines() -> list[str]:
+    body = ode_map_body()
+    revised = {**body, "msgIssueRevision": 2}  # another MAP: its own object
+    bad_body = {**body, "msgIssueRevision": 999}  # beyond 0..127: a decode error
+    return [
+        _map_line("2025-06-01T14:59:44.950Z", body),
+        _map_line("2025-06-01T14:59:45.950Z", body),
+        _map_line("2025-06-01T14:59:46.950Z", revised),
+        _map_line("no time", body),  # the body decoded before, the metadata bad
+        _map_line("2025-06-01T14:59:47.950Z", bad_body),
+        _map_line("", body),  # no receive time: refused after decoding
+        _map_line("@ISO_DATE_TIME@", body, script=True),  # script line: payload only
+        _BSM_LINE,
+    ]
+
+
+_MAP_LINES = _map_lines()
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    picks=st.lists(st.integers(0, len(_MAP_LINES) - 1), max_size=14),
+    entries=st.integers(1, 3),
+)
+def test_a_map_read_from_the_memo_is_the_map_decoded_from_its_line(
+    picks: list[int], entries: int
+) -> None:
+    """Property (the memo changes no record): whatever the order of repeated, changed, badly
+    enveloped and undecodable MAP lines, and however few payloads the memo keeps (so that
+    it evicts), the records, the counts and the problems equal those of a reader that
+    decodes every line."""
+    lines = [_MAP_LINES[i] for i in picks]
+    memo = LogReader(map_memo_entries=entries)
+    plain = LogReader(map_memo_entries=0)
+    assert list(memo.read_lines(lines)) == list(plain.read_lines(lines))
+    assert memo.counts == plain.counts
+
+
+def test_a_repeated_map_is_one_object_and_a_changed_one_another() -> None:
+    """The point of the memo: a MAP repeated unchanged is decoded once (the same object
+    comes back, received at each line's own time); a changed payload is decoded anew."""
+    lines = [_MAP_LINES[0], _MAP_LINES[1], _MAP_LINES[2], _MAP_LINES[0]]
+    first, second, revised, again = LogReader().read_lines(lines)
+    assert second.message is first.message
+    assert again.message is first.message
+    assert second.receive_unix_s == first.receive_unix_s + 1.0
+    assert revised.message is not first.message
+    assert isinstance(revised.message, MapData)
+    assert revised.message.msg_issue_revision == 2
+    decoded_each = list(LogReader(map_memo_entries=0).read_lines(lines))
+    assert decoded_each[1].message is not decoded_each[0].message
+
+
+def test_the_memo_keeps_the_most_recent_payloads_only() -> None:
+    """With room for one payload, a MAP read after another payload is decoded anew."""
+    lines = [_MAP_LINES[0], _MAP_LINES[2], _MAP_LINES[0]]
+    first, _, third = LogReader(map_memo_entries=1).read_lines(lines)
+    assert third.message is not first.message
+    assert third.message == first.message
+
+
+def test_map_memo_entries_is_checked() -> None:
+    from glosa_core.errors import InvalidInputError
+
+    with pytest.raises(InvalidInputError, match="map_memo_entries"):
+        LogReader(map_memo_entries=-1)

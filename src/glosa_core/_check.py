@@ -39,6 +39,8 @@ _INT_ALLOWED: Final = "a Python int (convert numpy integers with int())"
 
 def check_int(name: str, value: object, lo: int, hi: int) -> int:
     """Return ``value`` if it is an ``int`` (not a ``bool``) in ``[lo, hi]``."""
+    if type(value) is int and lo <= value <= hi:  # the common case, at once
+        return value
     if isinstance(value, bool) or not isinstance(value, int):
         if isinstance(value, np.integer):
             raise InvalidInputError(name, f"{_INT_ALLOWED} in {lo}..{hi}", value)

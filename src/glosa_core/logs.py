@@ -12,6 +12,13 @@ Two line formats, recognised line by line (a file may mix them):
   holds template placeholders (``"@ISO_DATE_TIME@"``), so only its ``payload`` is read.
   The receive time is ``script_start_unix_s + offset / 1000``.
 
+A roadside unit repeats its MAP, unchanged, at 1 Hz: a MAP line whose ODE payload
+(``dataType`` and ``data``) is the same JSON value as one of the last
+:data:`MAP_MEMO_ENTRIES` MAPs the reader decoded is not decoded again but read as that
+MAP's object (its envelope's metadata is still read and checked). The decoders are pure
+functions of the payload, so the records are those of decoding every line; a MAP that
+failed to decode is not remembered, so its repeats fail the same way.
+
 Blank lines are skipped and counted. Memory is bounded: a file is read one line at a
 time, and a line longer than ``max_line_bytes`` is refused (``line-too-long``) without
 being held. A bad record is reported (``on_problem``), counted by kind and reason in
@@ -49,10 +56,13 @@ from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, GlosaError, InvalidInputError
 from glosa_core.mapdata import MapData
 from glosa_core.readers import DEFAULT_MAX_INPUT_BYTES, MessageForm, read_message
+from glosa_core.readers._build import Dialect
+from glosa_core.readers._envelope import read_ode_metadata
 from glosa_core.spat import Spat
 
 __all__ = [
     "DEFAULT_MAX_LINE_BYTES",
+    "MAP_MEMO_ENTRIES",
     "MAX_PROBLEMS_KEPT",
     "LogCounts",
     "LogProblem",
@@ -67,6 +77,8 @@ DEFAULT_MAX_LINE_BYTES: Final = DEFAULT_MAX_INPUT_BYTES
 """Longest line read, bytes (4 MiB, the readers' input bound)."""
 MAX_PROBLEMS_KEPT: Final = 1000
 """Problems kept in :attr:`LogCounts.problems` (all are counted)."""
+MAP_MEMO_ENTRIES: Final = 64
+"""Distinct MAP bodies a :class:`LogReader` remembers decoded (the most recently read)."""
 
 _SCRIPT_LINE: Final = re.compile(r"([A-Za-z]+),([0-9]{1,15}),")
 _CHUNK_BYTES: Final = 1 << 16  # read size while discarding the rest of a too-long line
@@ -194,6 +206,24 @@ def _guess_kind(tree: Mapping[str, object]) -> str:
     return "unknown"
 
 
+def _map_payload_key(tree: Mapping[str, object], form: MessageForm | None) -> str | None:
+    """The text that decides what an ODE envelope's MAP decodes to: its payload's
+    ``dataType`` and ``data``, as ``json.dumps`` writes them (``None`` for any other form).
+
+    The tree comes from ``json.loads`` (string keys, JSON values), on which ``json.dumps``
+    is one-to-one: equal texts are equal payloads, so they decode alike.
+    """
+    if form not in (None, MessageForm.ODE_JSON) or "metadata" not in tree:
+        return None
+    payload = tree.get("payload")
+    if not isinstance(payload, Mapping):
+        return None
+    try:
+        return json.dumps([payload.get("dataType"), payload.get("data")], separators=(",", ":"))
+    except (TypeError, ValueError):  # not a JSON tree: decoded as it is, every time
+        return None
+
+
 class LogReader:
     """Streams the records of log files (see the module docstring).
 
@@ -207,12 +237,17 @@ class LogReader:
         Longest line read, bytes; ``1 .. 2**40``.
     script_start_unix_s : float
         The time of offset 0 of script lines, UNIX s (default 0).
+    map_memo_entries : int
+        Distinct MAP payloads remembered decoded (module docstring), ``0 .. 2**20``;
+        default :data:`MAP_MEMO_ENTRIES`, 0 decodes every line.
     on_problem : callable, optional
         Called with each :class:`LogProblem` as it is found (e.g. to print it).
     """
 
     __slots__ = (
         "_edition",
+        "_map_entries",
+        "_maps",
         "_max_line",
         "_on_problem",
         "_start",
@@ -227,13 +262,16 @@ class LogReader:
         edition: J2735Edition = DEFAULT_EDITION,
         max_line_bytes: int = DEFAULT_MAX_LINE_BYTES,
         script_start_unix_s: float = 0.0,
+        map_memo_entries: int = MAP_MEMO_ENTRIES,
         on_problem: Callable[[LogProblem], None] | None = None,
     ) -> None:
         self._strict = bool(strict)
         self._edition = edition
         self._max_line = check_int("max_line_bytes", max_line_bytes, 1, 1 << 40)
         self._start = check_finite("script_start_unix_s", script_start_unix_s)
+        self._map_entries = check_int("map_memo_entries", map_memo_entries, 0, 1 << 20)
         self._on_problem = on_problem
+        self._maps: dict[str, MapData] = {}  # payload text -> its MAP, oldest first
         self.counts = LogCounts()
 
     # ------------------------------------------------------------------ problems
@@ -342,11 +380,21 @@ class LogReader:
         self, tree: Mapping[str, object], form: MessageForm | None, where: tuple[str, int, str]
     ) -> tuple[MapData | Spat | BasicSafetyMessage, MessageForm, float | None] | None:
         source, number, kind = where
+        key = _map_payload_key(tree, form) if kind == "MAP" and self._map_entries else None
         try:
+            held = None if key is None else self._maps.pop(key, None)
+            if key is not None and held is not None:  # decoded before: read the metadata
+                self._maps[key] = held  # now the most recent
+                d = Dialect(ode=True, edition=self._edition)
+                return held, MessageForm.ODE_JSON, read_ode_metadata(tree.get("metadata"), d)[0]
             decoded = read_message(tree, form=form, edition=self._edition)
         except DecodeError as exc:
             self._problem(source, number, kind, SkipReason.DECODE_ERROR, exc.path, str(exc))
             return None
+        if key is not None and isinstance(decoded.message, MapData):
+            self._maps[key] = decoded.message
+            if len(self._maps) > self._map_entries:
+                del self._maps[next(iter(self._maps))]
         return decoded.message, decoded.form, decoded.received_at_unix_s
 
     def _json(self, text: str, source: str, number: int) -> LogRecord | None:

@@ -401,6 +401,8 @@ def _join(path: str, name: str) -> str:
 
 
 def _mapping(value: object, path: str) -> Mapping[str, object]:
+    if type(value) is dict:  # a parsed JSON object: the common case, without the ABC check
+        return value
     if not isinstance(value, Mapping):
         if isinstance(value, XerList):  # a field repeated, or several items: never a SEQUENCE
             raise DecodeError(path, "a SEQUENCE (elements of distinct names)", value.tags)
@@ -441,6 +443,8 @@ def _ode_degrees(
 
 
 def _int(value: object, path: str, lo: int, hi: int, d: Dialect) -> int:
+    if type(value) is int and lo <= value <= hi:  # the common case, checked at once
+        return value
     if isinstance(value, XerText) and d.xer:
         parsed = xer_int(value)
         if parsed is None:
@@ -459,13 +463,18 @@ def _opt_int(
     node: Mapping[str, object], name: str, path: str, lo: int, hi: int, d: Dialect, *aliases: str
 ) -> int | None:
     value = _get(node, name, d, *aliases)
+    if type(value) is int and lo <= value <= hi:  # as _int, without building the path
+        return value
     return None if value is None else _int(value, _join(path, name), lo, hi, d)
 
 
 def _req_int(
     node: Mapping[str, object], name: str, path: str, lo: int, hi: int, d: Dialect, *aliases: str
 ) -> int:
-    return _int(_required(node, name, path, d, *aliases), _join(path, name), lo, hi, d)
+    value = _required(node, name, path, d, *aliases)
+    if type(value) is int and lo <= value <= hi:  # as _int, without building the path
+        return value
+    return _int(value, _join(path, name), lo, hi, d)
 
 
 def _text(value: object, path: str, max_len: int) -> str:

@@ -1,0 +1,65 @@
+"""``LogReader`` over log files: CPU seconds and records per CPU second, with its MAP memo
+and without it (a figure, not a test).
+
+Usage: ``python benchmarks/bench_log_reader.py FILE... [--runs N] [--entries LIST]`` (for
+instance the ``rsu-*.jsonl`` and ``obu-*.jsonl`` files of ``glosa-core analyze-corpus``).
+Each run reads every file with a fresh reader per setting of ``map_memo_entries``
+(``--entries``, default ``0,64``: every MAP line decoded, then the default memo),
+alternating, and checks that every setting reads the same records; the table gives the
+fastest run of each (``time.process_time``). ``--entries default`` constructs the reader
+without the argument, which also runs against a commit before the memo existed (to time
+a change to the decoders: ``PYTHONPATH=<old checkout>/src``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+
+from glosa_core.logs import LogReader, LogRecord
+
+
+def _read(files: list[str], entries: str) -> tuple[float, list[LogRecord], dict[str, int]]:
+    start = time.process_time()
+    records: list[LogRecord] = []
+    counts: dict[str, int] = {}
+    for path in files:
+        reader = LogReader() if entries == "default" else LogReader(map_memo_entries=int(entries))
+        records.extend(reader.read(path))
+        for kind, n in reader.counts.read_by_kind.items():
+            counts[kind] = counts.get(kind, 0) + n
+    return time.process_time() - start, records, counts
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("files", nargs="+")
+    parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--entries", default="0,64", help="map_memo_entries settings, or default")
+    args = parser.parse_args()
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {sys.version.split()[0]}")
+    print(f"load average at the start: {os.getloadavg()}")
+    settings = args.entries.split(",")
+    best = dict.fromkeys(settings, float("inf"))
+    counts: dict[str, int] = {}
+    for _ in range(args.runs):
+        first: list[LogRecord] | None = None
+        for entries in settings:
+            cpu, records, counts = _read(args.files, entries)
+            if first is not None and records != first:
+                raise SystemExit(f"map_memo_entries={entries} changed a record")
+            first = records
+            best[entries] = min(best[entries], cpu)
+    total = sum(counts.values())
+    print(f"records: {total} ({counts}); the same for every setting")
+    print("| map_memo_entries | CPU s | records per CPU s |")
+    print("|---:|---:|---:|")
+    for entries, cpu in best.items():
+        print(f"| {entries} | {cpu:.2f} | {total / cpu:,.0f} |")
+
+
+if __name__ == "__main__":
+    main()
