@@ -9,6 +9,12 @@ alternating, and checks that every setting reads the same records; the table giv
 fastest run of each (``time.process_time``). ``--entries default`` constructs the reader
 without the argument, which also runs against a commit before the memo existed (to time
 a change to the decoders: ``PYTHONPATH=<old checkout>/src``).
+
+``--in-time-order`` reads the files once, with the one setting given, through
+``replay_log.in_time_order`` as ``replay --log`` does (one reader, every file's reorder
+window of ``REORDER_WINDOW`` records held at once, no replay), and prints its CPU
+seconds and this process's peak RSS: run it once per setting (``--entries 0`` then
+``--entries 64``) for the memory the memo saves in the windows.
 """
 
 from __future__ import annotations
@@ -16,10 +22,12 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import sys
 import time
 
 from glosa_core.logs import LogReader, LogRecord
+from glosa_core.replay_log import in_time_order
 
 
 def _read(files: list[str], entries: str) -> tuple[float, list[LogRecord], dict[str, int]]:
@@ -34,12 +42,27 @@ def _read(files: list[str], entries: str) -> tuple[float, list[LogRecord], dict[
     return time.process_time() - start, records, counts
 
 
+def _in_time_order(files: list[str], entries: str) -> None:
+    reader = LogReader() if entries == "default" else LogReader(map_memo_entries=int(entries))
+    start = time.process_time()
+    records = sum(1 for _ in in_time_order([reader.read(p) for p in files]))
+    cpu = time.process_time() - start
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"load average at the end: {os.getloadavg()}")
+    print(f"map_memo_entries={entries}: {records} records in time order, CPU {cpu:.1f} s,")
+    print(f"peak RSS {peak_mb:.0f} MB")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("files", nargs="+")
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--entries", default="0,64", help="map_memo_entries settings, or default")
+    parser.add_argument("--in-time-order", action="store_true", help="peak RSS, one setting")
     args = parser.parse_args()
+    if args.in_time_order:
+        _in_time_order(args.files, args.entries)
+        return
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {sys.version.split()[0]}")
     print(f"load average at the start: {os.getloadavg()}")
     settings = args.entries.split(",")
