@@ -108,6 +108,11 @@ def main() -> None:
     parser.add_argument("--buckets-per-worker", type=int, default=BUCKETS_PER_WORKER)
     parser.add_argument("--skip-serial", action="store_true")
     parser.add_argument("--no-compare", action="store_true", help="skip the table comparison")
+    parser.add_argument(
+        "--in-process",
+        action="store_true",
+        help="also run the analysis in this process without Dask (one bucket), after the serial",
+    )
     args = parser.parse_args()
 
     from distributed import Client
@@ -147,8 +152,17 @@ def main() -> None:
             serial_table = _table([str(out / "serial.parquet")])
         print(f"serial: {fixes} fixes in {wall:.1f} s (CPU {cpu:.1f} s)", flush=True)
 
+    if args.in_process:
+        c = time.process_time()
+        t = time.perf_counter()
+        result = analyze(logs, out / "in-process", buckets=1)
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
+        rows.append(("analyze in this process, 1 bucket", wall, cpu, cpu, _peak_rss_kib(), "-"))
+        fixes = result.rows
+        print(f"in this process: {fixes} fixes in {wall:.1f} s (CPU {cpu:.1f} s)", flush=True)
+
     first_table = None
-    for n in [int(w) for w in args.workers.split(",")]:
+    for n in [int(w) for w in args.workers.split(",") if w]:
         with (
             local_cluster(n) as cluster,  # analyze's own: Dask's profiler off
             Client(cluster) as client,
