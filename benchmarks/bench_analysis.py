@@ -132,7 +132,7 @@ def main() -> None:
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
 
-    rows: list[tuple[str, float, float, float, int, str]] = []
+    rows: list[tuple[str, float, float, float, int | None, str]] = []
     serial_table = None
     fixes = 0
     if not args.skip_serial:
@@ -157,7 +157,8 @@ def main() -> None:
         t = time.perf_counter()
         result = analyze(logs, out / "in-process", buckets=1)
         wall, cpu = time.perf_counter() - t, time.process_time() - c
-        rows.append(("analyze in this process, 1 bucket", wall, cpu, cpu, _peak_rss_kib(), "-"))
+        # No peak of its own: this process's peak includes the serial replay's.
+        rows.append(("analyze in this process, 1 bucket", wall, cpu, cpu, None, "-"))
         fixes = result.rows
         print(f"in this process: {fixes} fixes in {wall:.1f} s (CPU {cpu:.1f} s)", flush=True)
 
@@ -207,12 +208,13 @@ def main() -> None:
     head += ("busiest worker CPU s", "peak RSS MB/worker")
     print(" | ".join(head) + " | same rows as serial")
     for name, wall, cpu, busiest, peak_kib, same in rows:
+        peak_mb = "-" if peak_kib is None else f"{peak_kib / 1024:.0f}"
         n = 1 if name.startswith("serial") else int(name.split(", ")[1].split()[0])
         print(
             f"{name} | {wall:.1f} | {fixes / wall:,.0f} | {fixes / wall / n:,.0f} | {cpu:.1f} |"
-            f" {fixes / cpu:,.0f} | {busiest:.1f} | {peak_kib / 1024:.0f} | {same}"
+            f" {fixes / cpu:,.0f} | {busiest:.1f} | {peak_mb} | {same}"
         )
-    analysed = [r for r in rows if not r[0].startswith("serial")]
+    analysed = [r for r in rows if "worker(s)" in r[0]]  # the scaling: Dask runs only
     if len(analysed) >= 2:
         a, b = analysed[0], analysed[1]
         print(f"wall time, {b[0]} / {a[0]}: {b[1] / a[1]:.2f}")
