@@ -10,6 +10,7 @@ import calendar
 import datetime as dt
 import math
 from collections.abc import Callable
+from decimal import Decimal
 from typing import Final
 
 import pytest
@@ -18,11 +19,13 @@ from hypothesis import strategies as st
 
 from glosa_core._check import check_range
 from glosa_core.edition import J2735Edition
-from glosa_core.errors import InvalidInputError
+from glosa_core.errors import DecodeError, InvalidInputError
 from glosa_core.glosa import GlosaOptions, _advice, glosa_advice
 from glosa_core.greens import later_green_windows
 from glosa_core.mapdata import IntersectionReferenceId
+from glosa_core.readers._build import _decimal_units, _degrees_to_units
 from glosa_core.signal import MovementPhaseState, SignalColor, signal_color
+from glosa_core.sim.output import utc_iso
 from glosa_core.spat import (
     IntersectionState,
     IntersectionStatus,
@@ -329,3 +332,67 @@ def test_later_green_windows_equal_decoding_every_event(
         ist, 3, message_unix_s=msg_unix, edition=edition, past_tolerance_s=tol
     )
     assert got == _later_greens_decoding_every_event(events, msg_unix, edition, tol)
+
+
+# The ODE unit scales of the readers (degrees, metres, m/s, ...), and others the fast path
+# must refuse to take (not whole, or too large for the decimal product to stay exact).
+_ODE_SCALES: Final = (
+    Decimal(10_000_000),
+    Decimal(10),
+    Decimal(50),
+    Decimal(80),
+    Decimal(20),
+    Decimal(100),
+    Decimal(1),
+    Decimal(10) ** 10,
+    Decimal(10) ** 12,
+    Decimal(98_765_432_109_870),
+    Decimal(2) / Decimal(3),
+    Decimal(65535) / Decimal(360),
+    Decimal("0.5"),
+)
+
+
+def _units_or_error(
+    convert: Callable[[object, str, Decimal], int], value: object, per: Decimal
+) -> tuple[str, object]:
+    try:
+        return ("units", convert(value, "p.x", per))
+    except DecodeError as exc:
+        return ("error", str(exc))
+
+
+_ODE_NUMBERS: Final = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(-1e15, 1e15),
+    st.decimals(-1000, 1000, places=7, allow_nan=False, allow_infinity=False).map(float),
+    st.decimals(-10, 10, places=3, allow_nan=False, allow_infinity=False).map(float),
+    st.integers(-(10**16), 10**16),
+    st.sampled_from([0.0, -0.0, 1e-5, 1.5e-7, 1e15, -1e15, 1e16, 123456789012345.6, True]),
+)
+
+
+@settings(max_examples=3000, deadline=None)
+@given(value=_ODE_NUMBERS, per=st.sampled_from(_ODE_SCALES))
+def test_ode_units_digit_path_equals_decimal_definition(value: object, per: Decimal) -> None:
+    """ODE number -> J2735 units: the integer arithmetic on ``repr``'s digits gives the
+    units, or the error, of the exact decimal product, for every number and scale."""
+    assert _units_or_error(_degrees_to_units, value, per) == _units_or_error(
+        _decimal_units, value, per
+    )
+
+
+@settings(max_examples=3000, deadline=None)
+@given(
+    unix_s=st.one_of(
+        st.floats(0.0, 32503679999.999),
+        st.integers(0, 32503679999).map(float),
+        st.integers(0, 32503679999).map(lambda s: s + 0.9995),
+        st.integers(0, 32503679999).map(lambda s: s + 0.0005),
+    )
+)
+def test_utc_iso_equals_strftime_with_milliseconds(unix_s: float) -> None:
+    """utc_iso (isoformat) writes what strftime's microseconds cut to milliseconds
+    write, over the library's time range (1970..2999)."""
+    stamp = dt.datetime.fromtimestamp(unix_s, dt.UTC)
+    assert utc_iso(unix_s) == stamp.strftime("%Y-%m-%dT%H:%M:%S.%f")[:-3] + "Z"

@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from glosa_core.bsm import BasicSafetyMessage
+from glosa_core.edition import J2735Edition
 from glosa_core.logs import (
     LogProblem,
     LogReader,
@@ -20,6 +21,7 @@ from glosa_core.logs import (
     SkipReason,
 )
 from glosa_core.mapdata import MapData
+from glosa_core.spat import Spat
 from tests._log_util import (
     CORRUPT_SPEED,
     VEHICLE_A,
@@ -299,3 +301,133 @@ def test_map_memo_entries_is_checked() -> None:
 
     with pytest.raises(InvalidInputError, match="map_memo_entries"):
         LogReader(map_memo_entries=-1)
+
+
+# ---------------------------------------------------------------- the movement memo
+
+_TIMING = {"startTime": 35783, "minEndTime": 35983, "maxEndTime": 35983}
+_MOVEMENTS: list[dict[str, object]] = [
+    {
+        "signalGroup": 2,
+        "state_time_speed": {
+            "movementEventList": [{"eventState": "STOP_AND_REMAIN", "timing": _TIMING}]
+        },
+    },
+    {  # the same but for its last value: another movement
+        "signalGroup": 2,
+        "state_time_speed": {
+            "movementEventList": [
+                {"eventState": "STOP_AND_REMAIN", "timing": {**_TIMING, "maxEndTime": 36000}}
+            ]
+        },
+    },
+    {  # the same but for the type of its last value (a float): undecodable
+        "signalGroup": 2,
+        "state_time_speed": {
+            "movementEventList": [
+                {"eventState": "STOP_AND_REMAIN", "timing": {**_TIMING, "maxEndTime": 35983.0}}
+            ]
+        },
+    },
+    {  # the same movement, its fields in another order: another key, the same value
+        "state_time_speed": {
+            "movementEventList": [{"timing": _TIMING, "eventState": "STOP_AND_REMAIN"}]
+        },
+        "signalGroup": 2,
+    },
+    {  # J2735's spelling of the events: read in every form
+        "signalGroup": 2,
+        "state-time-speed": [{"eventState": "PROTECTED_MOVEMENT_ALLOWED", "timing": _TIMING}],
+    },
+    {  # the ODE spelling without the list wrapper
+        "signalGroup": 4,
+        "state_time_speed": [{"eventState": "STOP_AND_REMAIN"}],
+    },
+    {"signalGroup": 2.0, "state-time-speed": [{"eventState": "STOP_AND_REMAIN"}]},  # not int
+    {"signalGroup": True, "state-time-speed": [{"eventState": "STOP_AND_REMAIN"}]},  # bool
+    {"signalGroup": 999, "state-time-speed": [{"eventState": "STOP_AND_REMAIN"}]},  # range
+    {"signalGroup": 3, "state-time-speed": [{"eventState": "GREENISH"}]},  # no such state
+    {
+        "signalGroup": 3,
+        "state-time-speed": [{"eventState": "STOP_AND_REMAIN", "timing": {"minEndTime": 36050}}],
+    },  # beyond the 2016 edition's TimeMarks, within 2023's
+]
+
+
+def _spat_line(movements: list[dict[str, object]], *, ode: bool, at: int) -> str:
+    if not ode:  # JER (a MessageFrame): read, then refused for want of a receive time
+        states = [{"id": {"id": 7}, "revision": 0, "status": "0000", "states": movements}]
+        return json.dumps({"messageId": 19, "value": {"intersections": states}})
+    intersection = {
+        "id": {"id": 7},
+        "revision": 0,
+        "status": {"fixedTimeOperation": True},
+        "states": {"movementList": movements},
+    }
+    envelope = {
+        "metadata": {"odeReceivedAt": f"2025-06-01T14:59:{at:02d}.000Z", "schemaVersion": 8},
+        "payload": {
+            "dataType": "us.dot.its.jpo.ode.plugin.j2735.J2735SPAT",
+            "data": {"intersectionStateList": {"intersectionStatelist": [intersection]}},
+        },
+    }
+    return json.dumps(envelope)
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    messages=st.lists(
+        st.tuples(
+            st.lists(st.integers(0, len(_MOVEMENTS) - 1), min_size=1, max_size=4), st.booleans()
+        ),
+        max_size=10,
+    ),
+    entries=st.integers(1, 3),
+    edition=st.sampled_from(list(J2735Edition)),
+)
+def test_a_movement_read_from_the_memo_is_the_movement_decoded_from_its_tree(
+    messages: list[tuple[list[int], bool]], entries: int, edition: J2735Edition
+) -> None:
+    """Property (the movement memo changes no record): whatever the SPaT lines' movements
+    (repeated, reordered, spelt in ODE's or J2735's way, undecodable for their type, range
+    or edition) and forms (ODE JSON, with the memo; JER, read without it), and however few
+    movements the memo keeps, the records, counts and problems equal those of a reader
+    that decodes every movement."""
+    lines = [
+        _spat_line([_MOVEMENTS[i] for i in picks], ode=ode, at=n % 60)
+        for n, (picks, ode) in enumerate(messages)
+    ]
+    memo = LogReader(movement_memo_entries=entries, edition=edition)
+    plain = LogReader(movement_memo_entries=0, edition=edition)
+    assert list(memo.read_lines(lines)) == list(plain.read_lines(lines))
+    assert memo.counts == plain.counts
+
+
+def test_a_repeated_movement_is_one_object() -> None:
+    """The point of the movement memo: a movement repeated from one SPaT to the next is
+    decoded once (the same object comes back); a changed one is decoded anew."""
+    lines = [
+        _spat_line([_MOVEMENTS[0], _MOVEMENTS[5]], ode=True, at=0),
+        _spat_line([_MOVEMENTS[0], {**_MOVEMENTS[5], "signalGroup": 6}], ode=True, at=1),
+    ]
+    first, second = (r.message for r in LogReader().read_lines(lines))
+    assert isinstance(first, Spat)
+    assert isinstance(second, Spat)
+    a, b = first.intersections[0].states, second.intersections[0].states
+    assert b[0] is a[0]
+    assert b[1] is not a[1]
+    assert b[1].signal_group == 6
+    plain = [r.message for r in LogReader(movement_memo_entries=0).read_lines(lines)]
+    assert isinstance(plain[1], Spat)
+    assert isinstance(plain[0], Spat)
+    assert plain[1].intersections[0].states[0] is not plain[0].intersections[0].states[0]
+    assert plain == [first, second]
+
+
+def test_movement_memo_entries_and_edition_are_checked() -> None:
+    from glosa_core.errors import InvalidInputError
+
+    with pytest.raises(InvalidInputError, match="movement_memo_entries"):
+        LogReader(movement_memo_entries=-1)
+    with pytest.raises(InvalidInputError, match="edition"):
+        LogReader(edition="2016")  # type: ignore[arg-type]

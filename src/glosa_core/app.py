@@ -206,6 +206,18 @@ def evaluate(
         raise InvalidInputError("config", "an AppConfig", config)
     _check_items("maps", maps, PreparedMap, "a PreparedMap (prepare_map's tuple, unpacked)")
     _check_items("spats", spats, ReceivedSpat, "a ReceivedSpat (a Spat with its receive time)")
+    return _evaluate(fix, maps, spats, state, config)
+
+
+def _evaluate(
+    fix: Fix,
+    maps: Sequence[PreparedMap],
+    spats: Sequence[ReceivedSpat],
+    state: AppState,
+    config: AppConfig,
+) -> tuple[Evaluation, AppState]:
+    """:func:`evaluate` without its checks of the arguments' types (the core a replay
+    calls, its arguments built by itself)."""
     now = fix.time_unix_s
     w = _Work(state)
     fresh = _newest_per_intersection(maps, now, config.max_map_age_s)

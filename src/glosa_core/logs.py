@@ -17,7 +17,10 @@ A roadside unit repeats its MAP, unchanged, at 1 Hz: a MAP line whose ODE payloa
 :data:`MAP_MEMO_ENTRIES` MAPs the reader decoded is not decoded again but read as that
 MAP's object (its envelope's metadata is still read and checked). The decoders are pure
 functions of the payload, so the records are those of decoding every line; a MAP that
-failed to decode is not remembered, so its repeats fail the same way.
+failed to decode is not remembered, so its repeats fail the same way. Likewise a SPaT
+repeats most of its movements from one message to the next: a movement whose JSON tree is
+that of one of the last :data:`MOVEMENT_MEMO_ENTRIES` distinct movements decoded is read
+as that movement's object.
 
 Blank lines are skipped and counted. Memory is bounded: a file is read one line at a
 time, and a line longer than ``max_line_bytes`` is refused (``line-too-long``) without
@@ -55,8 +58,8 @@ from glosa_core.bsm import BasicSafetyMessage
 from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, GlosaError, InvalidInputError
 from glosa_core.mapdata import MapData
-from glosa_core.readers import DEFAULT_MAX_INPUT_BYTES, MessageForm, read_message
-from glosa_core.readers._build import Dialect
+from glosa_core.readers import DEFAULT_MAX_INPUT_BYTES, MessageForm, _read_tree
+from glosa_core.readers._build import Dialect, MovementMemo
 from glosa_core.readers._envelope import read_ode_metadata
 from glosa_core.spat import Spat
 
@@ -64,6 +67,7 @@ __all__ = [
     "DEFAULT_MAX_LINE_BYTES",
     "MAP_MEMO_ENTRIES",
     "MAX_PROBLEMS_KEPT",
+    "MOVEMENT_MEMO_ENTRIES",
     "LogCounts",
     "LogProblem",
     "LogReader",
@@ -79,6 +83,9 @@ MAX_PROBLEMS_KEPT: Final = 1000
 """Problems kept in :attr:`LogCounts.problems` (all are counted)."""
 MAP_MEMO_ENTRIES: Final = 64
 """Distinct MAP bodies a :class:`LogReader` remembers decoded (the most recently read)."""
+MOVEMENT_MEMO_ENTRIES: Final = 1024
+"""Distinct SPaT movements (MovementState trees) a :class:`LogReader` remembers decoded
+(the most recently read; a few per signal group of each intersection in the log)."""
 
 _SCRIPT_LINE: Final = re.compile(r"([A-Za-z]+),([0-9]{1,15}),")
 _CHUNK_BYTES: Final = 1 << 16  # read size while discarding the rest of a too-long line
@@ -240,6 +247,9 @@ class LogReader:
     map_memo_entries : int
         Distinct MAP payloads remembered decoded (module docstring), ``0 .. 2**20``;
         default :data:`MAP_MEMO_ENTRIES`, 0 decodes every line.
+    movement_memo_entries : int
+        Distinct SPaT movements remembered decoded, ``0 .. 2**20``; default
+        :data:`MOVEMENT_MEMO_ENTRIES`, 0 decodes every movement.
     on_problem : callable, optional
         Called with each :class:`LogProblem` as it is found (e.g. to print it).
     """
@@ -249,6 +259,7 @@ class LogReader:
         "_map_entries",
         "_maps",
         "_max_line",
+        "_movements",
         "_on_problem",
         "_start",
         "_strict",
@@ -263,8 +274,11 @@ class LogReader:
         max_line_bytes: int = DEFAULT_MAX_LINE_BYTES,
         script_start_unix_s: float = 0.0,
         map_memo_entries: int = MAP_MEMO_ENTRIES,
+        movement_memo_entries: int = MOVEMENT_MEMO_ENTRIES,
         on_problem: Callable[[LogProblem], None] | None = None,
     ) -> None:
+        if not isinstance(edition, J2735Edition):
+            raise InvalidInputError("edition", "a J2735Edition", edition)
         self._strict = bool(strict)
         self._edition = edition
         self._max_line = check_int("max_line_bytes", max_line_bytes, 1, 1 << 40)
@@ -272,6 +286,8 @@ class LogReader:
         self._map_entries = check_int("map_memo_entries", map_memo_entries, 0, 1 << 20)
         self._on_problem = on_problem
         self._maps: dict[str, MapData] = {}  # payload text -> its MAP, oldest first
+        entries = check_int("movement_memo_entries", movement_memo_entries, 0, 1 << 20)
+        self._movements = MovementMemo(entries) if entries else None
         self.counts = LogCounts()
 
     # ------------------------------------------------------------------ problems
@@ -387,7 +403,7 @@ class LogReader:
                 self._maps[key] = held  # now the most recent
                 d = Dialect(ode=True, edition=self._edition)
                 return held, MessageForm.ODE_JSON, read_ode_metadata(tree.get("metadata"), d)[0]
-            decoded = read_message(tree, form=form, edition=self._edition)
+            decoded = _read_tree(tree, form, self._edition, self._movements)
         except DecodeError as exc:
             self._problem(source, number, kind, SkipReason.DECODE_ERROR, exc.path, str(exc))
             return None

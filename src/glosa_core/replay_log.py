@@ -31,7 +31,7 @@ from glosa_core.app import (
     Fix,
     PreparedMap,
     ReceivedSpat,
-    evaluate,
+    _evaluate,
     prepare_map,
 )
 from glosa_core.bsm import fix_from_bsm
@@ -314,7 +314,7 @@ class _Replayer:
             for p in self._static
         )
         spats = tuple({id(r): r for r in self._spats.values()}.values())
-        evaluation, state = evaluate(fix, maps, spats, state, self._config)
+        evaluation, state = _evaluate(fix, maps, spats, state, self._config)
         self._states[vehicle] = (fix.time_unix_s, state)
         self.summary.vehicles.add(vehicle)
         reason = evaluation.reason.value

@@ -35,7 +35,7 @@ from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, InvalidInputError
 from glosa_core.mapdata import MapData
 from glosa_core.readers._asn1tools import read_asn1tools, uses_asn1tools_values
-from glosa_core.readers._build import Dialect
+from glosa_core.readers._build import Dialect, MovementMemo
 from glosa_core.readers._envelope import (
     MESSAGE_ID_BSM,
     MESSAGE_ID_MAP,
@@ -179,8 +179,13 @@ def _read_xer(
 
 
 def _read_tree(
-    tree: Mapping[str, object], form: MessageForm | None, edition: J2735Edition
+    tree: Mapping[str, object],
+    form: MessageForm | None,
+    edition: J2735Edition,
+    movements: MovementMemo | None = None,
 ) -> DecodedMessage:
+    # ``movements``: the memo of a reader of ODE JSON lines, used for that form only (a
+    # memo holds the decodings of one dialect).
     if form is None:
         if "metadata" in tree and "payload" in tree:
             form = MessageForm.ODE_JSON
@@ -189,7 +194,8 @@ def _read_tree(
         else:
             form = MessageForm.PYCRATE_JER
     if form is MessageForm.ODE_JSON:
-        message, (received, version) = read_ode(tree, Dialect(ode=True, edition=edition))
+        d = Dialect(ode=True, edition=edition, movements=movements)
+        message, (received, version) = read_ode(tree, d)
         return DecodedMessage(
             message=message,
             form=form,

@@ -33,6 +33,7 @@ from glosa_core.readers._build import (
     Dialect,
     _degrees_to_units,
     _enum,
+    _exact_units,
     _get,
     _int,
     _join,
@@ -120,6 +121,9 @@ def _wire(
     required: bool = True,
 ) -> int | None:
     """A J2735 INTEGER field with its sentinel (``na``) read as ``None``."""
+    raw = node.get(name)  # _get without aliases
+    if type(raw) is int and bounds[0] <= raw <= bounds[1]:  # the common case, at once
+        return None if raw == na else raw
     raw = _required(node, name, path, d) if required else _get(node, name, d)
     if raw is None:
         return None
@@ -142,6 +146,10 @@ def _ode_units(
     raw = _get(node, name, d)
     if raw is None:
         return None
+    if not nearest:  # the common case, without building the field's path
+        exact = _exact_units(raw, per)
+        if exact is not None and bounds[0] <= exact <= bounds[1]:
+            return None if exact == na else exact
     field_path = _join(path, name)
     if nearest:
         if isinstance(raw, bool) or not isinstance(raw, int | float):

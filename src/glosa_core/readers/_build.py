@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from decimal import Decimal, InvalidOperation
 from typing import Final, TypeVar, final
 
@@ -54,9 +54,10 @@ from glosa_core.signal import MovementPhaseState
 from glosa_core.spat import (
     AdvisorySpeedType,
     IntersectionStatus,
+    MovementState,
 )
 
-__all__ = ["Dialect", "XerList", "XerText", "xer_int"]
+__all__ = ["Dialect", "MovementMemo", "XerList", "XerText", "xer_int"]
 
 _T = TypeVar("_T")
 _B = TypeVar("_B", bound=BitString)
@@ -114,13 +115,49 @@ def xer_int(text: str) -> int | None:
 
 
 @final
+class MovementMemo:
+    """The last ``entries`` distinct MovementStates decoded, keyed by the ``repr`` of
+    their JSON tree (private: :class:`~glosa_core.logs.LogReader` holds one).
+
+    A roadside unit repeats most movements of its SPaT from one message to the next (10
+    Hz; the timing of a phase is the same until it changes). ``repr`` is one-to-one on
+    what ``json.loads`` returns (strings quoted and escaped, ``1``, ``1.0`` and ``True``
+    apart, no NaN), and a movement's decoding depends on its tree and the dialect only
+    (its path appears in errors alone, and errors are not kept), so a movement read from
+    the memo is the one decoding would give. Only for trees parsed from JSON, all read in
+    one dialect: the reader that owns the memo.
+    """
+
+    __slots__ = ("_held", "entries")
+
+    def __init__(self, entries: int) -> None:
+        self.entries = entries
+        self._held: dict[str, MovementState] = {}  # oldest first
+
+    def get(self, key: str) -> MovementState | None:
+        """The movement held under ``key`` (now the most recent), or ``None``."""
+        held = self._held.pop(key, None)
+        if held is not None:
+            self._held[key] = held
+        return held
+
+    def put(self, key: str, movement: MovementState) -> None:
+        """Hold ``movement`` under ``key``, forgetting the oldest past ``entries``."""
+        self._held[key] = movement
+        if len(self._held) > self.entries:
+            del self._held[next(iter(self._held))]
+
+
+@final
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Dialect:
-    """How a form spells the tree (see the module docstring)."""
+    """How a form spells the tree (see the module docstring). ``movements``: a memo of
+    decoded movements for trees parsed from JSON (``None``: every one is decoded)."""
 
     ode: bool = False
     xer: bool = False
     edition: J2735Edition = J2735Edition.J2735_2016
+    movements: MovementMemo | None = field(default=None, compare=False, repr=False)
 
 
 # ---------------------------------------------------------------- named bits (J2735)
@@ -634,8 +671,61 @@ def _flag(cls: type[_B], value: object, path: str, names: tuple[str, ...], d: Di
     return cls(_bits(value, path, names, _FLAG_SIZES[cls], d))
 
 
+_WHOLE_SCALES: dict[Decimal, int | None] = {}  # per_degree -> its int value, if whole
+_POW10: Final[tuple[int, ...]] = tuple(
+    10**i for i in range(24)
+)  # a float's repr has fewer fraction digits
+
+
+def _whole_scale(per_degree: Decimal) -> int | None:
+    scale = _WHOLE_SCALES.get(per_degree, 0)
+    if scale == 0:
+        # Whole, and small enough that the decimal product of a 17-digit number by it
+        # (28 digits of precision) is never rounded.
+        whole = per_degree == per_degree.to_integral_value() and 0 < per_degree <= 10**10
+        scale = _WHOLE_SCALES[per_degree] = int(per_degree) if whole else None
+    return scale
+
+
+def _exact_units(value: object, per_degree: Decimal) -> int | None:
+    """:func:`_degrees_to_units` in integer arithmetic where that gives its result;
+    ``None`` where it cannot tell (the caller then takes :func:`_decimal_units`).
+
+    That is where ``per_degree`` is a whole number up to 1e10, and the value an ``int`` or
+    a ``float`` whose ``repr`` has no exponent, of magnitude up to 1e15, and a whole
+    number of units: the digits of ``repr`` times the scale, divided by the power of ten
+    of its fraction. The decimal product of :func:`_decimal_units` is exact there too
+    (17 significant digits times 11 at most fits its 28), so both are equal.
+    """
+    if type(value) is float and -_ODE_NUMBER_MAX <= value <= _ODE_NUMBER_MAX:
+        scale = _whole_scale(per_degree)
+        if scale is not None:
+            text = float.__repr__(value)
+            if "e" not in text:
+                whole, _, fraction = text.partition(".")
+                units, rest = divmod(int(whole + fraction) * scale, _POW10[len(fraction)])
+                if rest == 0:
+                    return units
+    elif type(value) is int and -_ODE_NUMBER_MAX <= value <= _ODE_NUMBER_MAX:
+        scale = _whole_scale(per_degree)
+        if scale is not None:
+            return value * scale
+    return None
+
+
 def _degrees_to_units(value: object, path: str, per_degree: Decimal) -> int:
-    """ODE degrees (or metres) -> exact J2735 integer units; refuses inexact values."""
+    """ODE degrees (or metres) -> exact J2735 integer units; refuses inexact values.
+
+    The units are the number as its sender wrote it (the shortest decimal that
+    round-trips, ``repr``) times ``per_degree``, exactly (:func:`_decimal_units`, its
+    definition; :func:`_exact_units` where integer arithmetic gives the same).
+    """
+    units = _exact_units(value, per_degree)
+    return _decimal_units(value, path, per_degree) if units is None else units
+
+
+def _decimal_units(value: object, path: str, per_degree: Decimal) -> int:
+    """:func:`_degrees_to_units` in decimal arithmetic (its definition, and its errors)."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise DecodeError(path, "a number", value)
     if not abs(value) <= _ODE_NUMBER_MAX:  # also NaN; never converts a huge int to text

@@ -15,6 +15,7 @@ from glosa_core.readers._build import (
     _SPEED_ADVICE_UNAVAILABLE,
     _STATUS_BITS,
     Dialect,
+    MovementMemo,
     _enum,
     _flag,
     _get,
@@ -159,6 +160,16 @@ def _movement(value: object, path: str, d: Dialect) -> MovementState:
     )
 
 
+def _held_movement(memo: MovementMemo, value: object, path: str, d: Dialect) -> MovementState:
+    """:func:`_movement`, read from ``memo`` where the same tree was decoded before."""
+    key = repr(value)
+    held = memo.get(key)
+    if held is None:
+        held = _movement(value, path, d)  # an error is raised, and nothing kept
+        memo.put(key, held)
+    return held
+
+
 def _intersection_state(value: object, path: str, d: Dialect) -> IntersectionState:
     node = _mapping(value, path)
     name = _opt_name(node, "name", path, d)
@@ -181,7 +192,13 @@ def _intersection_state(value: object, path: str, d: Dialect) -> IntersectionSta
         enabled = tuple(_int(x, f"{en_path}[{i}]", 0, 255, d) for i, x in enumerate(items))
     st_path = _join(path, "states")
     raw_states = _seq_of(_required(node, "states", path, d), st_path, "MovementState", d)
-    states = tuple(_movement(x, f"{st_path}[{i}]", d) for i, x in enumerate(raw_states))
+    memo = d.movements
+    states = tuple(
+        _movement(x, f"{st_path}[{i}]", d)
+        if memo is None
+        else _held_movement(memo, x, f"{st_path}[{i}]", d)
+        for i, x in enumerate(raw_states)
+    )
     return _make(
         path,
         lambda: IntersectionState(

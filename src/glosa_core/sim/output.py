@@ -45,7 +45,9 @@ def utc_iso(unix_s: float) -> str:
     >>> utc_iso(1748789985.0)
     '2025-06-01T14:59:45.000Z'
     """
-    return dt.datetime.fromtimestamp(unix_s, dt.UTC).strftime("%Y-%m-%dT%H:%M:%S.%f")[:-3] + "Z"
+    # isoformat truncates the microseconds to milliseconds, as "%f"[:-3] does, and is
+    # faster than strftime; the year has 4 digits in 1970..2999 (the library's times).
+    return dt.datetime.fromtimestamp(unix_s, dt.UTC).isoformat("T", "milliseconds")[:23] + "Z"
 
 
 def evaluation_row(e: Evaluation) -> Row:
