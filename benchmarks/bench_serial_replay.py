@@ -1,0 +1,55 @@
+"""The serial log replay's CPU time (``replay --log --format parquet``), and the reading of
+the same files alone: ``FIGURE`` lines for ``benchmarks/alternate.py`` (not a test).
+
+Usage: ``python benchmarks/bench_serial_replay.py CORPUS [--read FILE ...]``. ``CORPUS``
+is a folder written by ``glosa-core analyze-corpus`` (its ``manifest.json`` lists the
+files). Prints ``FIGURE read_cpu_s`` (the ``--read`` files, or the corpus's, each through
+a fresh ``LogReader``, records counted) and ``FIGURE replay_cpu_s`` (the corpus through
+``in_time_order`` and ``replay_records`` into a Parquet file, as the serial row of
+``bench_analysis.py``), both ``time.process_time`` seconds of this process. It uses only
+APIs that commits before the readers' memos also have, so ``alternate.py`` can run it
+against an older checkout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+from glosa_core.app import AppConfig
+from glosa_core.logs import LogReader
+from glosa_core.replay_log import LogReplaySummary, in_time_order, replay_records, write_parquet
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("corpus")
+    parser.add_argument("--read", nargs="+", metavar="FILE", help="files to read (default all)")
+    args = parser.parse_args()
+    folder = Path(args.corpus)
+    files = [str(folder / f) for f in json.loads((folder / "manifest.json").read_text())["files"]]
+    start = time.process_time()
+    records = 0
+    for path in args.read or files:
+        records += sum(1 for _ in LogReader().read(path))
+    print(f"FIGURE read_cpu_s {time.process_time() - start:.3f}")
+    print(f"# {records} records read")
+    reader = LogReader()
+    summary = LogReplaySummary(counts=reader.counts)
+    with tempfile.TemporaryDirectory() as out:
+        start = time.process_time()
+        rows = write_parquet(
+            replay_records(
+                in_time_order([reader.read(p) for p in files]), config=AppConfig(), summary=summary
+            ),
+            str(Path(out) / "serial.parquet"),
+        )
+        print(f"FIGURE replay_cpu_s {time.process_time() - start:.3f}")
+    print(f"# {rows} fixes replayed")
+
+
+if __name__ == "__main__":
+    main()
