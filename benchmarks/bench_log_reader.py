@@ -4,7 +4,7 @@ and without them (a figure, not a test).
 Usage: ``python benchmarks/bench_log_reader.py FILE... [--runs N] [--entries LIST]`` (for
 instance the ``rsu-*.jsonl`` and ``obu-*.jsonl`` files of ``glosa-core analyze-corpus``).
 Each run reads every file with a fresh reader per setting (``--entries``, default
-``0/0,64/0,64/1024``), alternating, and checks that every setting reads the same
+``0/0,64/0,64/4096``), alternating, and checks that every setting reads the same
 records; the table gives the fastest run of each (``time.process_time``). A setting
 ``M/V`` is ``map_memo_entries=M, movement_memo_entries=V``; ``M`` alone sets the MAP memo
 only; ``default`` constructs the reader without either argument, which also runs against
@@ -14,7 +14,8 @@ a commit before the memos existed (to time a change to the decoders:
 ``--in-time-order`` reads the files once, with the one setting given, through
 ``replay_log.in_time_order`` as ``replay --log`` does (one reader, every file's reorder
 window of ``REORDER_WINDOW`` records held at once, no replay), and prints its CPU
-seconds and this process's peak RSS: run it once per setting (``--entries 0`` then
+seconds, this process's peak RSS and how many movements its memo holds at the end (all
+it decoded, if fewer than its size): run it once per setting (``--entries 0`` then
 ``--entries 64``) for the memory the memo saves in the windows.
 """
 
@@ -61,6 +62,10 @@ def _in_time_order(files: list[str], entries: str) -> None:
     print(f"load average at the end: {os.getloadavg()}")
     print(f"entries {entries}: {records} records in time order, CPU {cpu:.1f} s,")
     print(f"peak RSS {peak_mb:.0f} MB")
+    memo = getattr(reader, "_movements", None)  # the reader's private movement memo
+    if memo is not None:
+        held = len(memo._held)
+        print(f"distinct movements held by the memo at the end: {held} of {memo.entries}")
 
 
 def main() -> None:
@@ -69,7 +74,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument(
         "--entries",
-        default="0/0,64/0,64/1024",
+        default="0/0,64/0,64/4096",
         help="memo settings M/V (MAP/movements), M, default",
     )
     parser.add_argument("--in-time-order", action="store_true", help="peak RSS, one setting")

@@ -83,9 +83,12 @@ MAX_PROBLEMS_KEPT: Final = 1000
 """Problems kept in :attr:`LogCounts.problems` (all are counted)."""
 MAP_MEMO_ENTRIES: Final = 64
 """Distinct MAP bodies a :class:`LogReader` remembers decoded (the most recently read)."""
-MOVEMENT_MEMO_ENTRIES: Final = 1024
+MOVEMENT_MEMO_ENTRIES: Final = 4096
 """Distinct SPaT movements (MovementState trees) a :class:`LogReader` remembers decoded
-(the most recently read; a few per signal group of each intersection in the log)."""
+(the most recently read). A few are alive at a time per signal group of each intersection
+in the log; where more are, the memo misses and the key (a ``repr`` of the tree) is made
+for nothing. A city of 300 intersections of 8 signal groups, read through one reader,
+keeps about 2 400 alive."""
 
 _SCRIPT_LINE: Final = re.compile(r"([A-Za-z]+),([0-9]{1,15}),")
 _CHUNK_BYTES: Final = 1 << 16  # read size while discarding the rest of a too-long line

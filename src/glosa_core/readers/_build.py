@@ -671,10 +671,10 @@ def _flag(cls: type[_B], value: object, path: str, names: tuple[str, ...], d: Di
     return cls(_bits(value, path, names, _FLAG_SIZES[cls], d))
 
 
-_WHOLE_SCALES: dict[Decimal, int | None] = {}  # per_degree -> its int value, if whole
-_POW10: Final[tuple[int, ...]] = tuple(
-    10**i for i in range(24)
-)  # a float's repr has fewer fraction digits
+# per_degree -> its int value where whole (a memo of a pure function of a few constants)
+_WHOLE_SCALES: dict[Decimal, int | None] = {}
+# Powers of ten by the fraction digits of a float's repr without exponent (at most 21).
+_POW10: Final[tuple[int, ...]] = tuple(10**i for i in range(24))
 
 
 def _whole_scale(per_degree: Decimal) -> int | None:
