@@ -34,11 +34,9 @@ import time
 from pathlib import Path
 from typing import Any
 
+from bench_serial_replay import serial_replay
 from glosa_core.analysis.cli import BUCKETS_PER_WORKER, analyze, local_cluster
 from glosa_core.analysis.corpus import CorpusParams, write_corpus
-from glosa_core.app import AppConfig
-from glosa_core.logs import LogReader
-from glosa_core.replay_log import LogReplaySummary, in_time_order, replay_records, write_parquet
 
 SORT = [("vehicle_id", "ascending"), ("time_unix_s", "ascending"), ("line", "ascending")]
 
@@ -136,15 +134,8 @@ def main() -> None:
     serial_table = None
     fixes = 0
     if not args.skip_serial:
-        reader = LogReader()
-        summary = LogReplaySummary(counts=reader.counts)
         t, c = time.perf_counter(), time.process_time()
-        fixes = write_parquet(
-            replay_records(
-                in_time_order([reader.read(p) for p in logs]), config=AppConfig(), summary=summary
-            ),
-            str(out / "serial.parquet"),
-        )
+        fixes = serial_replay(logs, str(out / "serial.parquet"))
         wall, cpu = time.perf_counter() - t, time.process_time() - c
         peak = _peak_rss_kib()
         rows.append(("serial replay", wall, cpu, cpu, peak, "-"))

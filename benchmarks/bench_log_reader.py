@@ -64,7 +64,7 @@ def _in_time_order(files: list[str], entries: str) -> None:
     print(f"peak RSS {peak_mb:.0f} MB")
     memo = getattr(reader, "_movements", None)  # the reader's private movement memo
     if memo is not None:
-        held = len(memo._held)
+        held = len(memo)
         print(f"distinct movements held by the memo at the end: {held} of {memo.entries}")
 
 

@@ -24,6 +24,15 @@ from glosa_core.logs import LogReader
 from glosa_core.replay_log import LogReplaySummary, in_time_order, replay_records, write_parquet
 
 
+def serial_replay(files: list[str], parquet_path: str) -> int:
+    """The files through ``in_time_order`` and ``replay_records`` into ``parquet_path``, as
+    ``replay --log --format parquet`` (one reader); the rows written."""
+    reader = LogReader()
+    summary = LogReplaySummary(counts=reader.counts)
+    records = in_time_order([reader.read(p) for p in files])
+    return write_parquet(replay_records(records, config=AppConfig(), summary=summary), parquet_path)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("corpus")
@@ -37,16 +46,9 @@ def main() -> None:
         records += sum(1 for _ in LogReader().read(path))
     print(f"FIGURE read_cpu_s {time.process_time() - start:.3f}")
     print(f"# {records} records read")
-    reader = LogReader()
-    summary = LogReplaySummary(counts=reader.counts)
     with tempfile.TemporaryDirectory() as out:
         start = time.process_time()
-        rows = write_parquet(
-            replay_records(
-                in_time_order([reader.read(p) for p in files]), config=AppConfig(), summary=summary
-            ),
-            str(Path(out) / "serial.parquet"),
-        )
+        rows = serial_replay(files, str(Path(out) / "serial.parquet"))
         print(f"FIGURE replay_cpu_s {time.process_time() - start:.3f}")
     print(f"# {rows} fixes replayed")
 

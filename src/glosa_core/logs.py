@@ -59,9 +59,9 @@ from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, GlosaError, InvalidInputError
 from glosa_core.mapdata import MapData
 from glosa_core.readers import DEFAULT_MAX_INPUT_BYTES, MessageForm, _read_tree
-from glosa_core.readers._build import Dialect, MovementMemo
+from glosa_core.readers._build import Dialect, Memo
 from glosa_core.readers._envelope import read_ode_metadata
-from glosa_core.spat import Spat
+from glosa_core.spat import MovementState, Spat
 
 __all__ = [
     "DEFAULT_MAX_LINE_BYTES",
@@ -259,7 +259,6 @@ class LogReader:
 
     __slots__ = (
         "_edition",
-        "_map_entries",
         "_maps",
         "_max_line",
         "_movements",
@@ -286,11 +285,12 @@ class LogReader:
         self._edition = edition
         self._max_line = check_int("max_line_bytes", max_line_bytes, 1, 1 << 40)
         self._start = check_finite("script_start_unix_s", script_start_unix_s)
-        self._map_entries = check_int("map_memo_entries", map_memo_entries, 0, 1 << 20)
+        map_entries = check_int("map_memo_entries", map_memo_entries, 0, 1 << 20)
         self._on_problem = on_problem
-        self._maps: dict[str, MapData] = {}  # payload text -> its MAP, oldest first
+        # payload text -> its MAP; movement tree -> its MovementState (None: off)
+        self._maps: Memo[MapData] | None = Memo(map_entries) if map_entries else None
         entries = check_int("movement_memo_entries", movement_memo_entries, 0, 1 << 20)
-        self._movements = MovementMemo(entries) if entries else None
+        self._movements: Memo[MovementState] | None = Memo(entries) if entries else None
         self.counts = LogCounts()
 
     # ------------------------------------------------------------------ problems
@@ -399,21 +399,19 @@ class LogReader:
         self, tree: Mapping[str, object], form: MessageForm | None, where: tuple[str, int, str]
     ) -> tuple[MapData | Spat | BasicSafetyMessage, MessageForm, float | None] | None:
         source, number, kind = where
-        key = _map_payload_key(tree, form) if kind == "MAP" and self._map_entries else None
+        maps = self._maps
+        key = _map_payload_key(tree, form) if kind == "MAP" and maps is not None else None
         try:
-            held = None if key is None else self._maps.pop(key, None)
-            if key is not None and held is not None:  # decoded before: read the metadata
-                self._maps[key] = held  # now the most recent
+            held = None if maps is None or key is None else maps.get(key)
+            if held is not None:  # decoded before: read the metadata
                 d = Dialect(ode=True, edition=self._edition)
                 return held, MessageForm.ODE_JSON, read_ode_metadata(tree.get("metadata"), d)[0]
             decoded = _read_tree(tree, form, self._edition, self._movements)
         except DecodeError as exc:
             self._problem(source, number, kind, SkipReason.DECODE_ERROR, exc.path, str(exc))
             return None
-        if key is not None and isinstance(decoded.message, MapData):
-            self._maps[key] = decoded.message
-            if len(self._maps) > self._map_entries:
-                del self._maps[next(iter(self._maps))]
+        if maps is not None and key is not None and isinstance(decoded.message, MapData):
+            maps.put(key, decoded.message)
         return decoded.message, decoded.form, decoded.received_at_unix_s
 
     def _json(self, text: str, source: str, number: int) -> LogRecord | None:

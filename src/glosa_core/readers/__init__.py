@@ -35,7 +35,7 @@ from glosa_core.edition import DEFAULT_EDITION, J2735Edition
 from glosa_core.errors import DecodeError, InvalidInputError
 from glosa_core.mapdata import MapData
 from glosa_core.readers._asn1tools import read_asn1tools, uses_asn1tools_values
-from glosa_core.readers._build import Dialect, MovementMemo
+from glosa_core.readers._build import Dialect, Memo
 from glosa_core.readers._envelope import (
     MESSAGE_ID_BSM,
     MESSAGE_ID_MAP,
@@ -53,7 +53,7 @@ from glosa_core.readers._xer import (
     DEFAULT_MAX_XML_DEPTH,
     parse_xer,
 )
-from glosa_core.spat import Spat
+from glosa_core.spat import MovementState, Spat
 
 __all__ = [
     "DEFAULT_MAX_ELEMENTS",
@@ -182,7 +182,7 @@ def _read_tree(
     tree: Mapping[str, object],
     form: MessageForm | None,
     edition: J2735Edition,
-    movements: MovementMemo | None = None,
+    movements: Memo[MovementState] | None = None,
 ) -> DecodedMessage:
     # ``movements``: the memo of a reader of ODE JSON lines, used for that form only (a
     # memo holds the decodings of one dialect).

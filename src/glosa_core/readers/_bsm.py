@@ -39,6 +39,8 @@ from glosa_core.readers._build import (
     _join,
     _key,
     _mapping,
+    _opt_int,
+    _req_int,
     _required,
 )
 from glosa_core.readers._build import _make as _build_make
@@ -121,13 +123,11 @@ def _wire(
     required: bool = True,
 ) -> int | None:
     """A J2735 INTEGER field with its sentinel (``na``) read as ``None``."""
-    raw = node.get(name)  # _get without aliases
-    if type(raw) is int and bounds[0] <= raw <= bounds[1]:  # the common case, at once
-        return None if raw == na else raw
-    raw = _required(node, name, path, d) if required else _get(node, name, d)
-    if raw is None:
-        return None
-    value = _int(raw, _join(path, name), *bounds, d)
+    lo, hi = bounds
+    if required:
+        value: int | None = _req_int(node, name, path, lo, hi, d)
+    else:
+        value = _opt_int(node, name, path, lo, hi, d)
     return None if value == na else value
 
 

@@ -30,11 +30,12 @@ caught where each model object is built and re-raised with the path of that obje
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from decimal import Decimal, InvalidOperation
-from typing import Final, TypeVar, final
+from typing import Final, Generic, TypeVar, final
 
 from glosa_core._bits import BitString
 from glosa_core.edition import J2735Edition
@@ -57,9 +58,10 @@ from glosa_core.spat import (
     MovementState,
 )
 
-__all__ = ["Dialect", "MovementMemo", "XerList", "XerText", "xer_int"]
+__all__ = ["Dialect", "Memo", "XerList", "XerText", "xer_int"]
 
 _T = TypeVar("_T")
+_V = TypeVar("_V")
 _B = TypeVar("_B", bound=BitString)
 
 # An XER INTEGER: at most 20 digits (every J2735 integer fits in 11), so the text is never
@@ -115,49 +117,46 @@ def xer_int(text: str) -> int | None:
 
 
 @final
-class MovementMemo:
-    """The last ``entries`` distinct MovementStates decoded, keyed by the ``repr`` of
-    their JSON tree (private: :class:`~glosa_core.logs.LogReader` holds one).
-
-    A roadside unit repeats most movements of its SPaT from one message to the next (10
-    Hz; the timing of a phase is the same until it changes). ``repr`` is one-to-one on
-    what ``json.loads`` returns (strings quoted and escaped, ``1``, ``1.0`` and ``True``
-    apart, no NaN), and a movement's decoding depends on its tree and the dialect only
-    (its path appears in errors alone, and errors are not kept), so a movement read from
-    the memo is the one decoding would give. Only for trees parsed from JSON, all read in
-    one dialect: the reader that owns the memo.
-    """
+class Memo(Generic[_V]):
+    """The last ``entries`` values put, by text key (private: the MAP and movement memos
+    of :class:`~glosa_core.logs.LogReader`). :meth:`get` makes what it finds the most
+    recent; :meth:`put` forgets the least recently used past ``entries``."""
 
     __slots__ = ("_held", "entries")
 
     def __init__(self, entries: int) -> None:
         self.entries = entries
-        self._held: dict[str, MovementState] = {}  # oldest first
+        self._held: dict[str, _V] = {}  # least recently used first
 
-    def get(self, key: str) -> MovementState | None:
-        """The movement held under ``key`` (now the most recent), or ``None``."""
+    def get(self, key: str) -> _V | None:
+        """The value held under ``key`` (now the most recent), or ``None``."""
         held = self._held.pop(key, None)
         if held is not None:
             self._held[key] = held
         return held
 
-    def put(self, key: str, movement: MovementState) -> None:
-        """Hold ``movement`` under ``key``, forgetting the oldest past ``entries``."""
-        self._held[key] = movement
+    def put(self, key: str, value: _V) -> None:
+        """Hold ``value`` under ``key``, forgetting the least recently used past
+        ``entries``."""
+        self._held[key] = value
         if len(self._held) > self.entries:
             del self._held[next(iter(self._held))]
+
+    def __len__(self) -> int:
+        return len(self._held)
 
 
 @final
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Dialect:
     """How a form spells the tree (see the module docstring). ``movements``: a memo of
-    decoded movements for trees parsed from JSON (``None``: every one is decoded)."""
+    decoded movements by the ``repr`` of their tree, for trees parsed from JSON and all
+    read in this dialect (``_build_spat._movement_of``; ``None``: every one decoded)."""
 
     ode: bool = False
     xer: bool = False
     edition: J2735Edition = J2735Edition.J2735_2016
-    movements: MovementMemo | None = field(default=None, compare=False, repr=False)
+    movements: Memo[MovementState] | None = field(default=None, compare=False, repr=False)
 
 
 # ---------------------------------------------------------------- named bits (J2735)
@@ -671,20 +670,16 @@ def _flag(cls: type[_B], value: object, path: str, names: tuple[str, ...], d: Di
     return cls(_bits(value, path, names, _FLAG_SIZES[cls], d))
 
 
-# per_degree -> its int value where whole (a memo of a pure function of a few constants)
-_WHOLE_SCALES: dict[Decimal, int | None] = {}
 # Powers of ten by the fraction digits of a float's repr without exponent (at most 21).
 _POW10: Final[tuple[int, ...]] = tuple(10**i for i in range(24))
 
 
+@functools.cache  # called with the readers' few scale constants
 def _whole_scale(per_degree: Decimal) -> int | None:
-    scale = _WHOLE_SCALES.get(per_degree, 0)
-    if scale == 0:
-        # Whole, and small enough that the decimal product of a 17-digit number by it
-        # (28 digits of precision) is never rounded.
-        whole = per_degree == per_degree.to_integral_value() and 0 < per_degree <= 10**10
-        scale = _WHOLE_SCALES[per_degree] = int(per_degree) if whole else None
-    return scale
+    """``per_degree`` as an int where it is whole and small enough that the decimal
+    product of a 17-digit number by it (28 digits of precision) is never rounded."""
+    whole = per_degree == per_degree.to_integral_value() and 0 < per_degree <= 10**10
+    return int(per_degree) if whole else None
 
 
 def _exact_units(value: object, per_degree: Decimal) -> int | None:

@@ -15,7 +15,6 @@ from glosa_core.readers._build import (
     _SPEED_ADVICE_UNAVAILABLE,
     _STATUS_BITS,
     Dialect,
-    MovementMemo,
     _enum,
     _flag,
     _get,
@@ -160,8 +159,19 @@ def _movement(value: object, path: str, d: Dialect) -> MovementState:
     )
 
 
-def _held_movement(memo: MovementMemo, value: object, path: str, d: Dialect) -> MovementState:
-    """:func:`_movement`, read from ``memo`` where the same tree was decoded before."""
+def _movement_of(value: object, path: str, d: Dialect) -> MovementState:
+    """:func:`_movement`, read from the dialect's memo where the same tree was decoded.
+
+    A roadside unit repeats most movements of its SPaT from one message to the next (10
+    Hz; the timing of a phase is the same until it changes). ``repr`` is one-to-one on
+    what ``json.loads`` returns (strings quoted and escaped, ``1``, ``1.0`` and ``True``
+    apart, no NaN), and a movement's decoding depends on its tree and the dialect only
+    (its path appears in errors alone, and errors are not kept), so a movement read from
+    the memo is the one decoding would give.
+    """
+    memo = d.movements
+    if memo is None:
+        return _movement(value, path, d)
     key = repr(value)
     held = memo.get(key)
     if held is None:
@@ -192,13 +202,7 @@ def _intersection_state(value: object, path: str, d: Dialect) -> IntersectionSta
         enabled = tuple(_int(x, f"{en_path}[{i}]", 0, 255, d) for i, x in enumerate(items))
     st_path = _join(path, "states")
     raw_states = _seq_of(_required(node, "states", path, d), st_path, "MovementState", d)
-    memo = d.movements
-    states = tuple(
-        _movement(x, f"{st_path}[{i}]", d)
-        if memo is None
-        else _held_movement(memo, x, f"{st_path}[{i}]", d)
-        for i, x in enumerate(raw_states)
-    )
+    states = tuple(_movement_of(x, f"{st_path}[{i}]", d) for i, x in enumerate(raw_states))
     return _make(
         path,
         lambda: IntersectionState(
