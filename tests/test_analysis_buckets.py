@@ -32,7 +32,8 @@ from glosa_core.analysis.partition import (  # noqa: E402
     plan_buckets,
     split_file,
 )
-from glosa_core.app import AppConfig  # noqa: E402
+from glosa_core.app import AppConfig, Fix, Reason  # noqa: E402
+from glosa_core.bsm import BasicSafetyMessage, fix_from_bsm  # noqa: E402
 from glosa_core.errors import InvalidInputError  # noqa: E402
 from glosa_core.logs import LogCounts, LogReader  # noqa: E402
 from glosa_core.mapdata import MapData  # noqa: E402
@@ -268,6 +269,33 @@ def test_a_spill_gives_back_equal_records_and_shares_repeated_movement_states(
         batch = back[start : start + SPILL_BATCH_RECORDS]
         states = [m for r in batch for s in r.message.intersections for m in s.states]
         assert len({id(m) for m in states}) == len(set(states)) < len(states)
+
+
+def test_a_bsm_spill_gives_back_equal_fixes_and_every_value_as_pickled(
+    corpus: CorpusWritten, tmp_path: Path
+) -> None:
+    """A BSM spill carries each fix as its ``Fix`` (checked once, in the split): read back,
+    every entry equals the one written, whatever its shape: a dataclass of six fields, of
+    one field (``VehicleDone``), an enum, ``None`` and plain values, in one batch and
+    across batches."""
+    obu = str(corpus.obu_files[0])
+    entries: list[tuple[object, ...]] = []
+    for i, record in enumerate(LogReader().read(obu)):
+        assert isinstance(record.message, BasicSafetyMessage)
+        fix = fix_from_bsm(record.message, record.receive_unix_s)
+        entries.append((record.receive_unix_s, 0, i, "v", record.line, fix))
+        if i % 7 == 0:
+            entries.append((VehicleDone(f"v{i}"), Reason.NO_LANE, None, 1.5, "x"))
+    assert len(entries) > SPILL_BATCH_RECORDS
+    spill = _Spill(str(tmp_path / "bsms.pkl"))
+    for entry in entries:
+        spill.add(entry)
+    spill.close()
+    back = list(_read_spill(spill.path))
+    assert back == entries
+    fixes = [e[-1] for e in back if isinstance(e[-1], Fix)]
+    assert len(fixes) > SPILL_BATCH_RECORDS
+    assert all(type(f.lat_deg) is float and type(f.time_unix_s) is float for f in fixes)
 
 
 def test_a_split_reads_one_object_per_repeated_map_and_otherwise_the_same_records(

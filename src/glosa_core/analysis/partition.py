@@ -52,14 +52,15 @@ import heapq
 import math
 import os
 import pickle
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from operator import itemgetter
+from operator import attrgetter, itemgetter
 from pathlib import Path
+from types import MemberDescriptorType
 from typing import Any, BinaryIO, Final, final
 
 from glosa_core.analysis.summary import SummaryAccumulator
-from glosa_core.app import AppConfig, Fix, PreparedMap
+from glosa_core.app import AppConfig, PreparedMap
 from glosa_core.bsm import BasicSafetyMessage, fix_from_bsm
 from glosa_core.errors import GlosaError, InvalidInputError
 from glosa_core.geometry import compile_intersection
@@ -193,11 +194,19 @@ def _field_names(cls: type) -> tuple[str, ...]:
     return names
 
 
+# Per slotted dataclass: the ``__set__`` of each field's slot, in field order (what
+# ``object.__setattr__`` finds for the name on every call; looked up once here).
+_SETTERS: dict[type, tuple[Callable[[object, object], None], ...]] = {}
+
+
 def _rebuild(cls: type, values: tuple[object, ...]) -> object:
     """A dataclass instance from its field values, as pickled (already validated once)."""
+    setters = _SETTERS.get(cls)
+    if setters is None:
+        setters = _SETTERS[cls] = tuple(getattr(cls, name).__set__ for name in _field_names(cls))
     obj: object = object.__new__(cls)
-    for name, value in zip(_field_names(cls), values, strict=True):
-        object.__setattr__(obj, name, value)
+    for setter, value in zip(setters, values, strict=True):
+        setter(obj, value)
     return obj
 
 
@@ -207,6 +216,25 @@ def _same(obj: object) -> object:
 
 
 INTERNED_MAX: Final = 4096  # distinct interned values kept per spill writer
+
+# Per class: the getter of its field values where the spill pickles it as ``_rebuild``
+# (a slotted dataclass of the pure build), ``None`` where pickle's own way is used
+# (other classes, and the compiled classes, which have their own reducer:
+# glosa_core._pickle). Decided once per class, not per object.
+_VALUES: dict[type, Callable[[object], tuple[object, ...]] | None] = {}
+
+
+def _values_getter(cls: type) -> Callable[[object], tuple[object, ...]] | None:
+    if not dataclasses.is_dataclass(cls) or cls in copyreg.dispatch_table:
+        return None
+    names = _field_names(cls)
+    if not all(isinstance(cls.__dict__.get(n), MemberDescriptorType) for n in names):
+        return None  # not slotted: pickle's own way (_rebuild sets slots)
+    if len(names) == 1:
+        name = names[0]
+        return lambda obj: (getattr(obj, name),)
+    getter: Callable[[object], tuple[object, ...]] = attrgetter(*names)  # a tuple for 2+
+    return getter
 
 
 class _Pickler(pickle.Pickler):
@@ -235,10 +263,13 @@ class _Pickler(pickle.Pickler):
                 self._interned[obj] = obj
             elif first is not obj:
                 return _same, (first,)
-        # A compiled (mypyc) class has its own reducer (glosa_core._pickle): use it.
-        if dataclasses.is_dataclass(cls) and cls not in copyreg.dispatch_table:
-            return _rebuild, (cls, tuple(getattr(obj, n) for n in _field_names(cls)))
-        return NotImplemented
+        try:
+            values = _VALUES[cls]
+        except KeyError:
+            values = _VALUES[cls] = _values_getter(cls)
+        if values is None:
+            return NotImplemented
+        return _rebuild, (cls, values(obj))
 
 
 class _Spill:
@@ -363,15 +394,9 @@ class _Splitter:
             self.bsms.add((*key, vehicle, record.line, None))
             return
         extent.add(fix.lat_deg, fix.lon_deg)
-        values = (
-            fix.time_unix_s,
-            fix.lat_deg,
-            fix.lon_deg,
-            fix.speed_mps,
-            fix.heading_deg,
-            fix.elevation_m,
-        )
-        self.bsms.add((*key, vehicle, record.line, values))
+        # The Fix itself: checked once, here; the bucket unpickles it without checking it
+        # again (_rebuild), as a MAP or a SPaT.
+        self.bsms.add((*key, vehicle, record.line, fix))
 
     def _map(self, key: _Key, record: LogRecord, message: MapData) -> None:
         # A repeated MAP is one object already (_shared_maps): it pickles as a reference
@@ -619,21 +644,10 @@ def _fixes(
     # VehicleDone keyed just after it ((t, index, seq, 1) sorts after (t, index, seq) and
     # before every later key).
     source = spills.source
-    for t, index, seq, vehicle, line, values in _read_spill(spills.bsm_path):
+    for t, index, seq, vehicle, line, fix in _read_spill(spills.bsm_path):
         if vehicle not in vehicles:
             continue
         key = (t, index, seq)
-        fix = None
-        if values is not None:
-            time, lat, lon, speed, heading, elevation = values
-            fix = Fix(
-                time_unix_s=time,
-                lat_deg=lat,
-                lon_deg=lon,
-                speed_mps=speed,
-                heading_deg=heading,
-                elevation_m=elevation,
-            )
         yield key, FixRecord(source, line, vehicle, fix)
         if last_keys.get(vehicle) == key:
             yield (*key, 1), VehicleDone(vehicle)
