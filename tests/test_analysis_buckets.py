@@ -20,6 +20,7 @@ pq = pytest.importorskip("pyarrow.parquet")
 from glosa_core.analysis.cli import AnalysisResult, analyze  # noqa: E402
 from glosa_core.analysis.corpus import CorpusParams, CorpusWritten, write_corpus  # noqa: E402
 from glosa_core.analysis.partition import (  # noqa: E402
+    _FIX_VALUES,
     SHARED_MAPS_KEPT,
     SPILL_BATCH_RECORDS,
     FileSpills,
@@ -27,6 +28,7 @@ from glosa_core.analysis.partition import (  # noqa: E402
     ReplayOptions,
     _fixes,
     _read_spill,
+    _restore,
     _shared_maps,
     _Spill,
     plan_buckets,
@@ -271,31 +273,35 @@ def test_a_spill_gives_back_equal_records_and_shares_repeated_movement_states(
         assert len({id(m) for m in states}) == len(set(states)) < len(states)
 
 
-def test_a_bsm_spill_gives_back_equal_fixes_and_every_value_as_pickled(
+def test_a_spill_gives_back_every_value_as_pickled_and_fixes_restore_from_their_values(
     corpus: CorpusWritten, tmp_path: Path
 ) -> None:
-    """A BSM spill carries each fix as its ``Fix`` (checked once, in the split): read back,
-    every entry equals the one written, whatever its shape: a dataclass of six fields, of
-    one field (``VehicleDone``), an enum, ``None`` and plain values, in one batch and
-    across batches."""
+    """Read back, every spill entry equals the one written, whatever its shape: a
+    dataclass of six fields (``Fix``), of one field (``VehicleDone``), an enum, ``None``
+    and plain values, in one batch and across batches. And a fix's field values, as the
+    BSM spill holds them, restore to an equal ``Fix`` of plain floats (``_restore``: its
+    slots set in the pure build, its constructor in the compiled one)."""
     obu = str(corpus.obu_files[0])
     entries: list[tuple[object, ...]] = []
+    fixes: list[Fix] = []
     for i, record in enumerate(LogReader().read(obu)):
         assert isinstance(record.message, BasicSafetyMessage)
         fix = fix_from_bsm(record.message, record.receive_unix_s)
+        assert fix is not None
+        fixes.append(fix)
         entries.append((record.receive_unix_s, 0, i, "v", record.line, fix))
         if i % 7 == 0:
             entries.append((VehicleDone(f"v{i}"), Reason.NO_LANE, None, 1.5, "x"))
     assert len(entries) > SPILL_BATCH_RECORDS
-    spill = _Spill(str(tmp_path / "bsms.pkl"))
+    spill = _Spill(str(tmp_path / "entries.pkl"))
     for entry in entries:
         spill.add(entry)
     spill.close()
-    back = list(_read_spill(spill.path))
-    assert back == entries
-    fixes = [e[-1] for e in back if isinstance(e[-1], Fix)]
-    assert len(fixes) > SPILL_BATCH_RECORDS
-    assert all(type(f.lat_deg) is float and type(f.time_unix_s) is float for f in fixes)
+    assert list(_read_spill(spill.path)) == entries
+    restored = [_restore(Fix, _FIX_VALUES(f)) for f in fixes]
+    assert restored == fixes
+    assert any(f.heading_deg is not None for f in restored)
+    assert all(type(f.lat_deg) is float and type(f.time_unix_s) is float for f in restored)
 
 
 def test_a_split_reads_one_object_per_repeated_map_and_otherwise_the_same_records(

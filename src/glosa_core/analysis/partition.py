@@ -8,9 +8,9 @@ Three steps, the same whether the tasks run in this process or on Dask workers:
    record gets the key ``(receive_unix_s, file_index, position)``. MAP records go to the
    file's MAP spill, SPaT records to the spill of their intersections' group
    (``intersection id mod SPAT_GROUPS``, after ``--intersection-alias``), BSMs, already
-   made into fixes (:class:`~glosa_core.replay_log.FixRecord`, plain values), to the
-   file's BSM spill. On the way it notes what the planning needs (each vehicle's
-   bounding box of fix positions and fix count; the reach box of every MAP revision that
+   made into fixes (key, vehicle, line and the :class:`~glosa_core.app.Fix`'s field
+   values), to the file's BSM spill. On the way it notes what the planning needs (each
+   vehicle's bounding box of fix positions and fix count; the reach box of every MAP revision that
    compiles; which intersections share a SPaT message; the file's first SPaT) and what
    the summary says of the SPaT stream (ids and ages, :func:`~glosa_core.replay_log.note_spat`).
 2. :func:`plan_buckets`, in the caller: vehicles go to buckets by the intersections they
@@ -57,10 +57,10 @@ from dataclasses import dataclass, field
 from operator import attrgetter, itemgetter
 from pathlib import Path
 from types import MemberDescriptorType
-from typing import Any, BinaryIO, Final, final
+from typing import Any, BinaryIO, Final, TypeVar, final
 
 from glosa_core.analysis.summary import SummaryAccumulator
-from glosa_core.app import AppConfig, PreparedMap
+from glosa_core.app import AppConfig, Fix, PreparedMap
 from glosa_core.bsm import BasicSafetyMessage, fix_from_bsm
 from glosa_core.errors import GlosaError, InvalidInputError
 from glosa_core.geometry import compile_intersection
@@ -99,6 +99,7 @@ SPAT_GROUPS: Final = 64  # SPaT spills per file: intersection id mod SPAT_GROUPS
 MAX_BUCKET_VEHICLES: Final = 20_000  # vehicles per bucket at most (plan_buckets)
 SHARED_MAPS_KEPT: Final = 8  # distinct recent MAP messages a split reuses (_shared_maps)
 
+_T = TypeVar("_T")
 _Key = tuple[float, int, int]
 _SortKey = tuple[float, ...]  # a _Key, or a _Key and 1 (VehicleDone right after it)
 Box = tuple[float, float, float, float]  # lat_lo, lat_hi, lon_lo, lon_hi (degrees)
@@ -215,6 +216,11 @@ def _same(obj: object) -> object:
     return obj
 
 
+# A Fix's field values in field order (the BSM spill's entry; _restore makes it back).
+_FIX_VALUES: Final[Callable[[Fix], tuple[object, ...]]] = attrgetter(
+    *(f.name for f in dataclasses.fields(Fix))
+)
+
 INTERNED_MAX: Final = 4096  # distinct interned values kept per spill writer
 
 # Per class: the getter of its field values where the spill pickles it as ``_rebuild``
@@ -225,6 +231,8 @@ _VALUES: dict[type, Callable[[object], tuple[object, ...]] | None] = {}
 
 
 def _values_getter(cls: type) -> Callable[[object], tuple[object, ...]] | None:
+    """The getter of a slotted dataclass's field values (a tuple), ``None`` for any
+    other class and for the compiled ones."""
     if not dataclasses.is_dataclass(cls) or cls in copyreg.dispatch_table:
         return None
     names = _field_names(cls)
@@ -235,6 +243,24 @@ def _values_getter(cls: type) -> Callable[[object], tuple[object, ...]] | None:
         return lambda obj: (getattr(obj, name),)
     getter: Callable[[object], tuple[object, ...]] = attrgetter(*names)  # a tuple for 2+
     return getter
+
+
+def _restore(cls: type[_T], values: tuple[object, ...]) -> _T:
+    """An instance of a value class from the field values of one that was checked once
+    (in the split): its slots set without checking them again (``_rebuild``), or, for a
+    compiled class, its constructor (which checks them)."""
+    if _value_getter(cls) is not None:
+        obj: _T = _rebuild(cls, values)  # type: ignore[assignment]
+        return obj
+    return cls(**dict(zip(_field_names(cls), values, strict=True)))
+
+
+def _value_getter(cls: type) -> Callable[[object], tuple[object, ...]] | None:
+    try:
+        return _VALUES[cls]
+    except KeyError:
+        getter = _VALUES[cls] = _values_getter(cls)
+        return getter
 
 
 class _Pickler(pickle.Pickler):
@@ -263,10 +289,7 @@ class _Pickler(pickle.Pickler):
                 self._interned[obj] = obj
             elif first is not obj:
                 return _same, (first,)
-        try:
-            values = _VALUES[cls]
-        except KeyError:
-            values = _VALUES[cls] = _values_getter(cls)
+        values = _value_getter(cls)
         if values is None:
             return NotImplemented
         return _rebuild, (cls, values(obj))
@@ -394,9 +417,9 @@ class _Splitter:
             self.bsms.add((*key, vehicle, record.line, None))
             return
         extent.add(fix.lat_deg, fix.lon_deg)
-        # The Fix itself: checked once, here; the bucket unpickles it without checking it
-        # again (_rebuild), as a MAP or a SPaT.
-        self.bsms.add((*key, vehicle, record.line, fix))
+        # The fix's field values, a plain tuple: every bucket reads every BSM spill and
+        # skips the other buckets' vehicles before making anything of them (_fixes).
+        self.bsms.add((*key, vehicle, record.line, _FIX_VALUES(fix)))
 
     def _map(self, key: _Key, record: LogRecord, message: MapData) -> None:
         # A repeated MAP is one object already (_shared_maps): it pickles as a reference
@@ -644,10 +667,11 @@ def _fixes(
     # VehicleDone keyed just after it ((t, index, seq, 1) sorts after (t, index, seq) and
     # before every later key).
     source = spills.source
-    for t, index, seq, vehicle, line, fix in _read_spill(spills.bsm_path):
+    for t, index, seq, vehicle, line, values in _read_spill(spills.bsm_path):
         if vehicle not in vehicles:
             continue
         key = (t, index, seq)
+        fix = None if values is None else _restore(Fix, values)
         yield key, FixRecord(source, line, vehicle, fix)
         if last_keys.get(vehicle) == key:
             yield (*key, 1), VehicleDone(vehicle)
