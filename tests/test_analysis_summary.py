@@ -20,9 +20,10 @@ from glosa_core.analysis.summary import (
 )
 from glosa_core.logs import LogReader, LogRecord, MessageKind
 from glosa_core.readers import MessageForm
-from glosa_core.signal import SignalColor
+from glosa_core.signal import MovementPhaseState, SignalColor, signal_color
 from glosa_core.sim.controller import FixedTimeController
 from glosa_core.sim.output import Row, Value
+from glosa_core.spat import Spat
 
 T0 = 1_000_000_000.0  # a multiple of the 40 s cycle below
 CONTROLLER = FixedTimeController(
@@ -54,6 +55,32 @@ def test_green_onsets_are_the_first_spat_showing_green_after_a_recent_non_green(
     for t in onsets:
         assert CONTROLLER.phase_at(t).color is SignalColor.GREEN
         assert CONTROLLER.phase_at(t - 0.1).color is not SignalColor.GREEN
+
+
+@pytest.mark.parametrize("state", list(MovementPhaseState))
+def test_a_green_onset_is_a_change_into_a_state_signal_color_calls_green(
+    state: MovementPhaseState,
+) -> None:
+    """For every MovementPhaseState: a red SPaT then one showing that state gives an onset
+    exactly where ``signal_color`` calls the state green (the tracker's own set of green
+    states is that classification)."""
+    red = _spat_record(T0 - 1.0)
+    shown = _spat_record(T0 - 0.9, line=2)
+    assert isinstance(red.message, Spat)
+    assert isinstance(shown.message, Spat)
+    first = red.message.intersections[0].states
+    assert signal_color(first[0].current.state) is SignalColor.RED
+    moved = tuple(
+        dataclasses.replace(m, events=(dataclasses.replace(m.current, state=state),))
+        for m in shown.message.intersections[0].states
+    )
+    spat = dataclasses.replace(
+        shown.message,
+        intersections=(dataclasses.replace(shown.message.intersections[0], states=moved),),
+    )
+    changes = green_changes([red, dataclasses.replace(shown, message=spat)], {})
+    expected = {(7, 2): [round(T0 - 0.9, 3)]} if signal_color(state) is SignalColor.GREEN else {}
+    assert changes == expected
 
 
 def test_green_onsets_use_the_alias_and_ignore_late_spats() -> None:

@@ -336,7 +336,11 @@ def _read_spill(path: str) -> Iterator[Any]:
 
 def _spat_ids(message: Spat, aliases: Mapping[int, int]) -> tuple[int, ...]:
     """The intersection ids a SPaT is held under (aliases applied), sorted, distinct."""
-    return tuple(sorted({aliases.get(s.id.id, s.id.id) for s in message.intersections}))
+    states = message.intersections
+    if len(states) == 1:  # the common case: one intersection per message
+        i = states[0].id.id
+        return (aliases.get(i, i),)
+    return tuple(sorted({aliases.get(s.id.id, s.id.id) for s in states}))
 
 
 def _reach_box(geometry: IntersectionGeometry) -> Box | None:
@@ -449,7 +453,10 @@ class _Splitter:
         if len(ids) > 1:
             self.shared.add(ids)
         entry = (key, ids, record)
-        for group in sorted({i % SPAT_GROUPS for i in ids}):
+        groups = (
+            (ids[0] % SPAT_GROUPS,) if len(ids) == 1 else sorted({i % SPAT_GROUPS for i in ids})
+        )
+        for group in groups:
             spill = self.spats.get(group)
             if spill is None:
                 spill = self.spats[group] = _Spill(f"{self.stem}.spat{group:02d}.pkl")

@@ -29,7 +29,7 @@ from glosa_core.errors import GlosaError
 from glosa_core.glosa import ApproachState
 from glosa_core.logs import LogRecord
 from glosa_core.replay_log import ReplayRecord
-from glosa_core.signal import SignalColor, signal_color
+from glosa_core.signal import MovementPhaseState, SignalColor, signal_color
 from glosa_core.sim.output import Row
 from glosa_core.spat import Spat
 from glosa_core.timemark import message_time_unix
@@ -74,6 +74,10 @@ TRUST_REASONS: Final[tuple[Reason, ...]] = (
     Reason.TIMING_OVERRIDDEN,
 )
 _TRUST: Final = frozenset(r.value for r in TRUST_REASONS)
+# The states signal_color calls green (a decoded movement's state is one of its members).
+_GREEN_STATES: Final = frozenset(
+    s for s in MovementPhaseState if signal_color(s) is SignalColor.GREEN
+)
 _NO_ADVICE: Final = int(ApproachState.NO_RECOMMENDATION)
 _SPEED_ADVICE: Final = int(ApproachState.SPEED_ADVISORY)
 
@@ -112,13 +116,14 @@ class GreenTracker:
         message = record.message
         if not isinstance(message, Spat):
             return
+        last = self._last
         for s in message.intersections:
             t = _spat_time(s.moy, s.timestamp_ms, record.receive_unix_s)
             iid = self._aliases.get(s.id.id, s.id.id)
             for m in s.states:
                 key = (iid, m.signal_group)
-                green = signal_color(m.current.state) is SignalColor.GREEN
-                held = self._last.get(key)
+                green = m.current.state in _GREEN_STATES
+                held = last.get(key)
                 if held is not None and t < held[0]:
                     continue  # older than one already seen: late or reordered
                 if held is not None and green and not held[1] and t - held[0] <= MAX_CHANGE_GAP_S:
@@ -126,7 +131,7 @@ class GreenTracker:
                     self.changes.setdefault(key, []).append(onset)
                     if self._on_onset is not None:
                         self._on_onset(key, onset)
-                self._last[key] = (t, green)
+                last[key] = (t, green)
 
     def tap(self, records: Iterable[ReplayRecord]) -> Iterator[ReplayRecord]:
         """The records, looked at as they pass."""
