@@ -64,12 +64,17 @@ def main() -> None:
         new = values["new"].get(name, [])
         if not new:
             continue
-        every_old = ", ".join(f"{v:.2f}" for v in old)
-        every_new = ", ".join(f"{v:.2f}" for v in new)
+        every_old = ", ".join(_value(v) for v in old)
+        every_new = ", ".join(_value(v) for v in new)
         print(
-            f"| {name} | {min(old):.2f} | {min(new):.2f} | {min(new) / min(old):.3f} |"
+            f"| {name} | {_value(min(old))} | {_value(min(new))} | {min(new) / min(old):.3f} |"
             f" {every_old} | {every_new} |"
         )
+
+
+def _value(v: float) -> str:
+    """Two decimals, four below 1 (the short parts of bench_spill.py)."""
+    return f"{v:.2f}" if abs(v) >= 1 else f"{v:.4f}"
 
 
 if __name__ == "__main__":
