@@ -201,7 +201,8 @@ _SETTERS: dict[type, tuple[Callable[[object, object], None], ...]] = {}
 
 
 def _rebuild(cls: type, values: tuple[object, ...]) -> object:
-    """A dataclass instance from its field values, as pickled (already validated once)."""
+    """A slotted dataclass instance from its field values, its slots set (the values were
+    checked once already, when the instance they come from was made)."""
     setters = _SETTERS.get(cls)
     if setters is None:
         setters = _SETTERS[cls] = tuple(getattr(cls, name).__set__ for name in _field_names(cls))
@@ -230,7 +231,7 @@ INTERNED_MAX: Final = 4096  # distinct interned values kept per spill writer
 _VALUES: dict[type, Callable[[object], tuple[object, ...]] | None] = {}
 
 
-def _values_getter(cls: type) -> Callable[[object], tuple[object, ...]] | None:
+def _make_values_getter(cls: type) -> Callable[[object], tuple[object, ...]] | None:
     """The getter of a slotted dataclass's field values (a tuple), ``None`` for any
     other class and for the compiled ones."""
     if not dataclasses.is_dataclass(cls) or cls in copyreg.dispatch_table:
@@ -245,22 +246,23 @@ def _values_getter(cls: type) -> Callable[[object], tuple[object, ...]] | None:
     return getter
 
 
+def _values_getter(cls: type) -> Callable[[object], tuple[object, ...]] | None:
+    """:func:`_make_values_getter` of the class, made once per class (``_VALUES``)."""
+    try:
+        return _VALUES[cls]
+    except KeyError:
+        getter = _VALUES[cls] = _make_values_getter(cls)
+        return getter
+
+
 def _restore(cls: type[_T], values: tuple[object, ...]) -> _T:
     """An instance of a value class from the field values of one that was checked once
     (in the split): its slots set without checking them again (``_rebuild``), or, for a
     compiled class, its constructor (which checks them)."""
-    if _value_getter(cls) is not None:
+    if _values_getter(cls) is not None:
         obj: _T = _rebuild(cls, values)  # type: ignore[assignment]
         return obj
     return cls(**dict(zip(_field_names(cls), values, strict=True)))
-
-
-def _value_getter(cls: type) -> Callable[[object], tuple[object, ...]] | None:
-    try:
-        return _VALUES[cls]
-    except KeyError:
-        getter = _VALUES[cls] = _values_getter(cls)
-        return getter
 
 
 class _Pickler(pickle.Pickler):
@@ -289,7 +291,7 @@ class _Pickler(pickle.Pickler):
                 self._interned[obj] = obj
             elif first is not obj:
                 return _same, (first,)
-        values = _value_getter(cls)
+        values = _values_getter(cls)
         if values is None:
             return NotImplemented
         return _rebuild, (cls, values(obj))
