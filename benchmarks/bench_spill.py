@@ -31,6 +31,7 @@ from glosa_core.analysis.partition import (
     ReplayOptions,
     _fixes,
     _read_spill,
+    _spat_ids,
     _Spill,
     split_file,
 )
@@ -57,7 +58,7 @@ def main() -> None:
     args = parser.parse_args()
     spats: list[LogRecord] = [r for r in LogReader().read(args.rsu) if isinstance(r.message, Spat)]
     entries = [
-        ((r.receive_unix_s, 0, i), tuple(sorted({s.id.id for s in r.message.intersections})), r)
+        ((r.receive_unix_s, 0, i), _spat_ids(r.message, {}), r)
         for i, r in enumerate(spats)
         if isinstance(r.message, Spat)
     ]

@@ -218,9 +218,7 @@ def _same(obj: object) -> object:
 
 
 # A Fix's field values in field order (the BSM spill's entry; _restore makes it back).
-_FIX_VALUES: Final[Callable[[Fix], tuple[object, ...]]] = attrgetter(
-    *(f.name for f in dataclasses.fields(Fix))
-)
+_FIX_VALUES: Final[Callable[[Fix], tuple[object, ...]]] = attrgetter(*_field_names(Fix))
 
 INTERNED_MAX: Final = 4096  # distinct interned values kept per spill writer
 
