@@ -376,7 +376,7 @@ def local_cluster(workers: int, *, profiler: bool = False) -> Iterator[LocalClus
     second for the last ``distributed.admin.low-level-log-length`` seconds (1000): a
     worker's memory then grows with how long it has been running (285 against 190 MB
     per worker for a 6 000 s log on this machine), until that history is full
-    (``docs/analysis.md``, fifth round). The analysis never reads it; without it a
+    (``docs/analysis-figures.md``, fifth round). The analysis never reads it; without it a
     worker's memory is its tasks'. A cluster of one's own (``--scheduler``) keeps its
     own setting.
     """
