@@ -79,7 +79,7 @@ def _variants() -> list[tuple[str, Mode, Advisor | None]]:
             Mode.GLOSA_CORE,
             _profile("profile b0.3 advised", (0.3,), ProfileLineSpeed.ADVISED),
         ),
-        # Round 4 (docs/sumo.md, "Queues and slow drivers"): held back by the car ahead
+        # Round 4 (docs/sumo-rounds.md, "Queues and slow drivers"): held back by the car ahead
         # (the follow check exempt), cruising down to 3 m/s, planned for the speed ahead.
         (
             "profile held",

@@ -142,7 +142,7 @@ def test_the_line_speed_caps_with_a_queue() -> None:
 
 
 # ---------------------------------------------------------------------------------------
-# Held back by the vehicle ahead (docs/sumo.md, "Queues and slow drivers")
+# Held back by the vehicle ahead (docs/sumo-rounds.md, "Queues and slow drivers")
 # ---------------------------------------------------------------------------------------
 
 Y = MovementPhaseState.PERMISSIVE_CLEARANCE
@@ -258,7 +258,7 @@ def test_the_profile_mode_cruises_down_to_3_mps_and_knows_when_it_is_held_back()
     assert adv.options.min_advisory_speed_mps == PROFILE_MIN_SPEED_MPS == 3.0
     assert adv.blocked_headway_s == PROFILE_BLOCKED_HEADWAY_S == 3.0
     assert adv.blocked_cap
-    assert adv.stop_without_band  # docs/sumo.md, "No band: a stop, not a yellow crossing"
+    assert adv.stop_without_band  # docs/sumo-rounds.md, "No band: a stop, not a yellow crossing"
     band = advisor_for(Mode.GLOSA_CORE, RunConfig())
     assert isinstance(band, GlosaCoreAdvisor)
     assert band.options.min_advisory_speed_mps == GlosaOptions.road().min_advisory_speed_mps

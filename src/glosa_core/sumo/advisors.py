@@ -383,7 +383,7 @@ class GlosaCoreAdvisor:
     follow_check : bool
         Watch whether each driver follows (needs the observation's ``time_s``).
     target : BandTarget
-        Which speed of the band (default :attr:`BandTarget.HIGHEST`; ``docs/sumo.md``
+        Which speed of the band (default :attr:`BandTarget.HIGHEST`; ``docs/sumo-rounds.md``
         compares them), or :attr:`BandTarget.PROFILE`, the speed profile.
     step_s : float
         The loop's step, s: with :attr:`BandTarget.PROFILE` the target is the profile's

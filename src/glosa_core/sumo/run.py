@@ -134,7 +134,7 @@ PROFILE_LINE_SPEED: Final = ProfileLineSpeed.ADVISED_WITH_QUEUE
 # The profile's automated vehicle may cruise down to 3 m/s (the band's drivers: 5 m/s),
 # and a vehicle within 3 s of the one ahead, not slower than it, is held back by traffic:
 # the follow check does not count it, and it is planned for the speed of the one ahead
-# (chosen from the loop: docs/sumo.md, "Queues and slow drivers").
+# (chosen from the loop: docs/sumo-rounds.md, "Queues and slow drivers").
 PROFILE_MIN_SPEED_MPS: Final = 3.0
 PROFILE_BLOCKED_HEADWAY_S: Final = 3.0
 # On an actuated green the profile's vehicle counts on its own pass of the controller's
