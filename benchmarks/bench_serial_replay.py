@@ -79,6 +79,14 @@ def _worker_cpu(client: Any) -> float:
     return float(cpu)
 
 
+def _analyze(files: list[str], out: Path, client: Any) -> int:
+    """``analyze`` of the files into ``out`` with one bucket, in this process (``client``
+    None) or on the client's cluster; the rows written."""
+    from glosa_core.analysis.cli import analyze  # the analyze extra
+
+    return analyze(files, out, buckets=1, client=client).rows
+
+
 def _run(args: argparse.Namespace, client: Any) -> None:
     folder = Path(args.corpus)
     files = [str(folder / f) for f in json.loads((folder / "manifest.json").read_text())["files"]]
@@ -99,17 +107,13 @@ def _run(args: argparse.Namespace, client: Any) -> None:
             rows = serial_replay(files, str(Path(out) / "serial.parquet"))
             replays.append(time.process_time() - start)
             if args.analyze:
-                from glosa_core.analysis.cli import analyze  # the analyze extra
-
                 start = time.process_time()
-                analyzed = analyze(files, Path(out) / "analysis", buckets=1).rows
+                analyzed = _analyze(files, Path(out) / "analysis", None)
                 analyses.append(time.process_time() - start)
                 assert analyzed == rows, (analyzed, rows)
             if client is not None:
-                from glosa_core.analysis.cli import analyze
-
                 before, start = _worker_cpu(client), time.process_time()
-                analyzed = analyze(files, Path(out) / "dask", buckets=1, client=client).rows
+                analyzed = _analyze(files, Path(out) / "dask", client)
                 on_client.append(time.process_time() - start)
                 on_dask.append(_worker_cpu(client) - before)
                 assert analyzed == rows, (analyzed, rows)
