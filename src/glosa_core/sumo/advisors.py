@@ -428,6 +428,13 @@ class GlosaCoreAdvisor:
         passes the detector, by the plan it sends over V2V (:attr:`plans`, the
         observation's ``leader_id``: when it reaches the line, and its pass from the
         detector). Default ``False``.
+    ease_decel_mps2 : float or None
+        With a band target (not :attr:`BandTarget.PROFILE`): the driver eases off (lifts
+        off the accelerator, in gear) towards the band at this deceleration, m/s². The
+        band is planned first with it in place of the options' ``decel_mps2``, and a
+        vehicle faster than the target slows by no more than this over a step; where
+        that gives no band (no room to ease off), the options' own band. Default
+        ``None``: the options' band, reached at the loop's rate.
 
     Examples
     --------
@@ -443,6 +450,14 @@ class GlosaCoreAdvisor:
     True
     >>> GlosaCoreAdvisor(target=BandTarget.PROFILE).advise(obs)  # 0.5 s at 1 m/s^2
     11.5
+    >>> red = SignalTiming(signal_group=1, events=(ev(S.STOP_AND_REMAIN, 40.0),
+    ...                                            ev(S.PROTECTED_MOVEMENT_ALLOWED, 70.0)))
+    >>> far = dataclasses.replace(obs, distance_m=400.0, speed_mps=13.9, timing=red)
+    >>> round(GlosaCoreAdvisor().advise(far), 2)  # brake to the band: 400 m in 41 s
+    9.61
+    >>> eased = GlosaCoreAdvisor(ease_decel_mps2=0.3)  # its band 5.0 to 8.62 m/s
+    >>> eased.advise(far)  # lift off: 0.5 s at 0.3 m/s^2
+    13.75
     """
 
     range_m: float = DEFAULT_RANGE_M
@@ -460,6 +475,7 @@ class GlosaCoreAdvisor:
     detector_m: float | None = None
     max_gap_s: float = 3.0
     leader_plan: bool = False
+    ease_decel_mps2: float | None = None
     follow: dict[str, tuple[FollowMemory, float | None]] = field(default_factory=dict)
     """Per vehicle: its follow memory and the lower band edge shown at the last step."""
     banded: set[str] = field(default_factory=set)
@@ -492,6 +508,12 @@ class GlosaCoreAdvisor:
         check_positive("max_gap_s", self.max_gap_s)
         if not isinstance(self.target, BandTarget):
             raise InvalidInputError("target", "a BandTarget", self.target)
+        if self.ease_decel_mps2 is not None:
+            check_positive("ease_decel_mps2", self.ease_decel_mps2)
+            if self.target is BandTarget.PROFILE:
+                raise InvalidInputError(
+                    "ease_decel_mps2", "None with BandTarget.PROFILE", self.ease_decel_mps2
+                )
 
     def _profile(
         self, advice: SpeedAdvice, obs: VehicleObservation, limit_mps: float
@@ -627,7 +649,7 @@ class GlosaCoreAdvisor:
             return None
         if self.stop_without_band:
             self.banded.add(vid)
-        advice, target, shown_min, arrival_s, pass_s = plan
+        advice, target, shown_min, arrival_s, pass_s, eased = plan
         if self.follow_check and observation.time_s is not None:
             self.follow[vid] = (memory, shown_min)
         if self.leader_plan and observation.time_s is not None:
@@ -635,27 +657,40 @@ class GlosaCoreAdvisor:
         if self.target is BandTarget.CLOSEST_TO_CURRENT:
             assert advice.min_speed_mps is not None
             assert advice.max_speed_mps is not None
-            return _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
+            target = _closest(observation.speed_mps, advice.min_speed_mps, advice.max_speed_mps)
+        if eased:
+            # Planned easing off: slow towards the band no faster than that.
+            assert self.ease_decel_mps2 is not None
+            target = max(target, observation.speed_mps - self.ease_decel_mps2 * self.step_s)
         return target
 
     def _plan(
         self, observation: VehicleObservation, limit: float | None
-    ) -> tuple[SpeedAdvice, float, float, float, float] | None:
+    ) -> tuple[SpeedAdvice, float, float, float, float, bool] | None:
         # The band for the observation and what is driven on it: the advice, the target
         # speed, the lowest speed shown (for the follow check), the planned arrival at
-        # the line (s from now) and the pass from the detector to the line (s). None
-        # without a band.
+        # the line (s from now), the pass from the detector to the line (s) and whether
+        # the band is the one for easing off (ease_decel_mps2). None without a band.
         advice = None
-        if limit is None or limit >= self.options.min_advisory_speed_mps:
-            advice = glosa_core_advice(
-                observation, margin_s=self.margin_s, options=self.options, limit_mps=limit
-            )
+        o = self.options
+        eased = False
+        if limit is None or limit >= o.min_advisory_speed_mps:
+            if self.ease_decel_mps2 is not None:
+                gentle = dataclasses.replace(o, decel_mps2=self.ease_decel_mps2)
+                advice = glosa_core_advice(
+                    observation, margin_s=self.margin_s, options=gentle, limit_mps=limit
+                )
+                eased = advice is not None and advice.max_speed_mps is not None
+                o = gentle if eased else o
+            if not eased:
+                advice = glosa_core_advice(
+                    observation, margin_s=self.margin_s, options=o, limit_mps=limit
+                )
         if advice is None or advice.min_speed_mps is None or advice.max_speed_mps is None:
             return None
         shown_min = advice.min_speed_mps
         target = advice.advised_speed_mps
         assert target is not None  # a band has its advised speed
-        o = self.options
         arrival_s = arrival_time_s(
             observation.distance_m, observation.speed_mps, target, o.accel_mps2, o.decel_mps2
         )
@@ -679,7 +714,7 @@ class GlosaCoreAdvisor:
             shown_min = min(shown_min, profile.cruise_speed_mps)
             # Never above the limit, even for a car that drives faster (it slows).
             target = min(profile_speed_at_time(profile, self.step_s), observation.speed_limit_mps)
-        return advice, target, shown_min, arrival_s, pass_s
+        return advice, target, shown_min, arrival_s, pass_s, eased
 
     def detector_pass_s(
         self, obs: VehicleObservation, profile: SpeedProfile | None, speed_mps: float

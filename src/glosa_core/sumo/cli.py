@@ -43,6 +43,7 @@ _DEFAULT_MODES: Final = (
     Mode.SUMO_GLOSA_LIMIT,
     Mode.GLOSA_CORE,
     Mode.GLOSA_CORE_PROFILE,
+    Mode.GLOSA_CORE_EASE,
 )
 _EXIT_NO_SUMO: Final = 3
 _OPTIONS: Final = {

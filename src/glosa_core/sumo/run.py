@@ -101,6 +101,7 @@ __all__ = [
     "APPLY_ACCEL_MPS2",
     "APPLY_DECEL_MPS2",
     "DEFAULT_START_UNIX_S",
+    "EASE_DECEL_MPS2",
     "HALT_SPEED_MPS",
     "PROFILE_BLOCKED_HEADWAY_S",
     "PROFILE_DECELS_MPS2",
@@ -142,6 +143,9 @@ PROFILE_BLOCKED_HEADWAY_S: Final = 3.0
 # SUMO's default max-gap (3 s); SUMO puts the detector its default detector-gap (2 s) at
 # the lane's limit (13.89 m/s) before the line (docs/sumo.md).
 PROFILE_DETECTOR_M: Final = 27.8
+# The driver of glosa_core-ease lifts off towards the band at 0.3 m/s² (the profile's
+# gentle braking) where a band for that exists (docs/sumo.md, "The band, eased into").
+EASE_DECEL_MPS2: Final = 0.3
 
 
 @enum.unique
@@ -158,6 +162,9 @@ class Mode(enum.Enum):
     GLOSA_CORE_APP = "glosa_core-app"
     GLOSA_CORE_PROFILE = "glosa_core-profile"
     """glosa_core's advisor driving the speed profile (:attr:`BandTarget.PROFILE`)."""
+    GLOSA_CORE_EASE = "glosa_core-ease"
+    """glosa_core's band for a driver who eases off towards it (``ease_decel_mps2``),
+    with the profile mode's reading of traffic and of an actuated green."""
 
 
 @final
@@ -285,6 +292,21 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
             step_s=config.step_length_s,
             profile_decels_mps2=PROFILE_DECELS_MPS2,
             profile_line_speed=PROFILE_LINE_SPEED,
+        )
+    if mode is Mode.GLOSA_CORE_EASE:
+        return GlosaCoreAdvisor(
+            range_m=config.range_m,
+            margin_s=config.margin_s,
+            options=config.glosa_options,
+            blocked_headway_s=PROFILE_BLOCKED_HEADWAY_S,
+            blocked_cap=True,
+            stop_without_band=True,
+            detector_m=PROFILE_DETECTOR_M,
+            leader_plan=True,
+            ease_decel_mps2=EASE_DECEL_MPS2,
+            target=BandTarget.HIGHEST,
+            name=Mode.GLOSA_CORE_EASE.value,
+            step_s=config.step_length_s,
         )
     return None
 
@@ -452,6 +474,7 @@ def run_mode(
             in (
                 Mode.GLOSA_CORE,
                 Mode.GLOSA_CORE_PROFILE,
+                Mode.GLOSA_CORE_EASE,
                 Mode.SPEED_LIMIT,
                 Mode.GLOSA_CORE_APP,
                 Mode.SUMO_GLOSA_LIMIT,
