@@ -456,6 +456,7 @@ def test_all_modes_run_and_metrics_come_from_tripinfo(short_runs: dict[str, obje
         "speed-limit",
         "glosa_core-app",
         "glosa_core-profile",
+        "glosa_core-ease",
     }
     for result in short_runs.values():
         assert isinstance(result, RunResult)
@@ -606,14 +607,25 @@ def test_sumo_eval_main_prints_and_writes_json(
     )
     assert status == 0
     printed = capsys.readouterr().out
-    modes = ["none", "sumo-glosa", "sumo-glosa-limit", "glosa_core", "glosa_core-profile"]
+    modes = [
+        "none",
+        "sumo-glosa",
+        "sumo-glosa-limit",
+        "glosa_core",
+        "glosa_core-profile",
+        "glosa_core-ease",
+    ]
     for mode in modes:
         assert mode in printed
     assert "fuel / device@limit" in printed  # the targets table
     doc = json.loads(out.read_text(encoding="utf-8"))
     assert [r["mode"] for r in doc["runs"]] == modes
     targets = [(t["scenario"], t["mode"]) for t in doc["targets"]]
-    assert targets == [("fixed", "glosa_core"), ("fixed", "glosa_core-profile")]
+    assert targets == [
+        ("fixed", "glosa_core"),
+        ("fixed", "glosa_core-profile"),
+        ("fixed", "glosa_core-ease"),
+    ]
     assert set(doc["intervals"]) == {f"fixed/{m}" for m in modes}
     assert all(r["vehicles"] == 4 for r in doc["runs"])
     assert all(math.isfinite(r["fuel_total_g"]) for r in doc["runs"])
