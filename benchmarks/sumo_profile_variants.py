@@ -1,6 +1,7 @@
-"""Variants of the speed profile in the SUMO loop (docs/sumo.md, "Speed profile for
-automated vehicles"): SUMO's device held to the limit, glosa_core's band, and the profile
-with several decelerations and line-speed caps, on the same scenarios and seeds.
+"""Variants of the speed profile and of the eased band in the SUMO loop (docs/sumo.md,
+"Speed profile for automated vehicles" and "The band, eased into"): SUMO's device held to
+the limit, glosa_core's band, the profile with several decelerations and line-speed caps,
+and the band for a driver who eases off, on the same scenarios and seeds.
 
     PYTHONPATH=src python benchmarks/sumo_profile_variants.py \\
         --scenario fixed fixed40 actuated queue900 --seeds 1 2 --vehicles 60
@@ -22,7 +23,13 @@ from glosa_core.glosa import GlosaOptions
 from glosa_core.sumo.advisors import Advisor, BandTarget, GlosaCoreAdvisor, ProfileLineSpeed
 from glosa_core.sumo.cli import _scenarios
 from glosa_core.sumo.metrics import RunMetrics
-from glosa_core.sumo.run import Mode, RunConfig, run_mode
+from glosa_core.sumo.run import (
+    EASE_DECEL_MPS2,
+    Mode,
+    RunConfig,
+    advisor_for,
+    run_mode,
+)
 from glosa_core.sumo.scenario_files import write_scenario
 
 _L, _Q = ProfileLineSpeed.LIMIT, ProfileLineSpeed.ADVISED_WITH_QUEUE
@@ -92,7 +99,32 @@ def _variants() -> list[tuple[str, Mode, Advisor | None]]:
             _profile("profile held v3", (0.3,), _Q, held_back_s=3.0, min_speed_mps=3.0),
         ),
         ("glosa_core-profile", Mode.GLOSA_CORE_PROFILE, None),
+        # Round 8 (docs/sumo-rounds.md, "The band, eased into"): the band for a driver who
+        # eases off at 0.3 m/s², alone, with the profile mode's reading of traffic and the
+        # band's own 5 m/s floor, and the mode (that, advised down to 3 m/s).
+        (
+            "band eased",
+            Mode.GLOSA_CORE,
+            GlosaCoreAdvisor(ease_decel_mps2=EASE_DECEL_MPS2, name="band eased"),
+        ),
+        ("ease v5", Mode.GLOSA_CORE, _ease_v5()),
+        ("glosa_core-ease", Mode.GLOSA_CORE_EASE, None),
     ]
+
+
+def _ease_v5() -> GlosaCoreAdvisor:
+    # The mode's advisor with the band's own floor (GlosaOptions.road(): 5 m/s).
+    ease = advisor_for(Mode.GLOSA_CORE_EASE, RunConfig())
+    assert isinstance(ease, GlosaCoreAdvisor)
+    return dataclasses.replace(ease, options=GlosaOptions.road(), name="ease v5")
+
+
+def _fresh(advisor: Advisor | None) -> Advisor | None:
+    # The advisor with no per-vehicle memory (follow check, bands shown, plans): every run
+    # starts afresh, as advisor_for's advisors do, though its vehicles have the same ids.
+    if isinstance(advisor, GlosaCoreAdvisor):
+        return dataclasses.replace(advisor, follow={}, banded=set(), plans={})
+    return advisor
 
 
 def _row(name: str, m: RunMetrics) -> str:
@@ -124,7 +156,7 @@ def main() -> None:
             for seed in args.seeds:
                 files = write_scenario(scenario, seed, Path(tmp))
                 for name, mode, advisor in variants:
-                    m = run_mode(files, mode, config, advisor=advisor).metrics
+                    m = run_mode(files, mode, config, advisor=_fresh(advisor)).metrics
                     rows.setdefault((m.scenario, name), []).append(m)
                     print(_row(name, m), flush=True)
     print()

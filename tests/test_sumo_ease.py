@@ -17,6 +17,7 @@ from glosa_core.sumo.run import (
     APPLY_ACCEL_MPS2,
     APPLY_DECEL_MPS2,
     EASE_DECEL_MPS2,
+    EASE_MIN_SPEED_MPS,
     PROFILE_BLOCKED_HEADWAY_S,
     PROFILE_DETECTOR_M,
     Mode,
@@ -90,9 +91,11 @@ def test_the_ease_mode_and_its_advisor() -> None:
     assert adv.target is BandTarget.HIGHEST
     assert adv.ease_decel_mps2 == EASE_DECEL_MPS2
     assert adv.step_s == 0.25
-    # The driver's band keeps the options' minimum advisory speed (the profile's
-    # automated car cruises lower); the reading of traffic is the profile mode's.
-    assert adv.options == GlosaOptions.road()
+    # The options' band, advised down to a crawl; the reading of traffic is the profile
+    # mode's.
+    assert adv.options == dataclasses.replace(
+        GlosaOptions.road(), min_advisory_speed_mps=EASE_MIN_SPEED_MPS
+    )
     assert adv.blocked_headway_s == PROFILE_BLOCKED_HEADWAY_S
     assert adv.blocked_cap
     assert adv.stop_without_band

@@ -102,6 +102,7 @@ __all__ = [
     "APPLY_DECEL_MPS2",
     "DEFAULT_START_UNIX_S",
     "EASE_DECEL_MPS2",
+    "EASE_MIN_SPEED_MPS",
     "HALT_SPEED_MPS",
     "PROFILE_BLOCKED_HEADWAY_S",
     "PROFILE_DECELS_MPS2",
@@ -144,8 +145,11 @@ PROFILE_BLOCKED_HEADWAY_S: Final = 3.0
 # the lane's limit (13.89 m/s) before the line (docs/sumo.md).
 PROFILE_DETECTOR_M: Final = 27.8
 # The driver of glosa_core-ease lifts off towards the band at 0.3 m/s² (the profile's
-# gentle braking) where a band for that exists (docs/sumo.md, "The band, eased into").
+# gentle braking) where a band for that exists, and is advised down to 3 m/s (a crawl up
+# to the line rather than a stop: stops first, as issue 16 orders the aims); chosen from
+# the loop (docs/sumo-rounds.md, "The band, eased into").
 EASE_DECEL_MPS2: Final = 0.3
+EASE_MIN_SPEED_MPS: Final = 3.0
 
 
 @enum.unique
@@ -297,7 +301,9 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
         return GlosaCoreAdvisor(
             range_m=config.range_m,
             margin_s=config.margin_s,
-            options=config.glosa_options,
+            options=dataclasses.replace(
+                config.glosa_options, min_advisory_speed_mps=EASE_MIN_SPEED_MPS
+            ),
             blocked_headway_s=PROFILE_BLOCKED_HEADWAY_S,
             blocked_cap=True,
             stop_without_band=True,
