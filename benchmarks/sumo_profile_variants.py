@@ -99,9 +99,15 @@ def _variants() -> list[tuple[str, Mode, Advisor | None]]:
             _profile("profile held v3", (0.3,), _Q, held_back_s=3.0, min_speed_mps=3.0),
         ),
         ("glosa_core-profile", Mode.GLOSA_CORE_PROFILE, None),
-        # Round 8 (docs/sumo-rounds.md, "The band, eased into"): the band for a driver who
-        # eases off at 0.3 m/s², alone, with the profile mode's reading of traffic and the
-        # band's own 5 m/s floor, and the mode (that, advised down to 3 m/s).
+        # Round 8 (docs/sumo-rounds.md, "The band, eased into"): the band held back by the
+        # car ahead and planned for its speed; the band for a driver who eases off at
+        # 0.3 m/s², alone, with the profile mode's reading of traffic and the band's own
+        # 5 m/s floor, and the mode (that, advised down to 3 m/s).
+        (
+            "band held",
+            Mode.GLOSA_CORE,
+            GlosaCoreAdvisor(blocked_headway_s=3.0, blocked_cap=True, name="band held"),
+        ),
         (
             "band eased",
             Mode.GLOSA_CORE,
