@@ -11,8 +11,10 @@ only when a simulation is built or run, so importing it needs neither.
   TimeMarks (min, max and likely end times), and their decoding.
 * :mod:`glosa_core.sumo.geometry`: the approach as a MAP IntersectionGeometry, and the
   distance to the stop line from it.
-* :mod:`glosa_core.sumo.advisors`: the advisor protocol and its implementations (no
-  advice, the speed limit, glosa_core's GLOSA, the whole application layer).
+* :mod:`glosa_core.sumo.observation`: what a vehicle knows at a step, the advisor
+  protocol, no advice and the speed limit.
+* :mod:`glosa_core.sumo.advisors`: glosa_core's GLOSA (the band, eased into or not, and
+  the speed profile); :mod:`glosa_core.sumo.app_advisor`: the whole application layer.
 * :mod:`glosa_core.sumo.sites`: each signalized intersection of a run: its MAP, its
   roadside SPaT and the vehicle's decode of it.
 * :mod:`glosa_core.sumo.run`: the loop and the metrics from SUMO's outputs.
@@ -25,19 +27,17 @@ only when a simulation is built or run, so importing it needs neither.
 See ``docs/sumo.md`` for the scenario, the modes, the metric definitions and results.
 """
 
-from glosa_core.sumo.advisors import (
+from glosa_core.sumo.advisors import BandTarget, GlosaCoreAdvisor, glosa_core_advice
+from glosa_core.sumo.app_advisor import ApplicationLayerAdvisor
+from glosa_core.sumo.cli import sumo_eval_main
+from glosa_core.sumo.metrics import RunMetrics, VehicleResult
+from glosa_core.sumo.observation import (
     Advisor,
-    BandTarget,
-    GlosaCoreAdvisor,
     NoAdvice,
     ObuInputs,
     SpeedLimitAdvisor,
     VehicleObservation,
-    glosa_core_advice,
 )
-from glosa_core.sumo.app_advisor import ApplicationLayerAdvisor
-from glosa_core.sumo.cli import sumo_eval_main
-from glosa_core.sumo.metrics import RunMetrics, VehicleResult
 from glosa_core.sumo.run import (
     Mode,
     RunConfig,

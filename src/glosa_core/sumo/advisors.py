@@ -6,13 +6,16 @@ TimeMarks) and returns a target speed in m/s, or ``None`` for "no advice: the dr
 drives as SUMO's driver model would". The loop (``glosa_core.sumo.run``) applies the
 target at a comfortable rate and never above the speed limit.
 
-* :class:`NoAdvice`: always ``None`` (the baseline).
-* :class:`SpeedLimitAdvisor`: always the speed limit, whatever the signal shows (a
-  deliberately bad advisor: it drives into every red and stops there).
+* :class:`NoAdvice`: always ``None`` (the baseline), and :class:`SpeedLimitAdvisor`:
+  always the speed limit, whatever the signal shows (a deliberately bad advisor: it
+  drives into every red and stops there); both, with :class:`VehicleObservation` and
+  :class:`Advisor`, live in :mod:`glosa_core.sumo.observation` and are exported here too.
 * :class:`GlosaCoreAdvisor`: :func:`glosa_core.glosa.glosa_advice` on the decoded timing
   (:func:`glosa_core_advice`); the target is the band's upper speed (the earliest arrival
   in green, :attr:`BandTarget.HIGHEST`) or the band speed closest to the current speed
-  (:attr:`BandTarget.CLOSEST_TO_CURRENT`). Where the current green gives no band, the
+  (:attr:`BandTarget.CLOSEST_TO_CURRENT`), either of them eased into by a driver who
+  lifts off (``ease_decel_mps2``), or the speed profile for automated vehicles
+  (:attr:`BandTarget.PROFILE`). Where the current green gives no band, the
   adapter asks again for the greens after it (each with the red before it as the phase to
   wait out), so a vehicle that cannot make this green slows for the next one instead of
   stopping; this fallback is the adapter's, not the library's.
