@@ -59,7 +59,9 @@ def _profile(
 
 
 def _variants() -> list[tuple[str, Mode, Advisor | None]]:
-    # (name, mode, advisor; None: the mode's own)
+    # (name, mode, advisor; None: the mode's own). New advisors at every call: a run must
+    # start without the per-vehicle memory of the one before (follow check, bands shown,
+    # plans), as advisor_for's advisors do, though its vehicles have the same ids.
     return [
         ("device@limit", Mode.SUMO_GLOSA_LIMIT, None),
         ("band", Mode.GLOSA_CORE, None),
@@ -125,14 +127,6 @@ def _ease_v5() -> GlosaCoreAdvisor:
     return dataclasses.replace(ease, options=GlosaOptions.road(), name="ease v5")
 
 
-def _fresh(advisor: Advisor | None) -> Advisor | None:
-    # The advisor with no per-vehicle memory (follow check, bands shown, plans): every run
-    # starts afresh, as advisor_for's advisors do, though its vehicles have the same ids.
-    if isinstance(advisor, GlosaCoreAdvisor):
-        return dataclasses.replace(advisor, follow={}, banded=set(), plans={})
-    return advisor
-
-
 def _row(name: str, m: RunMetrics) -> str:
     return (
         f"{m.scenario:9} {name:22} {m.seed:>4} {m.fuel_per_car_g:7.2f} "
@@ -149,7 +143,7 @@ def main() -> None:
     p.add_argument("--vehicles", type=int, default=60)
     p.add_argument("--only", nargs="*", default=None, help="variant names to run")
     args = p.parse_args()
-    variants = [v for v in _variants() if args.only is None or v[0] in args.only]
+    names = {v[0] for v in _variants() if args.only is None or v[0] in args.only}
     header = (
         "scenario  variant                seed    fuel   range   after stops yel(adv/all) "
         "red >lim travel"
@@ -161,8 +155,8 @@ def main() -> None:
         for scenario in _scenarios(args.scenario, args.vehicles):
             for seed in args.seeds:
                 files = write_scenario(scenario, seed, Path(tmp))
-                for name, mode, advisor in variants:
-                    m = run_mode(files, mode, config, advisor=_fresh(advisor)).metrics
+                for name, mode, advisor in (v for v in _variants() if v[0] in names):
+                    m = run_mode(files, mode, config, advisor=advisor).metrics
                     rows.setdefault((m.scenario, name), []).append(m)
                     print(_row(name, m), flush=True)
     print()

@@ -253,6 +253,35 @@ class RunResult:
     """Every intersection's MAP, along the main road."""
 
 
+def _reading_traffic(
+    mode: Mode,
+    config: RunConfig,
+    *,
+    min_speed_mps: float,
+    target: BandTarget,
+    ease_decel_mps2: float | None = None,
+) -> GlosaCoreAdvisor:
+    # glosa_core's advisor with the reading of traffic of the modes glosa_core-profile and
+    # glosa_core-ease: held back by the car ahead and planned for its speed, a stop
+    # without band, the actuated detector and the car ahead's plan.
+    return GlosaCoreAdvisor(
+        range_m=config.range_m,
+        margin_s=config.margin_s,
+        options=dataclasses.replace(config.glosa_options, min_advisory_speed_mps=min_speed_mps),
+        blocked_headway_s=PROFILE_BLOCKED_HEADWAY_S,
+        blocked_cap=True,
+        stop_without_band=True,
+        detector_m=PROFILE_DETECTOR_M,
+        leader_plan=True,
+        ease_decel_mps2=ease_decel_mps2,
+        target=target,
+        name=mode.value,
+        step_s=config.step_length_s,
+        profile_decels_mps2=PROFILE_DECELS_MPS2,
+        profile_line_speed=PROFILE_LINE_SPEED,
+    )
+
+
 def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
     """The advisor of a mode (``None`` for the SUMO device, which SUMO applies itself).
 
@@ -280,39 +309,16 @@ def advisor_for(mode: Mode, config: RunConfig) -> Advisor | None:
             profile_line_speed=PROFILE_LINE_SPEED,
         )
     if mode is Mode.GLOSA_CORE_PROFILE:
-        return GlosaCoreAdvisor(
-            range_m=config.range_m,
-            margin_s=config.margin_s,
-            options=dataclasses.replace(
-                config.glosa_options, min_advisory_speed_mps=PROFILE_MIN_SPEED_MPS
-            ),
-            blocked_headway_s=PROFILE_BLOCKED_HEADWAY_S,
-            blocked_cap=True,
-            stop_without_band=True,
-            detector_m=PROFILE_DETECTOR_M,
-            leader_plan=True,
-            target=BandTarget.PROFILE,
-            name=Mode.GLOSA_CORE_PROFILE.value,
-            step_s=config.step_length_s,
-            profile_decels_mps2=PROFILE_DECELS_MPS2,
-            profile_line_speed=PROFILE_LINE_SPEED,
+        return _reading_traffic(
+            mode, config, min_speed_mps=PROFILE_MIN_SPEED_MPS, target=BandTarget.PROFILE
         )
     if mode is Mode.GLOSA_CORE_EASE:
-        return GlosaCoreAdvisor(
-            range_m=config.range_m,
-            margin_s=config.margin_s,
-            options=dataclasses.replace(
-                config.glosa_options, min_advisory_speed_mps=EASE_MIN_SPEED_MPS
-            ),
-            blocked_headway_s=PROFILE_BLOCKED_HEADWAY_S,
-            blocked_cap=True,
-            stop_without_band=True,
-            detector_m=PROFILE_DETECTOR_M,
-            leader_plan=True,
-            ease_decel_mps2=EASE_DECEL_MPS2,
+        return _reading_traffic(
+            mode,
+            config,
+            min_speed_mps=EASE_MIN_SPEED_MPS,
             target=BandTarget.HIGHEST,
-            name=Mode.GLOSA_CORE_EASE.value,
-            step_s=config.step_length_s,
+            ease_decel_mps2=EASE_DECEL_MPS2,
         )
     return None
 
