@@ -6,7 +6,7 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from glosa_core.errors import InvalidInputError
@@ -103,6 +103,10 @@ def test_the_ease_mode_and_its_advisor() -> None:
     assert adv.leader_plan
 
 
+def _eased() -> GlosaCoreAdvisor:
+    return GlosaCoreAdvisor(ease_decel_mps2=EASE_DECEL_MPS2, step_s=STEP, follow_check=False)
+
+
 @settings(max_examples=60, deadline=None)
 @given(
     d=st.floats(250.0, 500.0),
@@ -113,10 +117,13 @@ def test_a_car_that_follows_the_eased_advice_arrives_in_green(
     d: float, v: float, red_s: float
 ) -> None:
     """Property: a car that drives every target of the eased advisor (at the loop's rate
-    limits, SUMO's Euler step) from a red far enough out crosses the line in the green
-    after it, never on red, and while it is faster than its target it slows by no more
-    than the ease rate wherever a band for easing off exists."""
-    adv = GlosaCoreAdvisor(ease_decel_mps2=EASE_DECEL_MPS2, step_s=STEP, follow_check=False)
+    limits, SUMO's Euler step) from a red at which it has a band keeps one all the way,
+    crosses the line in the green after it, never on red, and while it is faster than its
+    target it slows by no more than the ease rate wherever a band for easing off exists.
+    (A start without a band, such as 250 m at 13 m/s before a red of 45 s, which not even
+    5 m/s can wait out, is no case of the property.)"""
+    assume(_eased().advise(_red(d, v, red_s)) is not None)
+    adv = _eased()
     gentle = GlosaCoreAdvisor(
         options=dataclasses.replace(GlosaOptions.road(), decel_mps2=EASE_DECEL_MPS2),
         follow_check=False,
